@@ -1,0 +1,1 @@
+calstand_library(calstand_calibration DEPS Eigen3::Eigen calstand_common)

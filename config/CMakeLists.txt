@@ -1,0 +1,1 @@
+calstand_library(calstand_config DEPS calstand_calibration calstand_protocol PkgConfig::TOMLPP)

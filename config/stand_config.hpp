@@ -1,0 +1,104 @@
+#pragma once
+// standd.toml (SPEC §5) as one value. standd, standcal and sim_stand read the same file;
+// the [sim] section belongs to sim_stand and is parsed there (sim_stand/sim_config.hpp).
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "calibration/reference.hpp"
+#include "protocol/can_signal_spec.hpp"
+#include "protocol/register_spec.hpp"
+#include "protocol/serial_frame_spec.hpp"
+
+namespace calstand::config {
+
+struct EulerKrylovDeg {
+  double alpha_deg = 0.0, beta_deg = 0.0, gamma_deg = 0.0;
+};
+
+struct DaemonConfig {
+  std::string api = "unix:/run/standd/api.sock";  // "unix:PATH" or "tcp:HOST:PORT"
+  std::string station = "stand-1";
+  std::string token_file;  // required for tcp
+  std::string state_dir = "/var/lib/standd";
+  std::vector<std::string> plans_dirs = {"/etc/standd/plans", "/usr/share/standd/plans"};
+};
+
+struct StandGeometry {
+  EulerKrylovDeg base;   // stand base w.r.t. ENU
+  EulerKrylovDeg mount;  // IMU case on the innermost axis
+};
+
+struct AxisCommand {
+  protocol::RegisterSpec reg;  // kind holding, type uint16
+  uint16_t move = 1, rate = 2, stop = 0;
+};
+
+struct AxisStatus {
+  protocol::RegisterSpec reg;  // uint16
+  int in_position_bit = 0;
+  int fault_bit = 1;
+  std::optional<int> interlock_ok_bit;  // motion only while it reads 1
+};
+
+struct TableAxis {
+  std::string name;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit vector in the parent's frame
+  double min_deg = -180.0, max_deg = 180.0;
+  double max_rate_dps = 0.0;
+  protocol::RegisterSpec target;
+  protocol::RegisterSpec encoder;
+  std::optional<protocol::RegisterSpec> rate;
+  AxisCommand command;
+  AxisStatus status;
+};
+
+struct Heartbeat {
+  protocol::RegisterSpec reg;
+  int period_ms = 500;
+};
+
+enum class TableTransport { modbus_tcp, modbus_rtu };
+
+struct TableConfig {
+  TableTransport transport = TableTransport::modbus_tcp;
+  std::string host = "127.0.0.1";
+  int port = 502;
+  std::string device;  // path or usb:VID:PID[:SERIAL]
+  int baud = 115200;
+  char parity = 'N';  // 'N', 'E', 'O'
+  int unit_id = 1;
+  int timeout_ms = 1000;
+  int retries = 3;
+  int poll_interval_ms = 50;
+  double move_timeout_s = 120.0;
+  std::vector<TableAxis> axes;  // outermost first
+  std::optional<Heartbeat> heartbeat;
+};
+
+enum class ImuTransport { slcan, socketcan, serial };
+
+struct ImuConfig {
+  ImuTransport transport = ImuTransport::slcan;
+  std::string device;     // slcan, serial: path or usb:VID:PID[:SERIAL]
+  std::string interface;  // socketcan
+  int baud = 115200;
+  int can_bitrate = 1000000;
+  uint32_t sample_frame = 0;  // CAN id whose arrival completes a sample
+  std::string dbc;            // optional DBC file supplying signals
+  std::vector<protocol::CanSignalSpec> signals;
+  std::optional<protocol::SerialFrameSpec> serial_frame;
+};
+
+struct StandConfig {
+  std::string source_path;  // the file it came from, for messages
+  DaemonConfig daemon;
+  calibration::Site site;
+  StandGeometry stand;
+  TableConfig table;
+  ImuConfig imu;
+};
+
+}  // namespace calstand::config

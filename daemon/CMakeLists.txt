@@ -1,0 +1,1 @@
+# standd and standctl: owned by the daemon issue.

@@ -1,0 +1,1 @@
+calstand_library(calstand_formats DEPS calstand_calibration nlohmann_json::nlohmann_json)

@@ -1,0 +1,1 @@
+calstand_library(calstand_protocol DEPS calstand_common)

@@ -1,0 +1,1 @@
+# sim_stand: owned by the simulator issue.

@@ -1,0 +1,1 @@
+# systemd units: owned by the daemon issue.

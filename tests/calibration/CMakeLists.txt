@@ -1,0 +1,1 @@
+calstand_test(test_attitude SOURCES test_attitude.cpp DEPS calstand_calibration)

@@ -1,0 +1,30 @@
+// standcal: the offline calibration tool (SPEC §4). No hardware, no daemon.
+#include <exception>
+#include <iostream>
+
+#include "common/located_error.hpp"
+#include "tools/standcal/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"standcal: offline IMU calibration on a rotary stand"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  calstand::standcal::add_solve_command(app, exit_code);
+  calstand::standcal::add_plan_check_command(app, exit_code);
+  calstand::standcal::add_sensitivity_command(app, exit_code);
+  calstand::standcal::add_attitude_command(app, exit_code);
+  calstand::standcal::add_allan_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const calstand::LocatedError& e) {
+    std::cerr << "standcal: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "standcal: " << e.what() << "\n";
+    return 1;
+  }
+  return exit_code;
+}
