@@ -1,0 +1,53 @@
+#pragma once
+// ApiBackend: what the HTTP layer (daemon/http/) asks of the daemon, one call per route of
+// SPEC §7. The HTTP layer owns sockets, parsing, authentication, size limits and SSE framing;
+// the backend owns sessions, storage and the stand. Every call is made on the io_context thread
+// that runs the HTTP server and must not block on the table or the IMU.
+//
+// Bodies are JSON (`{"error": "…"}` on every 4xx/5xx) except positions.csv and /metrics.
+
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+namespace calstand::daemon {
+
+struct ApiReply {
+  int status = 200;
+  std::string content_type = "application/json";
+  std::string body;
+
+  static ApiReply json(int status, const nlohmann::json& j) { return {status, "application/json", j.dump()}; }
+  static ApiReply error(int status, std::string_view message) {
+    return json(status, nlohmann::json{{"error", message}});
+  }
+};
+
+class ApiBackend {
+ public:
+  virtual ~ApiBackend() = default;
+
+  virtual ApiReply health() = 0;                                  // GET /v1/health
+  virtual ApiReply stand() = 0;                                   // GET /v1/stand
+  virtual ApiReply create_session(const nlohmann::json& body) = 0;  // POST /v1/sessions
+  virtual ApiReply list_sessions() = 0;                           // GET /v1/sessions
+  virtual ApiReply get_session(const std::string& id) = 0;        // GET /v1/sessions/{id}
+  // POST /v1/sessions/{id}/{action}, action one of "abort", "resume", "confirm".
+  virtual ApiReply session_action(const std::string& id, std::string_view action) = 0;
+  virtual ApiReply result(const std::string& id) = 0;             // GET …/result
+  virtual ApiReply positions_csv(const std::string& id) = 0;      // GET …/positions.csv (text/csv)
+  virtual ApiReply metrics() = 0;                                 // GET /metrics (text/plain; version=0.0.4)
+
+  // GET /v1/sessions/{id}/events. On success returns a subscription and calls `sink` on the
+  // io_context thread: first with the session's current state, then once per state change and
+  // per finished step, and with event "end" after a terminal state. Destroying the returned
+  // handle unsubscribes; `sink` returning false also unsubscribes (client gone). On failure
+  // returns nullptr and sets `error` (404 unknown session).
+  using EventSink = std::function<bool(const std::string& event, const nlohmann::json& data)>;
+  virtual std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
+                                                 ApiReply& error) = 0;
+};
+
+}  // namespace calstand::daemon
