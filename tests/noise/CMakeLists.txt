@@ -1,0 +1,2 @@
+# Noise analysis (Allan variance, noise fit, shaping filters, EKF) and the NPY/CSV sample files.
+calstand_test(test_npy SOURCES test_npy.cpp DEPS calstand_formats)
