@@ -1,0 +1,4 @@
+calstand_test(test_slcan SOURCES test_slcan.cpp DEPS calstand_protocol)
+calstand_test(test_can_signal SOURCES test_can_signal.cpp DEPS calstand_protocol)
+calstand_test(test_register_codec SOURCES test_register_codec.cpp DEPS calstand_protocol)
+calstand_test(test_serial_frame SOURCES test_serial_frame.cpp DEPS calstand_protocol)
