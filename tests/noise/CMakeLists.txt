@@ -1,2 +1,3 @@
 # Noise analysis (Allan variance, noise fit, shaping filters, EKF) and the NPY/CSV sample files.
 calstand_test(test_npy SOURCES test_npy.cpp DEPS calstand_formats)
+calstand_test(test_allan SOURCES test_allan.cpp DEPS calstand_noise)

@@ -1,0 +1,307 @@
+// Overlapping Allan variance from cumulative sums; see allan.hpp for the estimator and numerics.
+#include "calibration/noise/allan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace calstand::noise {
+namespace {
+
+// Squares are summed in double within blocks of this many k, block sums in long double.
+// 2048 doubles of θ per stream = 16 KB: the base stream and the (up to) two offset streams of
+// one m stay in L1/L2 while the loop walks the m of the grid for this block of k, and the
+// θ_{k+2m} block of one octave is the θ_{k+m'} block of the next, still cached.
+constexpr std::size_t kBlock = 2048;
+
+std::size_t max_m_for(std::size_t n, const AllanOptions& options) {
+  std::size_t cap = n / 4;
+  if (options.max_m != 0) cap = std::min(cap, options.max_m);
+  return cap;
+}
+
+// Σ_{k=k0}^{k1−1} (θ[k+2m] − 2θ[k+m] + θ[k])², four independent accumulators so that the adds
+// of consecutive k overlap in the pipeline (no -ffast-math needed to reassociate).
+double block_sum(const double* theta, std::size_t m, std::size_t k0, std::size_t k1) {
+  const double* a = theta + k0;
+  const double* b = theta + k0 + m;
+  const double* c = theta + k0 + 2 * m;
+  const std::size_t n = k1 - k0;
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const double d0 = c[k] - 2.0 * b[k] + a[k];
+    const double d1 = c[k + 1] - 2.0 * b[k + 1] + a[k + 1];
+    const double d2 = c[k + 2] - 2.0 * b[k + 2] + a[k + 2];
+    const double d3 = c[k + 3] - 2.0 * b[k + 3] + a[k + 3];
+    s0 += d0 * d0;
+    s1 += d1 * d1;
+    s2 += d2 * d2;
+    s3 += d3 * d3;
+  }
+  for (; k < n; ++k) {
+    const double d = c[k] - 2.0 * b[k] + a[k];
+    s0 += d * d;
+  }
+  return (s0 + s1) + (s2 + s3);
+}
+
+void check_rate(double rate_hz) {
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
+    throw std::invalid_argument("Allan variance: rate_hz must be positive and finite, got " +
+                                std::to_string(rate_hz));
+}
+
+// Regularised lower incomplete gamma P(a, x), Numerical Recipes' series / continued fraction.
+double gamma_p(double a, double x) {
+  if (x <= 0.0) return 0.0;
+  const double gln = std::lgamma(a);
+  if (x < a + 1.0) {
+    double ap = a, sum = 1.0 / a, del = sum;
+    for (int n = 0; n < 10000; ++n) {
+      ap += 1.0;
+      del *= x / ap;
+      sum += del;
+      if (std::fabs(del) < std::fabs(sum) * 1e-16) break;
+    }
+    return sum * std::exp(-x + a * std::log(x) - gln);
+  }
+  // Lentz's continued fraction for Q(a, x).
+  const double tiny = 1e-300;
+  double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::fabs(d) < tiny) d = tiny;
+    c = b + an / c;
+    if (std::fabs(c) < tiny) c = tiny;
+    d = 1.0 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::fabs(del - 1.0) < 1e-16) break;
+  }
+  return 1.0 - std::exp(-x + a * std::log(x) - gln) * h;
+}
+
+}  // namespace
+
+std::vector<std::size_t> allan_m_grid(std::size_t n_samples, const AllanOptions& options) {
+  std::vector<std::size_t> out;
+  const std::size_t cap = max_m_for(n_samples, options);
+  const int ppo = std::max(1, options.points_per_octave);
+  for (int j = 0;; ++j) {
+    const double mf = std::round(std::exp2(static_cast<double>(j) / ppo));
+    if (mf > static_cast<double>(cap)) break;
+    const auto m = static_cast<std::size_t>(mf);
+    if (out.empty() || m != out.back()) out.push_back(m);
+  }
+  return out;
+}
+
+AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, double rate_hz,
+                            const AllanOptions& options) {
+  check_rate(rate_hz);
+  AllanCurve curve;
+  curve.rate_hz = rate_hz;
+  curve.samples = n;
+  const std::vector<std::size_t> grid = allan_m_grid(n, options);
+  if (grid.empty()) return curve;
+
+  // Pass 1: the mean, in long double (removing it is exact for σ², see the header).
+  long double mean_acc = 0.0L;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = y[i * stride];
+    if (!std::isfinite(v))
+      throw std::invalid_argument("Allan variance: sample " + std::to_string(i) +
+                                  " is not finite");
+    mean_acc += v;
+  }
+  const double mean = static_cast<double>(mean_acc / static_cast<long double>(n));
+
+  // Pass 2: θ_k = Σ_{i<k} (y_i − mean) in sample units (τ0 is applied at the end).
+  std::vector<double> theta(n + 1);
+  long double s = 0.0L;
+  theta[0] = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    s += y[i * stride] - mean;
+    theta[i + 1] = static_cast<double>(s);
+  }
+
+  // Pass 3: blocked over k, all m per block (see kBlock).
+  std::vector<long double> sum_sq(grid.size(), 0.0L);
+  const std::size_t k_end_all = n + 1 - 2 * grid.front();  // terms of the smallest m
+  for (std::size_t k0 = 0; k0 < k_end_all; k0 += kBlock) {
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      const std::size_t m = grid[i];
+      const std::size_t k_end = n + 1 - 2 * m;  // k = 0 … N − 2m
+      if (k0 >= k_end) break;                    // larger m end even earlier
+      sum_sq[i] += block_sum(theta.data(), m, k0, std::min(k0 + kBlock, k_end));
+    }
+  }
+
+  const double tau0 = 1.0 / rate_hz;
+  curve.points.reserve(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    AllanPoint p;
+    p.m = grid[i];
+    p.tau_s = static_cast<double>(p.m) * tau0;
+    p.terms = n + 1 - 2 * p.m;
+    // σ² = τ0² ΣΔ²S² / (2 m² τ0² terms) = ΣΔ²S² / (2 m² terms): τ0 cancels, units of y².
+    const long double md = static_cast<long double>(p.m);
+    p.avar = static_cast<double>(sum_sq[i] / (2.0L * md * md * static_cast<long double>(p.terms)));
+    p.adev = std::sqrt(p.avar);
+    curve.points.push_back(p);
+  }
+  set_confidence(curve, std::vector<NoiseType>(curve.points.size(), NoiseType::white_fm),
+                 options.confidence);
+  return curve;
+}
+
+double edf_overlapping(NoiseType noise, std::size_t n_samples, std::size_t m) {
+  // NIST SP 1065 Table 5 uses N = number of phase points = rate samples + 1.
+  const double N = static_cast<double>(n_samples) + 1.0;
+  const double md = static_cast<double>(m);
+  double edf = 0.0;
+  switch (noise) {
+    case NoiseType::white_pm:
+      edf = (N + 1.0) * (N - 2.0 * md) / (2.0 * (N - md));
+      break;
+    case NoiseType::flicker_pm: {
+      const double a = std::log((N - 1.0) / (2.0 * md));
+      const double b = std::log((2.0 * md + 1.0) * (N - 1.0) / 4.0);
+      edf = (a > 0.0 && b > 0.0) ? std::exp(std::sqrt(a * b)) : 1.0;
+      break;
+    }
+    case NoiseType::white_fm:
+      edf = (3.0 * (N - 1.0) / (2.0 * md) - 2.0 * (N - 2.0) / N) * (4.0 * md * md) /
+            (4.0 * md * md + 5.0);
+      break;
+    case NoiseType::flicker_fm:
+      // m = 1: 2(N−2)²/(2.3N−4.9) — SP 1065's form; some codes drop the square, which would
+      // give edf < 1 for any N and is plainly a typo.
+      edf = (m == 1) ? 2.0 * (N - 2.0) * (N - 2.0) / (2.3 * N - 4.9)
+                     : 5.0 * N * N / (4.0 * md * (N + 3.0 * md));
+      break;
+    case NoiseType::random_walk_fm:
+      edf = (N - 2.0) / md * ((N - 1.0) * (N - 1.0) - 3.0 * md * (N - 1.0) + 4.0 * md * md) /
+            ((N - 3.0) * (N - 3.0));
+      break;
+  }
+  if (!std::isfinite(edf) || edf < 1e-3) edf = 1e-3;
+  return edf;
+}
+
+double chi2_quantile(double p, double nu) {
+  if (!(p > 0.0 && p < 1.0) || !(nu > 0.0))
+    throw std::invalid_argument("chi2_quantile: need 0 < p < 1 and nu > 0");
+  const double a = 0.5 * nu;
+  // Start from Wilson–Hilferty, then Newton on F(x) = P(a, x/2) − p with bisection guard.
+  // z from the inverse normal by Acklam-free bisection on erfc: cheap and exact enough.
+  double lo_z = -40.0, hi_z = 40.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo_z + hi_z);
+    if (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p) lo_z = mid; else hi_z = mid;
+  }
+  const double z = 0.5 * (lo_z + hi_z);
+  const double h = 2.0 / (9.0 * nu);
+  double x = nu * std::pow(std::max(1.0 - h + z * std::sqrt(h), 1e-3), 3);
+  double lo = 0.0, hi = std::max(1.0, x) * 4.0 + 100.0;
+  while (gamma_p(a, hi / 2.0) < p) hi *= 2.0;
+  for (int it = 0; it < 200; ++it) {
+    const double f = gamma_p(a, x / 2.0) - p;
+    if (f < 0.0) lo = x; else hi = x;
+    // χ² density at x: x^{a−1} e^{−x/2} / (2^a Γ(a)).
+    const double pdf = std::exp((a - 1.0) * std::log(x) - x / 2.0 - a * std::log(2.0) -
+                                std::lgamma(a));
+    double next = (pdf > 0.0 && std::isfinite(pdf)) ? x - f / pdf : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::fabs(next - x) <= 1e-14 * x) return next;
+    x = next;
+    if (hi - lo <= 1e-15 * hi) break;
+  }
+  return x;
+}
+
+void set_confidence(AllanCurve& curve, const std::vector<NoiseType>& noise, double confidence) {
+  const double p_lo = 0.5 * (1.0 - confidence);
+  const double p_hi = 1.0 - p_lo;
+  for (std::size_t i = 0; i < curve.points.size(); ++i) {
+    AllanPoint& p = curve.points[i];
+    p.noise = i < noise.size() ? noise[i] : NoiseType::white_fm;
+    p.edf = edf_overlapping(p.noise, curve.samples, p.m);
+    p.adev_lower = p.adev * std::sqrt(p.edf / chi2_quantile(p_hi, p.edf));
+    p.adev_upper = p.adev * std::sqrt(p.edf / chi2_quantile(p_lo, p.edf));
+  }
+}
+
+StreamingAllan::StreamingAllan(double rate_hz, std::size_t max_m, const AllanOptions& options)
+    : rate_hz_(rate_hz), options_(options) {
+  check_rate(rate_hz);
+  if (max_m == 0) throw std::invalid_argument("StreamingAllan: max_m must be ≥ 1");
+  AllanOptions grid_options = options;
+  grid_options.max_m = max_m;
+  // allan_m_grid caps at N/4; here N is open-ended, so ask for a grid as if N were huge.
+  m_ = allan_m_grid(std::numeric_limits<std::size_t>::max() / 8, grid_options);
+  sum_sq_.assign(m_.size(), 0.0L);
+  std::size_t ring = 1;
+  while (ring < 2 * max_m + 1) ring <<= 1;
+  ring_.assign(ring, 0.0L);
+  mask_ = ring - 1;
+  ring_[0] = 0.0L;  // S_0
+}
+
+void StreamingAllan::add(const double* y, std::size_t n, std::size_t stride) {
+  if (n == 0) return;
+  if (!have_offset_) {
+    const std::size_t k = std::min<std::size_t>(n, 1u << 16);
+    long double acc = 0.0L;
+    for (std::size_t i = 0; i < k; ++i) acc += y[i * stride];
+    offset_ = static_cast<double>(acc / static_cast<long double>(k));
+    have_offset_ = true;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = y[i * stride];
+    if (!std::isfinite(v))
+      throw std::invalid_argument("Allan variance: sample " + std::to_string(n_ + i) +
+                                  " is not finite");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    s_ += y[i * stride] - offset_;
+    ++n_;
+    ring_[n_ & mask_] = s_;  // S_{n_}
+    // The newest term of every m with 2m ≤ n_: k = n_ − 2m.
+    for (std::size_t j = 0; j < m_.size(); ++j) {
+      const std::size_t m = m_[j];
+      if (2 * m > n_) break;
+      const long double d = s_ - 2.0L * ring_[(n_ - m) & mask_] + ring_[(n_ - 2 * m) & mask_];
+      sum_sq_[j] += d * d;
+    }
+  }
+}
+
+AllanCurve StreamingAllan::curve() const {
+  AllanCurve curve;
+  curve.rate_hz = rate_hz_;
+  curve.samples = n_;
+  const double tau0 = 1.0 / rate_hz_;
+  for (std::size_t j = 0; j < m_.size(); ++j) {
+    const std::size_t m = m_[j];
+    if (m > n_ / 4) break;
+    AllanPoint p;
+    p.m = m;
+    p.tau_s = static_cast<double>(m) * tau0;
+    p.terms = n_ + 1 - 2 * m;
+    const long double md = static_cast<long double>(m);
+    p.avar = static_cast<double>(sum_sq_[j] / (2.0L * md * md * static_cast<long double>(p.terms)));
+    p.adev = std::sqrt(p.avar);
+    curve.points.push_back(p);
+  }
+  set_confidence(curve, std::vector<NoiseType>(curve.points.size(), NoiseType::white_fm),
+                 options_.confidence);
+  return curve;
+}
+
+}  // namespace calstand::noise

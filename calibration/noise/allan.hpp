@@ -1,0 +1,117 @@
+#pragma once
+// Overlapping Allan deviation of one IMU channel (SPEC §9, IEEE Std 952 Annex C), with
+// confidence bounds from the equivalent degrees of freedom, in memory or streaming.
+//
+// Input: rate samples y_i (gyro rad/s, accelerometer m/s²) at rate_hz, τ0 = 1/rate_hz. With the
+// "phase" θ_k = τ0 Σ_{i<k} y_i (k = 0 … N, the integrated angle or velocity):
+//
+//   σ²(τ = m τ0) = Σ_{k=0}^{N−2m} (θ_{k+2m} − 2θ_{k+m} + θ_k)² / (2 τ² (N − 2m + 1))
+//
+// — every overlapping pair of adjacent m-sample averages, O(N) per τ from the cumulative sums.
+//
+// τ grid: m = round(2^(j/points_per_octave)), duplicates dropped, up to m ≤ N/4 (beyond that
+// fewer than two independent pairs remain and the point says little). points_per_octave = 1
+// gives the classic octave grid m = 1, 2, 4, …; on that grid θ_{k+2m} of one τ is θ_{k+m'} of
+// the next, which the blocked loop exploits (see allan.cpp).
+//
+// Numerics: the sample mean is removed before summing (σ² is exactly invariant to a constant
+// offset, since the second difference kills a linear θ), the running sum is carried in long
+// double and stored as double. Each stored θ_k then carries a rounding error ≤ ε|θ_k|, and the
+// relative error of a second difference is ~ε·|θ|/|Δ²θ| ~ ε·√(N/m) ≈ 1e-16·3e3 for a white
+// 10⁷-sample record — far below statistics. Without the mean removal an accelerometer reading
+// 9.8 m/s² would make |θ| ~ 10⁷·g·τ0 and lose ~7 digits to cancellation. Squares are summed in
+// blocks of at most 2048 terms in double and the block sums in long double, so the summation
+// error stays ~2048·ε instead of N·ε.
+//
+// Confidence: σ²·edf/σ̂² is taken as χ²(edf); the bounds of a two-sided interval of probability
+// `confidence` (default 0.6827, the ±1σ convention of NIST SP 1065) are
+// σ̂·√(edf/χ²_{(1+c)/2}) and σ̂·√(edf/χ²_{(1−c)/2}). edf for the overlapping estimator follows
+// the closed forms of NIST SP 1065 Table 5 (Howe, Allan & Barnes 1981) for the noise type
+// dominating at that τ. overlapping_adev() uses white FM (the IMU's white-noise term, which
+// dominates short τ); the noise fit re-assigns each point the type of its dominant fitted term
+// and recomputes the bounds (set_confidence()).
+
+#include <cstddef>
+#include <vector>
+
+namespace calstand::noise {
+
+// Power-law noise types of frequency-stability analysis, with the IEEE 952 terms they carry:
+// white PM ↔ quantization Q, white FM ↔ white noise N (angle/velocity random walk),
+// flicker FM ↔ bias instability B, random-walk FM ↔ rate random walk K. The rate ramp R has
+// no power law; its points are treated as random-walk FM (the nearest, slightly optimistic).
+enum class NoiseType { white_pm, flicker_pm, white_fm, flicker_fm, random_walk_fm };
+
+struct AllanOptions {
+  int points_per_octave = 1;      // 1: m = 1, 2, 4, …; 4: quarter-octave grid (≈4× the work)
+  std::size_t max_m = 0;          // 0: up to N/4; else also capped at N/4
+  double confidence = 0.682689492137086;  // two-sided probability of [adev_lower, adev_upper]
+};
+
+struct AllanPoint {
+  std::size_t m = 0;         // samples per average
+  double tau_s = 0.0;        // m / rate_hz
+  double avar = 0.0;         // σ²(τ), unit²
+  double adev = 0.0;         // σ(τ), unit (rad/s or m/s²)
+  std::size_t terms = 0;     // N − 2m + 1 overlapping differences summed
+  NoiseType noise = NoiseType::white_fm;  // type the edf was computed for
+  double edf = 0.0;          // equivalent degrees of freedom of avar
+  double adev_lower = 0.0;   // confidence bounds of adev
+  double adev_upper = 0.0;
+};
+
+struct AllanCurve {
+  double rate_hz = 0.0;
+  std::size_t samples = 0;   // N rate samples
+  std::vector<AllanPoint> points;  // increasing τ
+};
+
+// The m values of the τ grid for n samples (see the header comment).
+std::vector<std::size_t> allan_m_grid(std::size_t n_samples, const AllanOptions& options = {});
+
+// Overlapping ADEV of y[0], y[stride], …, y[(n−1)·stride] (stride lets a caller pass one
+// column of an (N, 7) row-major array in place). Throws std::invalid_argument when
+// rate_hz ≤ 0 or a sample is not finite (callers with user input check first and locate it).
+AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, double rate_hz,
+                            const AllanOptions& options = {});
+
+// Equivalent degrees of freedom of the overlapping Allan variance at averaging factor m for
+// n rate samples (n + 1 phase points), NIST SP 1065 Table 5. Always ≥ 1e-3 (never 0).
+double edf_overlapping(NoiseType noise, std::size_t n_samples, std::size_t m);
+
+// Recomputes edf and bounds of every point with the given per-point noise type.
+void set_confidence(AllanCurve& curve, const std::vector<NoiseType>& noise, double confidence);
+
+// Quantile x with P(χ²_ν ≤ x) = p, for 0 < p < 1, ν > 0 (regularised incomplete gamma,
+// inverted by safeguarded Newton; relative accuracy ~1e-12).
+double chi2_quantile(double p, double nu);
+
+// The same estimator for recordings that do not fit in memory: feed samples in chunks of any
+// size, read the curve at the end (or at any time). Memory is O(max_m): a ring of the last
+// 2·max_m + 1 phase values. The mean cannot be known in advance, so the offset removed is the
+// mean of the first chunk (or of the first 2^16 samples if the first chunk is larger);
+// σ² is invariant to it, only the rounding improves. The phase is carried in long double.
+// Results equal overlapping_adev() on the concatenated samples to rounding (~1e-12 relative),
+// for the m of its grid that are ≤ max_m and ≤ N/4.
+class StreamingAllan {
+ public:
+  StreamingAllan(double rate_hz, std::size_t max_m, const AllanOptions& options = {});
+
+  void add(const double* y, std::size_t n, std::size_t stride = 1);
+  std::size_t samples() const { return n_; }
+  AllanCurve curve() const;
+
+ private:
+  double rate_hz_;
+  AllanOptions options_;
+  std::vector<std::size_t> m_;          // grid up to max_m
+  std::vector<long double> sum_sq_;     // Σ d² per m (in sample units, d = Δ²S)
+  std::vector<long double> ring_;       // S_k for the last ring_.size() k
+  std::size_t mask_ = 0;
+  std::size_t n_ = 0;                   // samples seen
+  long double s_ = 0.0L;                // S_n = Σ_{i<n} (y_i − offset)
+  bool have_offset_ = false;
+  double offset_ = 0.0;
+};
+
+}  // namespace calstand::noise
