@@ -58,6 +58,7 @@ struct CalibrationResult {
   double gravity_mps2 = 0.0;
   TriadEstimate accelerometer;
   TriadEstimate gyroscope;
+  bool latitude_known = true;  // false: latitude_deg is a placeholder, "latitude_deg": null
 };
 
 }  // namespace calstand::calibration

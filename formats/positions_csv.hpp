@@ -1,0 +1,38 @@
+#pragma once
+// positions.csv (SPEC §3): one row per plan step, a header row, columns in any order,
+// unknown columns ignored. Pure: parses text already in memory, writes text.
+//
+// Columns read (all SI: m/s², rad/s, angles in degrees where the name says _deg):
+//   index, kind (static|rate), t_start, t_end, samples          optional
+//   cmd_<axis>_deg, enc_<axis>_deg                              optional, any axis names
+//   qw,qx,qy,qz  or  alpha_deg,beta_deg,gamma_deg                one of the two required
+//   qw_cmd,qx_cmd,qy_cmd,qz_cmd                                 optional
+//   rate_x,rate_y,rate_z                                        required where kind = rate
+//   acc_x,acc_y,acc_z, gyro_x,gyro_y,gyro_z                     required
+//   acc_std_x … acc_std_z, gyro_std_x … gyro_std_z              optional
+// Decisions where SPEC §3 is silent (docs/formats.md):
+//   - blank lines and lines starting with '#' are skipped (a provenance header may lead);
+//   - an empty cell in an optional column means "not given" for that row; in a required
+//     column it is an error; a quadruple/triple must be complete or empty as a whole;
+//   - a quaternion must have unit norm within 1e-3 and is normalised; the sign is free;
+//   - without `kind` every row is static; without `index` rows are numbered 0, 1, …;
+//   - Euler–Krylov angles are the paper's α, β, γ (SPEC §2), in degrees.
+// Every error is a calstand::LocatedError "FILE:LINE: column: what"; no partial result.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "calibration/position.hpp"
+
+namespace calstand::formats {
+
+calibration::Positions parse_positions_csv(std::string_view text, const std::string& filename);
+
+// Writes every column above (the quaternion form of the attitude), with cmd_/enc_ columns
+// for axis_names in that order; values that a position lacks are left empty. Doubles are
+// written in the shortest form that reads back to the same value.
+std::string write_positions_csv(const calibration::Positions& positions,
+                                const std::vector<std::string>& axis_names);
+
+}  // namespace calstand::formats

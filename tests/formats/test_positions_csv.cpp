@@ -1,0 +1,142 @@
+// positions.csv parsing: both attitude forms, round trip, and located errors.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "calibration/attitude.hpp"
+#include "common/located_error.hpp"
+#include "formats/positions_csv.hpp"
+
+using namespace calstand;
+using namespace calstand::calibration;
+using calstand::formats::parse_positions_csv;
+using calstand::formats::write_positions_csv;
+
+namespace {
+
+// The message of the LocatedError the text raises ("" if none).
+std::string error_of(const std::string& text) {
+  try {
+    parse_positions_csv(text, "p.csv");
+  } catch (const LocatedError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kMinimal =
+    "qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"
+    "1,0,0,0,0.01,-0.02,9.81,1e-5,5e-5,6e-5\n"
+    "0,1,0,0,0.01,0.02,-9.80,1e-5,-5e-5,-6e-5\n";
+
+}  // namespace
+
+TEST(PositionsCsv, MinimalQuaternionFile) {
+  const Positions p = parse_positions_csv(kMinimal, "p.csv");
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].index, 0);
+  EXPECT_EQ(p[1].index, 1);
+  EXPECT_EQ(p[0].kind, StepKind::static_step);
+  EXPECT_DOUBLE_EQ(p[0].acc_mean_mps2.z(), 9.81);
+  EXPECT_DOUBLE_EQ(p[1].gyro_mean_radps.y(), -5e-5);
+  EXPECT_DOUBLE_EQ(p[1].q_encoder.b, 1.0);
+  EXPECT_FALSE(p[0].q_commanded);
+  EXPECT_FALSE(p[0].acc_std_mps2);
+}
+
+TEST(PositionsCsv, EulerKrylovColumnsAnyOrderUnknownIgnored) {
+  const std::string text =
+      "# recorded by hand\n"
+      "gyro_z,acc_x,comment,gamma_deg,alpha_deg,beta_deg,acc_y,acc_z,gyro_x,gyro_y,kind,rate_x,rate_y,rate_z\n"
+      "\n"
+      "0.5,0,hello,30,10,20,0,9.8,0,0,rate,0,0,0.5\r\n";
+  const Positions p = parse_positions_csv(text, "h.csv");
+  ASSERT_EQ(p.size(), 1u);
+  const Quaternion q = quaternion_from_euler_krylov(10 * kDegToRad, 20 * kDegToRad, 30 * kDegToRad);
+  EXPECT_NEAR(p[0].q_encoder.a, q.a, 1e-15);
+  EXPECT_NEAR(p[0].q_encoder.d, q.d, 1e-15);
+  EXPECT_EQ(p[0].kind, StepKind::rate_step);
+  EXPECT_DOUBLE_EQ(p[0].rate_body_radps.z(), 0.5);
+  EXPECT_DOUBLE_EQ(p[0].gyro_mean_radps.z(), 0.5);
+}
+
+TEST(PositionsCsv, RoundTripIsExact) {
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> n(0.0, 1.0);
+  Positions in;
+  for (int i = 0; i < 30; ++i) {
+    Position p;
+    p.index = i + 100;
+    p.kind = i % 3 == 0 ? StepKind::rate_step : StepKind::static_step;
+    p.t_start_s = 10.0 * i + n(rng);
+    p.t_end_s = p.t_start_s + 5.0;
+    p.samples = 1000 + i;
+    p.cmd_deg["outer"] = 90.0 * i;
+    p.enc_deg["outer"] = 90.0 * i + 1e-4 * n(rng);
+    if (i % 2) p.cmd_deg["inner"] = 45.0;
+    p.q_encoder = normalized({n(rng), n(rng), n(rng), n(rng)});
+    if (i % 4) p.q_commanded = normalized({n(rng), n(rng), n(rng), n(rng)});
+    if (p.kind == StepKind::rate_step) p.rate_body_radps = Eigen::Vector3d(n(rng), n(rng), n(rng));
+    p.acc_mean_mps2 = Eigen::Vector3d(n(rng), n(rng), n(rng)) * 9.8;
+    p.gyro_mean_radps = Eigen::Vector3d(n(rng), n(rng), n(rng)) * 1e-3;
+    if (i % 5) p.acc_std_mps2 = Eigen::Vector3d(1e-3, 2e-3, 3e-3) * (1 + i);
+    if (i % 5) p.gyro_std_radps = Eigen::Vector3d(1e-4, 2e-4, 3e-4);
+    in.push_back(p);
+  }
+  const std::string text = write_positions_csv(in, {"outer", "inner"});
+  const Positions out = parse_positions_csv(text, "rt.csv");
+  ASSERT_EQ(out.size(), in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    const Position &a = in[i], &b = out[i];
+    EXPECT_EQ(a.index, b.index);
+    EXPECT_EQ(a.kind, b.kind);
+    EXPECT_EQ(a.samples, b.samples);
+    EXPECT_EQ(a.t_start_s, b.t_start_s);
+    EXPECT_EQ(a.cmd_deg, b.cmd_deg);
+    EXPECT_EQ(a.enc_deg, b.enc_deg);
+    // Normalising an already unit quaternion may move the last bits (a few ulp of ~1).
+    EXPECT_NEAR(a.q_encoder.c, b.q_encoder.c, 1e-15);
+    EXPECT_EQ(a.q_commanded.has_value(), b.q_commanded.has_value());
+    EXPECT_EQ(a.rate_body_radps, b.rate_body_radps);
+    EXPECT_EQ(a.acc_mean_mps2, b.acc_mean_mps2);
+    EXPECT_EQ(a.gyro_mean_radps, b.gyro_mean_radps);
+    EXPECT_EQ(a.acc_std_mps2.has_value(), b.acc_std_mps2.has_value());
+    if (a.acc_std_mps2) {
+      EXPECT_EQ(*a.acc_std_mps2, *b.acc_std_mps2);
+    }
+  }
+}
+
+TEST(PositionsCsv, BadNumberNamesLineAndColumn) {
+  const std::string text =
+      "qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"
+      "1,0,0,0,0.01,-0.02,9.81,1e-5,5e-5,6e-5\n"
+      "1,0,0,0,0.01,-0.02,9.8x1,1e-5,5e-5,6e-5\n";
+  EXPECT_EQ(error_of(text), "p.csv:3: acc_z: '9.8x1' is not a number");
+}
+
+TEST(PositionsCsv, MalformedInputsAreLocated) {
+  EXPECT_EQ(error_of(""), "p.csv: empty file: no header row");
+  EXPECT_EQ(error_of("# only a comment\n\n"), "p.csv: empty file: no header row");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"),
+            "p.csv:1: no data rows after the header");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,gyro_x,gyro_y,gyro_z\n1,0,0,0,1,2,3,4,5\n"),
+            "p.csv:1: acc_z: missing (its group of columns is incomplete)");
+  EXPECT_EQ(error_of("acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1,2,3,4,5,6\n"),
+            "p.csv:1: qw: missing: the attitude needs qw,qx,qy,qz or alpha_deg,beta_deg,gamma_deg");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1,0,0,0,1,2,3,4,5\n"),
+            "p.csv:2: expected 10 fields as in the header, found 9");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1,0,0,0,1,,3,4,5,6\n"),
+            "p.csv:2: acc_y: empty while the rest of its group is given");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n0.5,0,0,0,1,2,3,4,5,6\n"),
+            "p.csv:2: qw: quaternion norm 0.500000 is not 1 (within 1e-3)");
+  EXPECT_EQ(error_of("kind,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\nspin,1,0,0,0,1,2,3,4,5,6\n"),
+            "p.csv:2: kind: 'spin' is neither static nor rate");
+  EXPECT_EQ(error_of("kind,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\nrate,1,0,0,0,1,2,3,4,5,6\n"),
+            "p.csv:2: rate_x: missing: a rate step needs rate_x,rate_y,rate_z");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1,0,0,0,nan,2,3,4,5,6\n"),
+            "p.csv:2: acc_x: 'nan' is not a finite number");
+  EXPECT_EQ(error_of("qw,qw,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"), "p.csv:1: qw: duplicate column");
+  EXPECT_EQ(error_of("samples,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1.5,1,0,0,0,1,2,3,4,5,6\n"),
+            "p.csv:2: samples: '1.5' is not an integer");
+}
