@@ -1,0 +1,28 @@
+#pragma once
+// HttpLimits: the bounds that keep one client from holding or flooding standd. Every number
+// is a cap on a resource a remote peer controls (bytes it sends, time it takes, sockets it
+// opens). Defaults follow SPEC §7 (bodies over 1 MiB get 413); tests shrink the timeouts.
+
+#include <chrono>
+#include <cstddef>
+
+namespace calstand::http {
+
+struct HttpLimits {
+  std::size_t max_body_bytes = 1024 * 1024;  // SPEC §7: larger bodies get 413
+  std::size_t max_header_bytes = 16 * 1024;  // request line + fields; larger get 431
+  // Time a client has to deliver one whole request, counted from the moment the server starts
+  // waiting for it (so it also bounds an idle keep-alive connection).
+  std::chrono::milliseconds request_timeout{15000};
+  // Time one response write (or one SSE event write) may take before the peer is dropped.
+  std::chrono::milliseconds write_timeout{15000};
+  // Interval of the ": keepalive" comment on an idle event stream (keeps proxies and NATs open,
+  // and finds dead peers).
+  std::chrono::milliseconds sse_keepalive{15000};
+  // Open connections at once; the next one gets a canned 503 and is closed.
+  std::size_t max_connections = 64;
+  // Event bytes queued for one slow SSE reader before it is dropped.
+  std::size_t max_sse_queue_bytes = 1024 * 1024;
+};
+
+}  // namespace calstand::http
