@@ -80,6 +80,13 @@ struct TableConfig {
 
 enum class ImuTransport { slcan, socketcan, serial };
 
+// White-noise densities of the IMU, for plan-check's expected sigma (optional [imu.noise]).
+// The standard deviation of a mean over T seconds is density / sqrt(T).
+struct ImuNoise {
+  double acc_density_mps2_per_rthz = 0.0;     // m/s²/√Hz (velocity random walk)
+  double gyro_density_radps_per_rthz = 0.0;   // rad/s/√Hz (angle random walk)
+};
+
 struct ImuConfig {
   ImuTransport transport = ImuTransport::slcan;
   std::string device;     // slcan, serial: path or usb:VID:PID[:SERIAL]
@@ -90,6 +97,7 @@ struct ImuConfig {
   std::string dbc;            // optional DBC file supplying signals
   std::vector<protocol::CanSignalSpec> signals;
   std::optional<protocol::SerialFrameSpec> serial_frame;
+  std::optional<ImuNoise> noise;
 };
 
 struct StandConfig {

@@ -1,0 +1,22 @@
+#pragma once
+// Reading standd.toml (SPEC §5) into a StandConfig, for standd, standcal and sim_stand.
+//
+// Every problem is a calstand::LocatedError "FILE:LINE: key: what is wrong". Unknown keys are
+// errors (typo protection) except the whole [sim] table, which sim_stand parses itself from
+// the same text (sim_stand/sim_config.hpp). Defaults and every key: docs/configuration.md.
+// Devices ("/dev/ttyUSB0" or "usb:VID:PID[:SERIAL]") are kept as strings; drivers/ resolves
+// them. imu.dbc is stored as a path: the DBC file is read by whoever opens the IMU.
+
+#include <string>
+#include <string_view>
+
+#include "config/stand_config.hpp"
+
+namespace calstand::config {
+
+StandConfig parse_stand_config(std::string_view toml_text, const std::string& source_name);
+
+// Reads the file and parses it; an unreadable file is a LocatedError with line 0.
+StandConfig load_stand_config(const std::string& path);
+
+}  // namespace calstand::config

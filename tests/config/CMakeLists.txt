@@ -1,0 +1,1 @@
+calstand_test(test_load_config SOURCES test_load_config.cpp DEPS calstand_config)

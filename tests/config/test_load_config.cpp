@@ -1,0 +1,204 @@
+// standd.toml parsing: the shipped example parses to the values it states, and broken files
+// fail with "FILE:LINE: key: what" pointing at the offending line and key.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "common/located_error.hpp"
+#include "config/load_config.hpp"
+
+using calstand::LocatedError;
+using calstand::config::parse_stand_config;
+
+namespace {
+
+std::string example_text() {
+  std::ifstream in(std::string(CALSTAND_SOURCE_DIR) + "/config/standd.example.toml");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A minimal valid config; tests append or replace lines to break it.
+const char* kMinimal = R"([site]
+latitude_deg = 45.0
+
+[table]
+transport = "modbus-tcp"
+
+[[table.axis]]
+name = "yaw"
+axis = [0, 0, 1]
+target = {register = 0, type = "int32"}
+encoder = {register = 0, type = "int32"}
+command = {register = 4}
+status = {register = 2, in_position_bit = 0, fault_bit = 1}
+
+[imu]
+transport = "serial"
+device = "usb:0403:6015:A123"
+
+[imu.serial_frame]
+sync = "AA55"
+length = 15
+checksum = "xor8"
+field = [{quantity = "acc_x", offset = 2, type = "int16"},
+         {quantity = "acc_y", offset = 4, type = "int16"},
+         {quantity = "acc_z", offset = 6, type = "int16"},
+         {quantity = "gyro_x", offset = 8, type = "int16"},
+         {quantity = "gyro_y", offset = 10, type = "int16"},
+         {quantity = "gyro_z", offset = 12, type = "int16", scale = 0.001}]
+)";
+
+LocatedError error_of(const std::string& text) {
+  try {
+    parse_stand_config(text, "t.toml");
+  } catch (const LocatedError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return LocatedError("", 0, "", "");
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST(LoadConfig, ExampleParsesToItsStatedValues) {
+  const auto c = parse_stand_config(example_text(), "standd.example.toml");
+  EXPECT_EQ(c.daemon.station, "stand-1");
+  EXPECT_DOUBLE_EQ(c.site.latitude_deg, 50.45);
+  EXPECT_FALSE(c.site.gravity_mps2.has_value());
+  EXPECT_EQ(c.table.transport, calstand::config::TableTransport::modbus_tcp);
+  EXPECT_EQ(c.table.port, 1502);
+  ASSERT_EQ(c.table.axes.size(), 2u);
+  EXPECT_EQ(c.table.axes[0].name, "outer");
+  EXPECT_EQ(c.table.axes[1].name, "inner");
+  // The inner axis vector is stored normalised: [sin 20°, 0, cos 20°].
+  EXPECT_NEAR(c.table.axes[1].axis.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(c.table.axes[1].axis.x(), std::sin(20.0 * M_PI / 180), 1e-15);
+  EXPECT_EQ(c.table.axes[1].target.address, 10);
+  EXPECT_EQ(c.table.axes[1].target.type, calstand::protocol::RegisterType::int32);
+  EXPECT_EQ(c.table.axes[0].encoder.kind, calstand::protocol::RegisterKind::input);
+  EXPECT_DOUBLE_EQ(c.table.axes[0].encoder.scale, 1e-5);
+  ASSERT_TRUE(c.table.axes[0].rate.has_value());
+  EXPECT_EQ(c.table.axes[0].rate->address, 2);
+  EXPECT_EQ(c.table.axes[0].status.interlock_ok_bit, 2);
+  ASSERT_TRUE(c.table.heartbeat.has_value());
+  EXPECT_EQ(c.table.heartbeat->reg.address, 100);
+  EXPECT_EQ(c.table.heartbeat->period_ms, 200);
+  EXPECT_EQ(c.imu.transport, calstand::config::ImuTransport::slcan);
+  EXPECT_EQ(c.imu.sample_frame, 0x104u);
+  ASSERT_EQ(c.imu.signals.size(), 8u);
+  EXPECT_EQ(c.imu.signals[3].quantity, calstand::protocol::Quantity::gyro_x);
+  EXPECT_EQ(c.imu.signals[3].start_bit, 32);
+  EXPECT_DOUBLE_EQ(c.imu.signals[3].scale, 1e-7);
+  EXPECT_FALSE(c.imu.signals[6].is_signed);
+  ASSERT_TRUE(c.imu.noise.has_value());
+  EXPECT_DOUBLE_EQ(c.imu.noise->gyro_density_radps_per_rthz, 8.7e-5);
+}
+
+TEST(LoadConfig, MinimalSerialConfigUsesDocumentedDefaults) {
+  const auto c = parse_stand_config(kMinimal, "t.toml");
+  EXPECT_EQ(c.daemon.api, "unix:/run/standd/api.sock");
+  EXPECT_EQ(c.table.port, 502);
+  EXPECT_EQ(c.table.axes[0].encoder.kind, calstand::protocol::RegisterKind::input);
+  EXPECT_EQ(c.table.axes[0].target.kind, calstand::protocol::RegisterKind::holding);
+  EXPECT_EQ(c.table.axes[0].command.move, 1);
+  EXPECT_EQ(c.imu.device, "usb:0403:6015:A123");  // resolved by drivers/, kept verbatim
+  ASSERT_TRUE(c.imu.serial_frame.has_value());
+  EXPECT_EQ(c.imu.serial_frame->sync, (std::vector<uint8_t>{0xAA, 0x55}));
+  EXPECT_EQ(c.imu.serial_frame->fields.size(), 6u);
+  EXPECT_DOUBLE_EQ(c.imu.serial_frame->fields[5].scale, 0.001);
+}
+
+TEST(LoadConfig, SimSectionIsLeftToSimStand) {
+  const std::string text = std::string(kMinimal) + "\n[sim]\nseed = 7\n[sim.imu]\nwhatever = 1\n";
+  EXPECT_NO_THROW(parse_stand_config(text, "t.toml"));
+}
+
+struct BadCase {
+  const char* name;
+  std::string from, to;  // replace `from` in kMinimal by `to`
+  int line;
+  const char* key;
+  const char* what_contains;
+};
+
+TEST(LoadConfig, BrokenFilesNameLineAndKey) {
+  const std::vector<BadCase> cases = {
+      {"typo in a key", "latitude_deg = 45.0", "latitude_deg = 45.0\nlatitud_deg = 1", 3,
+       "site.latitud_deg", "unknown key"},
+      {"missing latitude", "latitude_deg = 45.0", "height_m = 3", 1, "site.latitude_deg",
+       "required"},
+      {"latitude out of range", "latitude_deg = 45.0", "latitude_deg = 95.0", 2,
+       "site.latitude_deg", "-90..90"},
+      {"string for a number", "latitude_deg = 45.0", "latitude_deg = \"45\"", 2,
+       "site.latitude_deg", "expected a number"},
+      {"bad transport", "transport = \"modbus-tcp\"", "transport = \"modbus\"", 5,
+       "table.transport", "not one of"},
+      {"zero axis", "axis = [0, 0, 1]", "axis = [0, 0, 0]", 9, "table.axis.axis", "zero"},
+      {"two components", "axis = [0, 0, 1]", "axis = [0, 1]", 9, "table.axis.axis", "3 components"},
+      {"bad register type", "target = {register = 0, type = \"int32\"}",
+       "target = {register = 0, type = \"int64\"}", 10, "table.axis.target.type", "not one of"},
+      {"target must be holding", "target = {register = 0, type = \"int32\"}",
+       "target = {register = 0, kind = \"input\", type = \"int32\"}", 10, "table.axis.target.kind",
+       "holding"},
+      {"register out of range", "command = {register = 4}", "command = {register = 70000}", 12,
+       "table.axis.command.register", "0..65535"},
+      {"status bit clash", "fault_bit = 1", "fault_bit = 0", 13, "table.axis.status.fault_bit",
+       "differ"},
+      {"missing encoder", "encoder = {register = 0, type = \"int32\"}\n", "", 7,
+       "table.axis.encoder", "required"},
+      {"tcp needs token", "[site]", "[daemon]\napi = \"tcp:0.0.0.0:8650\"\n\n[site]", 1,
+       "daemon.token_file", "required"},
+      {"bad api", "[site]", "[daemon]\napi = \"http://x\"\n\n[site]", 2, "daemon.api",
+       "unix:PATH"},
+      {"missing field quantity", "{quantity = \"gyro_z\", offset = 12, type = \"int16\", scale = 0.001}",
+       "{quantity = \"gyro_x\", offset = 12, type = \"int16\", scale = 0.001}", 19,
+       "imu.serial_frame", "gyro_z"},
+      {"field past checksum", "offset = 12, type = \"int16\", scale", "offset = 13, type = \"int16\", scale",
+       28, "imu.serial_frame.field.offset", "checksum"},
+      {"bad sync", "sync = \"AA55\"", "sync = \"AZ\"", 20, "imu.serial_frame.sync", "hex"},
+      {"syntax error", "length = 15", "length = = 15", 21, "", "TOML syntax"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const LocatedError e = error_of(replace(kMinimal, c.from, c.to));
+    EXPECT_EQ(e.file(), "t.toml");
+    EXPECT_EQ(e.line(), c.line) << e.what();
+    EXPECT_EQ(e.key(), c.key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.what_contains), std::string::npos) << e.what();
+  }
+}
+
+TEST(LoadConfig, CanSignalsAreChecked) {
+  std::string text = example_text();
+  // A 32-bit Intel signal starting at bit 40 runs past byte 8.
+  text = replace(text, "quantity = \"acc_y\"\nframe = 0x101\nstart_bit = 32",
+                 "quantity = \"acc_y\"\nframe = 0x101\nstart_bit = 40");
+  const LocatedError e = error_of(text);
+  EXPECT_EQ(e.key(), "imu.signal.length");
+  EXPECT_NE(std::string(e.what()).find("8 bytes"), std::string::npos);
+
+  std::string dup = replace(example_text(), "quantity = \"gyro_z\"", "quantity = \"gyro_y\"");
+  EXPECT_NE(std::string(error_of(dup).what()).find("gyro_z"), std::string::npos);
+
+  std::string std_id = replace(example_text(), "\nframe = 0x104", "\nframe = 0x800");
+  EXPECT_EQ(error_of(std_id).key(), "imu.signal.frame");
+}
+
+TEST(LoadConfig, UnreadableFileIsALocatedError) {
+  try {
+    calstand::config::load_stand_config("/nonexistent/standd.toml");
+    FAIL();
+  } catch (const LocatedError& e) {
+    EXPECT_EQ(e.file(), "/nonexistent/standd.toml");
+    EXPECT_NE(std::string(e.what()).find("cannot read"), std::string::npos);
+  }
+}
