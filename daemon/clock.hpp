@@ -1,0 +1,13 @@
+#pragma once
+// The daemon's two clocks: CLOCK_MONOTONIC nanoseconds for everything timed (the IMU sources
+// stamp samples on the same clock), and UTC wall time only for the records people read.
+
+#include <cstdint>
+#include <string>
+
+namespace calstand::daemon {
+
+int64_t monotonic_now_ns();
+std::string utc_now_iso();  // "2026-12-12T10:23:45Z"
+
+}  // namespace calstand::daemon

@@ -1,0 +1,112 @@
+#include "daemon/session_result.hpp"
+
+#include <cmath>
+
+#include "calibration/calibrate.hpp"
+#include "formats/result_json.hpp"
+
+#ifndef CALSTAND_VERSION
+#define CALSTAND_VERSION "0.0.0"
+#endif
+
+namespace calstand::daemon {
+
+using calibration::AttitudeSource;
+using calibration::Method;
+
+const char* software_version() { return CALSTAND_VERSION; }
+
+namespace {
+
+calibration::CalibrationResult solve(const calibration::Positions& positions, Method method,
+                                     AttitudeSource angles, const calibration::Site& site) {
+  calibration::SolveOptions opt;
+  opt.method = method;
+  opt.angles = angles;
+  opt.site = site;
+  opt.latitude_known = true;  // standd.toml always gives the site's latitude
+  return calibration::calibrate(positions, opt);
+}
+
+// The parameter-vector index range of a limit group (triad_estimate.hpp's order).
+std::pair<int, int> group_range(const std::string& group) {
+  if (group == "bias") return {0, 3};
+  if (group == "scale_error") return {3, 6};
+  if (group == "nonorthogonality") return {6, 9};
+  return {0, 0};
+}
+
+void judge(const calibration::TriadEstimate& t, const std::string& triad,
+           const std::map<std::string, double>& limits, SolvedSession& out) {
+  for (const auto& [group, limit] : limits) {
+    const auto [lo, hi] = group_range(group);
+    for (int i = lo; i < hi; ++i) {
+      nlohmann::json p = {{"triad", triad}, {"parameter", calibration::kParameterNames[i]},
+                          {"limit", limit}};
+      bool ok = false;
+      if (t.identifiable && t.estimated[i]) {
+        p["value"] = t.theta[i];
+        p["sigma"] = t.sigma[i];
+        ok = std::abs(t.theta[i]) <= limit;
+      } else {
+        p["value"] = nullptr;
+        p["sigma"] = nullptr;
+      }
+      p["pass"] = ok;
+      if (!ok && out.pass) {
+        out.pass = false;
+        out.reason = triad + "." + calibration::kParameterNames[i] +
+                     (t.identifiable && t.estimated[i] ? " outside its limit" : " not estimated");
+      }
+      out.parameters.push_back(p);
+    }
+  }
+}
+
+}  // namespace
+
+SolvedSession solve_session(const calibration::Positions& positions, const StepProgram& program,
+                            const calibration::Site& site) {
+  SolvedSession out;
+  out.parameters = nlohmann::json::array();
+  const auto main = solve(positions, Method::nonlinear, AttitudeSource::encoder, site);
+  out.result = formats::to_json(main);
+  nlohmann::json variants = nlohmann::json::array();
+  for (Method m : {Method::linear, Method::vector}) {
+    for (AttitudeSource a : {AttitudeSource::encoder, AttitudeSource::commanded}) {
+      const auto r = solve(positions, m, a, site);
+      nlohmann::json v = {{"method", formats::method_name(m)},
+                          {"angles", formats::angles_name(a)},
+                          {"accelerometer", formats::triad_to_json(r.accelerometer)},
+                          {"gyroscope", formats::triad_to_json(r.gyroscope)}};
+      variants.push_back(std::move(v));
+    }
+  }
+  out.result["variants"] = std::move(variants);
+  if (auto it = program.limits.find("accelerometer");
+      it != program.limits.end() && program.calibrate_accelerometer)
+    judge(main.accelerometer, "accelerometer", it->second, out);
+  if (auto it = program.limits.find("gyroscope");
+      it != program.limits.end() && program.calibrate_gyroscope)
+    judge(main.gyroscope, "gyroscope", it->second, out);
+  return out;
+}
+
+nlohmann::json make_record(const RecordInfo& i, const nlohmann::json& parameters) {
+  return {{"id", i.id},
+          {"dut", i.dut},
+          {"label", i.label},
+          {"station", i.station},
+          {"software_version", software_version()},
+          {"config_sha256", i.config_sha256},
+          {"plan", i.plan_name},
+          {"started", i.started_utc},
+          {"ended", i.ended_utc},
+          {"outcome", i.outcome},
+          {"reason", i.reason},
+          {"steps_done", i.steps_done},
+          {"steps", i.steps},
+          {"parameters", parameters.is_null() ? nlohmann::json::array() : parameters}};
+}
+
+}  // namespace calstand::daemon

@@ -1,0 +1,520 @@
+#include "daemon/session_runner.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "daemon/clock.hpp"
+#include "daemon/session_result.hpp"
+
+namespace calstand::daemon {
+
+using calibration::kDegToRad;
+
+namespace {
+
+struct Moments {
+  Eigen::Vector3d acc_mean = Eigen::Vector3d::Zero(), gyro_mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acc_sd = Eigen::Vector3d::Zero(), gyro_sd = Eigen::Vector3d::Zero();
+  size_t n = 0;
+};
+
+Moments moments(const std::vector<drivers::ImuSample>& s, size_t begin, size_t end) {
+  Moments m;
+  m.n = end - begin;
+  if (m.n == 0) return m;
+  for (size_t i = begin; i < end; ++i) {
+    m.acc_mean += s[i].acc_mps2;
+    m.gyro_mean += s[i].gyro_radps;
+  }
+  m.acc_mean /= static_cast<double>(m.n);
+  m.gyro_mean /= static_cast<double>(m.n);
+  if (m.n < 2) return m;
+  for (size_t i = begin; i < end; ++i) {
+    m.acc_sd += (s[i].acc_mps2 - m.acc_mean).cwiseAbs2();
+    m.gyro_sd += (s[i].gyro_radps - m.gyro_mean).cwiseAbs2();
+  }
+  m.acc_sd = (m.acc_sd / static_cast<double>(m.n - 1)).cwiseSqrt();
+  m.gyro_sd = (m.gyro_sd / static_cast<double>(m.n - 1)).cwiseSqrt();
+  return m;
+}
+
+// The two halves of the window agree within 5σ of their mean difference (plus a floor for
+// quantised outputs whose sample sd can be 0): the IMU no longer sees the table ring.
+bool halves_agree(const Moments& a, const Moments& b) {
+  constexpr double kAccFloor_mps2 = 2e-3, kGyroFloor_radps = 2e-4;
+  for (int k = 0; k < 3; ++k) {
+    const double acc_tol =
+        5.0 * std::sqrt(a.acc_sd[k] * a.acc_sd[k] / a.n + b.acc_sd[k] * b.acc_sd[k] / b.n) +
+        kAccFloor_mps2;
+    const double gyro_tol = 5.0 * std::sqrt(a.gyro_sd[k] * a.gyro_sd[k] / a.n +
+                                            b.gyro_sd[k] * b.gyro_sd[k] / b.n) +
+                            kGyroFloor_radps;
+    if (std::abs(a.acc_mean[k] - b.acc_mean[k]) > acc_tol) return false;
+    if (std::abs(a.gyro_mean[k] - b.gyro_mean[k]) > gyro_tol) return false;
+  }
+  return true;
+}
+
+// Mean of angle reads that may straddle ±180°: averaged as offsets from the first read.
+double mean_angle_deg(const std::vector<double>& reads) {
+  if (reads.empty()) return 0.0;
+  double sum = 0.0;
+  for (double r : reads) sum += std::remainder(r - reads.front(), 360.0);
+  return reads.front() + sum / static_cast<double>(reads.size());
+}
+
+// The attitude of a prompt step: the stand's attitude turned by the smallest rotation that
+// makes its predicted "up" agree with the measured specific force. The rotation about the
+// vertical stays the stand's: one vector cannot give it, and the scalar method needs no more.
+Eigen::Matrix3d attitude_from_measurement(const Eigen::Matrix3d& A_stand,
+                                          const Eigen::Vector3d& acc_mean) {
+  const Eigen::Vector3d up_pred = A_stand * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_meas = acc_mean.normalized();
+  const Eigen::Vector3d axis = up_pred.cross(up_meas);
+  const double angle = std::atan2(axis.norm(), up_pred.dot(up_meas));
+  if (axis.norm() < 1e-12) {
+    if (angle < 1.0) return A_stand;
+    // Upside down: any perpendicular axis will do.
+    const Eigen::Vector3d perp = up_pred.unitOrthogonal();
+    return calibration::rotation_about(perp, M_PI) * A_stand;
+  }
+  return calibration::rotation_about(axis.normalized(), angle) * A_stand;
+}
+
+nlohmann::json step_summary(const calibration::Position& p) {
+  nlohmann::json enc = nlohmann::json::object();
+  for (const auto& [k, v] : p.enc_deg) enc[k] = v;
+  return {{"index", p.index},
+          {"kind", p.kind == calibration::StepKind::rate_step ? "rate" : "static"},
+          {"samples", p.samples},
+          {"enc_deg", enc},
+          {"acc", {p.acc_mean_mps2.x(), p.acc_mean_mps2.y(), p.acc_mean_mps2.z()}},
+          {"gyro", {p.gyro_mean_radps.x(), p.gyro_mean_radps.y(), p.gyro_mean_radps.z()}}};
+}
+
+}  // namespace
+
+double estimate_remaining_s(const StepProgram& program, int next,
+                            const std::vector<double>& from_deg,
+                            const config::TableConfig& table) {
+  std::vector<double> at = from_deg;
+  at.resize(table.axes.size(), 0.0);
+  double total = 0.0;
+  for (size_t i = static_cast<size_t>(std::max(0, next)); i < program.steps.size(); ++i) {
+    const ProgramStep& s = program.steps[i];
+    double move_s = 0.0;
+    for (size_t a = 0; a < table.axes.size() && a < s.angles_deg.size(); ++a) {
+      if (!s.angles_deg[a]) continue;
+      const double rate = std::max(1.0, table.axes[a].max_rate_dps);
+      move_s = std::max(move_s, std::abs(*s.angles_deg[a] - at[a]) / rate);
+      at[a] = *s.angles_deg[a];
+    }
+    total += move_s + program.settle_s;
+    if (s.kind == ProgramStep::Kind::rate_step && s.rate_dps != 0.0)
+      total += s.revolutions * 360.0 / std::abs(s.rate_dps) + 1.0;  // + spin-up and stop
+    else
+      total += program.dwell_s;
+  }
+  return total;
+}
+
+SessionRunner::SessionRunner(const config::StandConfig& config,
+                             const calibration::StandChain& chain, drivers::TableDriver& table,
+                             SampleBuffer& samples, SessionControl& control, Publish publish,
+                             PublishTable publish_table, RunnerOptions options)
+    : config_(config),
+      chain_(chain),
+      table_(table),
+      samples_(samples),
+      control_(control),
+      publish_(std::move(publish)),
+      publish_table_(std::move(publish_table)),
+      options_(options) {}
+
+void SessionRunner::sleep_poll() {
+  std::this_thread::sleep_for(std::chrono::milliseconds(std::max(1, config_.table.poll_interval_ms)));
+}
+
+void SessionRunner::publish(SessionState state, const std::string& error) {
+  SessionUpdate u;
+  u.id = job_.id;
+  u.state = state;
+  u.step = static_cast<int>(job_.finished.size());
+  u.steps = static_cast<int>(job_.program.steps.size());
+  u.eta_s = is_terminal(state) ? 0.0
+                               : estimate_remaining_s(job_.program, u.step, encoder_deg_,
+                                                      config_.table);
+  u.error = error;
+  u.prompt = state == SessionState::waiting ? prompt_ : "";
+  u.started_utc = job_.started_utc;
+  publish_(u);
+}
+
+void SessionRunner::stop_table(const std::string& why) {
+  auto ok = table_.stop_all();
+  if (!ok) {
+    spdlog::error("session {}: stop after {}: {}", job_.id, why, ok.error().message);
+  } else {
+    spdlog::warn("session {}: table stopped: {}", job_.id, why);
+  }
+}
+
+SessionRunner::MaybeHalt SessionRunner::check_flags() {
+  if (control_.interrupt) return Halt{SessionState::interrupted, "standd is stopping"};
+  if (control_.abort) return Halt{SessionState::aborted, "aborted by request"};
+  return std::nullopt;
+}
+
+SessionRunner::MaybeHalt SessionRunner::poll(drivers::TableState& state) {
+  if (auto h = check_flags()) return h;
+  for (;;) {
+    const int64_t now = monotonic_now_ns();
+    auto hb = table_.service_heartbeat(now);
+    auto read = hb ? table_.read_state() : Result<drivers::TableState>(hb.error());
+    if (read) {
+      consecutive_read_errors_ = 0;
+      state = *read;
+      break;
+    }
+    if (++consecutive_read_errors_ >= options_.max_consecutive_read_errors)
+      return Halt{SessionState::failed, "table link lost: " + read.error().message};
+    spdlog::warn("session {}: table read failed ({}), retrying", job_.id, read.error().message);
+    sleep_poll();
+    if (auto h = check_flags()) return h;
+  }
+  encoder_deg_.resize(state.axes.size());
+  for (size_t i = 0; i < state.axes.size(); ++i) encoder_deg_[i] = state.axes[i].encoder_deg;
+  table_snapshot_.connected = true;
+  table_snapshot_.error.clear();
+  table_snapshot_.state = state;
+  table_snapshot_.modbus_errors = table_.error_count();
+  publish_table_(table_snapshot_);
+  for (size_t i = 0; i < state.axes.size(); ++i) {
+    if (state.axes[i].fault)
+      return Halt{SessionState::failed, "axis " + config_.table.axes[i].name + ": fault bit set"};
+    if (!state.axes[i].interlock_ok && prompt_.empty())
+      return Halt{SessionState::failed,
+                  "axis " + config_.table.axes[i].name + ": interlock open, no motion allowed"};
+  }
+  const int64_t last = samples_.last_sample_t_ns();
+  const double silent_s = static_cast<double>(monotonic_now_ns() - last) * 1e-9;
+  if (last == 0 || silent_s > options_.imu_stall_s)
+    return Halt{SessionState::failed,
+                "IMU stalled: no sample for " + std::to_string(static_cast<int>(silent_s)) + " s"};
+  return std::nullopt;
+}
+
+SessionRunner::MaybeHalt SessionRunner::preflight() {
+  publish(SessionState::homing);
+  if (!table_.connected()) {
+    if (auto ok = table_.connect(); !ok)
+      return Halt{SessionState::failed, "table: " + ok.error().message};
+  }
+  // Give a freshly started IMU a moment to deliver its first samples.
+  const int64_t deadline = monotonic_now_ns() + static_cast<int64_t>(options_.imu_stall_s * 1e9);
+  while (samples_.last_sample_t_ns() == 0 && monotonic_now_ns() < deadline) {
+    if (auto h = check_flags()) return h;
+    sleep_poll();
+  }
+  drivers::TableState state;
+  if (auto h = poll(state)) return h;
+  commanded_deg_ = encoder_deg_;
+  return std::nullopt;
+}
+
+SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<double>& target_deg) {
+  publish(SessionState::moving);
+  drivers::TableState state;
+  if (auto h = poll(state)) return h;  // fault and interlock checked before any command
+  for (size_t i = 0; i < target_deg.size(); ++i) {
+    const auto& ax = config_.table.axes[i];
+    // Soft limits: validated at POST already; checked again here, right before the command.
+    if (target_deg[i] < ax.min_deg || target_deg[i] > ax.max_deg)
+      return Halt{SessionState::failed, "axis " + ax.name + ": target outside soft limits"};
+  }
+  const int64_t t0 = monotonic_now_ns();
+  for (size_t i = 0; i < target_deg.size(); ++i) {
+    if (auto ok = table_.move_to(static_cast<int>(i), target_deg[i]); !ok)
+      return Halt{SessionState::failed, "move " + config_.table.axes[i].name + ": " + ok.error().message};
+    commanded_deg_[i] = target_deg[i];
+  }
+  const int64_t deadline = t0 + static_cast<int64_t>(config_.table.move_timeout_s * 1e9);
+  for (;;) {
+    sleep_poll();
+    if (auto h = poll(state)) return h;
+    if (std::all_of(state.axes.begin(), state.axes.end(), [](auto& a) { return a.in_position; }))
+      break;
+    if (monotonic_now_ns() > deadline)
+      return Halt{SessionState::failed, "move did not reach its target within move_timeout_s"};
+  }
+  const double move_s = static_cast<double>(monotonic_now_ns() - t0) * 1e-9;
+  ++table_snapshot_.moves;
+  table_snapshot_.last_move_s = move_s;
+  table_snapshot_.move_seconds_total += move_s;
+  return std::nullopt;
+}
+
+SessionRunner::MaybeHalt SessionRunner::spin(int axis, double rate_dps) {
+  publish(SessionState::moving);
+  drivers::TableState state;
+  if (auto h = poll(state)) return h;
+  const auto& ax = config_.table.axes[axis];
+  if (std::abs(rate_dps) > ax.max_rate_dps)
+    return Halt{SessionState::failed, "axis " + ax.name + ": rate above max_rate_dps"};
+  if (auto ok = table_.start_rate(axis, rate_dps); !ok)
+    return Halt{SessionState::failed, "spin " + ax.name + ": " + ok.error().message};
+  const int64_t deadline =
+      monotonic_now_ns() + static_cast<int64_t>(config_.table.move_timeout_s * 1e9);
+  for (;;) {
+    sleep_poll();
+    if (auto h = poll(state)) return h;
+    if (state.axes[axis].in_position) return std::nullopt;
+    if (monotonic_now_ns() > deadline)
+      return Halt{SessionState::failed, "axis " + ax.name + " did not reach its rate in time"};
+  }
+}
+
+SessionRunner::MaybeHalt SessionRunner::settle(bool encoders_still) {
+  publish(SessionState::settling);
+  drivers::TableState state;
+  const int64_t t0 = monotonic_now_ns();
+  const int64_t min_end = t0 + static_cast<int64_t>(job_.program.settle_s * 1e9);
+  const int64_t deadline =
+      min_end + static_cast<int64_t>(options_.settle_extra_timeout_s * 1e9);
+  std::vector<double> previous;
+  for (;;) {
+    if (auto h = poll(state)) return h;
+    const int64_t now = monotonic_now_ns();
+    bool still = true;
+    if (encoders_still && !previous.empty())
+      for (size_t i = 0; i < encoder_deg_.size(); ++i)
+        still = still && std::abs(encoder_deg_[i] - previous[i]) <= options_.encoder_stable_deg;
+    if (encoders_still && previous.empty()) still = false;
+    previous = encoder_deg_;
+    if (now >= min_end && still) {
+      const auto w = samples_.window_since(now - static_cast<int64_t>(options_.imu_window_s * 1e9));
+      if (w.size() >= 20 && halves_agree(moments(w, 0, w.size() / 2),
+                                         moments(w, w.size() / 2, w.size())))
+        return std::nullopt;
+    }
+    if (now > deadline)
+      return Halt{SessionState::failed, "the table or the IMU did not settle"};
+    sleep_poll();
+  }
+}
+
+SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s,
+                                                std::vector<std::vector<double>>& encoder_reads,
+                                                std::vector<drivers::ImuSample>& samples,
+                                                int64_t& t0, int64_t& t1) {
+  publish(SessionState::acquiring);
+  drivers::TableState state;
+  samples_.begin_recording();
+  t0 = monotonic_now_ns();
+  const int64_t end = t0 + static_cast<int64_t>(duration_s * 1e9);
+  for (;;) {
+    if (auto h = poll(state)) {
+      samples_.take_recording();
+      return h;
+    }
+    encoder_reads.push_back(encoder_deg_);
+    if (monotonic_now_ns() >= end) break;
+    const auto left_ms = (end - monotonic_now_ns()) / 1'000'000;
+    std::this_thread::sleep_for(std::chrono::milliseconds(
+        std::clamp<int64_t>(left_ms, 0, std::max(1, config_.table.poll_interval_ms))));
+  }
+  t1 = end;
+  // Samples are stamped on arrival; wait a few ms so those stamped before t1 are in.
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  auto all = samples_.take_recording();
+  samples.clear();
+  for (const auto& s : all)
+    if (s.t_ns >= t0 && s.t_ns <= t1) samples.push_back(s);
+  if (samples.size() < 2) return Halt{SessionState::failed, "no IMU samples during the dwell"};
+  return std::nullopt;
+}
+
+SessionRunner::MaybeHalt SessionRunner::wait_confirm(const std::string& prompt) {
+  prompt_ = prompt;
+  const int seen = control_.confirms;
+  publish(SessionState::waiting);
+  drivers::TableState state;
+  while (control_.confirms == seen) {
+    if (auto h = poll(state)) return h;
+    sleep_poll();
+  }
+  prompt_.clear();
+  return std::nullopt;
+}
+
+SessionRunner::MaybeHalt SessionRunner::stop_and_wait_still() {
+  if (auto ok = table_.stop_all(); !ok)
+    return Halt{SessionState::failed, "stop after rate step: " + ok.error().message};
+  drivers::TableState state;
+  std::vector<double> previous;
+  const int64_t deadline =
+      monotonic_now_ns() + static_cast<int64_t>(config_.table.move_timeout_s * 1e9);
+  for (;;) {
+    sleep_poll();
+    if (auto h = poll(state)) return h;
+    bool still = !previous.empty();
+    for (size_t i = 0; still && i < encoder_deg_.size(); ++i)
+      still = std::abs(encoder_deg_[i] - previous[i]) <= options_.encoder_stable_deg;
+    if (still) break;
+    previous = encoder_deg_;
+    if (monotonic_now_ns() > deadline)
+      return Halt{SessionState::failed, "table did not stop after the rate step"};
+  }
+  commanded_deg_ = encoder_deg_;
+  return std::nullopt;
+}
+
+SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& step,
+                                                 calibration::Position& p,
+                                                 std::vector<drivers::ImuSample>& samples) {
+  const size_t n_axes = config_.table.axes.size();
+  std::vector<double> target = commanded_deg_;
+  for (size_t i = 0; i < n_axes && i < step.angles_deg.size(); ++i)
+    if (step.angles_deg[i]) target[i] = *step.angles_deg[i];
+
+  std::vector<std::vector<double>> reads;
+  int64_t t0 = 0, t1 = 0;
+  double duration_s = job_.program.dwell_s;
+  if (step.kind == ProgramStep::Kind::prompt_step) {
+    if (auto h = wait_confirm(step.prompt)) return h;
+    if (auto h = settle(true)) return h;
+  } else {
+    if (auto h = move_to(target)) return h;
+    if (step.kind == ProgramStep::Kind::rate_step) {
+      if (auto h = spin(step.rate_axis, step.rate_dps)) return h;
+      duration_s = step.revolutions * 360.0 / std::abs(step.rate_dps);
+    }
+    if (auto h = settle(step.kind == ProgramStep::Kind::static_step)) return h;
+  }
+  if (auto h = acquire(duration_s, reads, samples, t0, t1)) return h;
+
+  // Encoder angles: the mean of the reads during the dwell; on a rate step the spinning axis
+  // takes its first read (the attitude at the step's start, SPEC §3).
+  std::vector<double> enc(n_axes), cmd = commanded_deg_;
+  for (size_t a = 0; a < n_axes; ++a) {
+    std::vector<double> r;
+    for (const auto& row : reads) r.push_back(row[a]);
+    enc[a] = mean_angle_deg(r);
+  }
+  p = calibration::Position{};
+  p.index = index;
+  if (step.kind == ProgramStep::Kind::rate_step) {
+    const auto ax = static_cast<size_t>(step.rate_axis);
+    enc[ax] = reads.front()[ax];
+    if (!(ax < step.angles_deg.size() && step.angles_deg[ax])) cmd[ax] = enc[ax];
+    p.kind = calibration::StepKind::rate_step;
+    p.rate_body_radps =
+        chain_.spin_axis_body(enc, step.rate_axis) * (step.rate_dps * kDegToRad);
+  }
+  for (size_t a = 0; a < n_axes; ++a) {
+    p.cmd_deg[config_.table.axes[a].name] = cmd[a];
+    p.enc_deg[config_.table.axes[a].name] = enc[a];
+  }
+  const Moments m = moments(samples, 0, samples.size());
+  p.t_start_s = static_cast<double>(t0) * 1e-9;
+  p.t_end_s = static_cast<double>(t1) * 1e-9;
+  p.samples = static_cast<int>(m.n);
+  p.acc_mean_mps2 = m.acc_mean;
+  p.gyro_mean_radps = m.gyro_mean;
+  p.acc_std_mps2 = m.acc_sd;
+  p.gyro_std_radps = m.gyro_sd;
+  if (step.kind == ProgramStep::Kind::prompt_step) {
+    const Eigen::Matrix3d A = attitude_from_measurement(chain_.dcm(enc), m.acc_mean);
+    p.q_encoder = calibration::quaternion_from_dcm(A);
+    p.q_commanded = p.q_encoder;
+  } else {
+    p.q_encoder = chain_.attitude(enc);
+    p.q_commanded = chain_.attitude(cmd);
+  }
+  if (step.kind == ProgramStep::Kind::rate_step) {
+    if (auto h = stop_and_wait_still()) return h;
+  }
+  return std::nullopt;
+}
+
+SessionState SessionRunner::finish(const Halt& halt) {
+  if (halt.state != SessionState::done) stop_table(halt.reason);
+  if (halt.state == SessionState::failed || halt.state == SessionState::aborted) {
+    RecordInfo info{job_.id, job_.dut, job_.label, job_.station, job_.config_sha256,
+                    job_.program.name, job_.started_utc, utc_now_iso(),
+                    halt.state == SessionState::aborted ? "aborted" : "error", halt.reason,
+                    static_cast<int>(job_.finished.size()),
+                    static_cast<int>(job_.program.steps.size())};
+    if (auto ok = job_.dir.write_json("record.json", make_record(info, nullptr)); !ok)
+      spdlog::error("session {}: {}", job_.id, ok.error().message);
+  }
+  if (halt.state != SessionState::done) spdlog::warn("session {}: {}: {}", job_.id, to_string(halt.state), halt.reason);
+  publish(halt.state, halt.state == SessionState::done ? "" : halt.reason);
+  return halt.state;
+}
+
+SessionState SessionRunner::run(SessionJob job) {
+  job_ = std::move(job);
+  prompt_.clear();
+  consecutive_read_errors_ = 0;
+  try {
+    if (auto h = preflight()) return finish(*h);
+    std::vector<std::string> names = chain_.axis_names();
+    for (size_t i = job_.finished.size(); i < job_.program.steps.size(); ++i) {
+      calibration::Position p;
+      std::vector<drivers::ImuSample> samples;
+      if (auto h = run_step(static_cast<int>(i), job_.program.steps[i], p, samples))
+        return finish(*h);
+      auto all = job_.finished;
+      all.push_back(p);
+      if (auto ok = job_.dir.write_step(static_cast<int>(i), samples, all, names); !ok)
+        return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
+      job_.finished = std::move(all);
+      SessionUpdate u;
+      u.id = job_.id;
+      u.state = SessionState::acquiring;
+      u.step = static_cast<int>(job_.finished.size());
+      u.steps = static_cast<int>(job_.program.steps.size());
+      u.eta_s = estimate_remaining_s(job_.program, u.step, encoder_deg_, config_.table);
+      u.step_row = step_summary(p);
+      u.started_utc = job_.started_utc;
+      publish_(u);
+    }
+    if (auto h = check_flags()) return finish(*h);
+    publish(SessionState::solving);
+    SolvedSession solved;
+    try {
+      solved = solve_session(job_.finished, job_.program, config_.site);
+    } catch (const std::exception& e) {
+      return finish(Halt{SessionState::failed, std::string("solve: ") + e.what()});
+    }
+    RecordInfo info{job_.id, job_.dut, job_.label, job_.station, job_.config_sha256,
+                    job_.program.name, job_.started_utc, utc_now_iso(),
+                    solved.pass ? "pass" : "fail", solved.reason,
+                    static_cast<int>(job_.finished.size()),
+                    static_cast<int>(job_.program.steps.size())};
+    if (auto ok = job_.dir.write_json("result.json", solved.result); !ok)
+      return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
+    const auto record = make_record(info, solved.parameters);
+    if (auto ok = job_.dir.write_json("record.json", record); !ok)
+      return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
+    SessionUpdate u;
+    u.id = job_.id;
+    u.state = SessionState::done;
+    u.step = u.steps = static_cast<int>(job_.program.steps.size());
+    u.summary = nlohmann::json{{"outcome", info.outcome}, {"reason", info.reason}};
+    u.started_utc = job_.started_utc;
+    u.ended_utc = info.ended_utc;
+    publish_(u);
+    return SessionState::done;
+  } catch (const std::exception& e) {
+    // Nothing below should throw; if it does, the table still stops.
+    return finish(Halt{SessionState::failed, std::string("internal error: ") + e.what()});
+  }
+}
+
+}  // namespace calstand::daemon

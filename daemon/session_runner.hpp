@@ -1,0 +1,106 @@
+#pragma once
+// SessionRunner: executes one session's steps on the table thread (the thread that owns the
+// TableDriver), from its first unfinished step to the end, and never throws.
+//
+// For each step: check soft limits and the interlock, command the move (or the spin), wait for
+// in_position (move_timeout_s), settle (at least settle_s, then encoder stable and the IMU's
+// window means steady), acquire for the dwell (whole revolutions on a rate step) while reading
+// the encoders, then write the step durably before the next move. Prompt steps wait for
+// confirm. At the end: solve, judge, write result.json and record.json.
+// Every wait polls the table at poll_interval_ms, services the heartbeat, and checks abort,
+// interrupt (SIGTERM), the fault bits, the interlock, the table link and the IMU stream; any of
+// them stops the table (stop_all) before the session leaves the step.
+// Updates go out through `publish` (the caller posts them to the io_context).
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "calibration/position.hpp"
+#include "calibration/stand_chain.hpp"
+#include "config/stand_config.hpp"
+#include "daemon/sample_buffer.hpp"
+#include "daemon/session_control.hpp"
+#include "daemon/session_dir.hpp"
+#include "daemon/step_program.hpp"
+#include "drivers/table_driver.hpp"
+
+namespace calstand::daemon {
+
+struct RunnerOptions {
+  double imu_stall_s = 2.0;             // no sample for this long → stop, fail
+  double encoder_stable_deg = 0.01;     // change between two polls that counts as still
+  double imu_window_s = 0.5;            // window judged for IMU settling
+  double settle_extra_timeout_s = 30.0; // beyond settle_s before the step fails as unsettled
+  int max_consecutive_read_errors = 3;  // a single failed read is retried; this many = link lost
+};
+
+struct SessionJob {
+  std::string id, dut, label, station, config_sha256;
+  std::string started_utc;  // kept across resume
+  StepProgram program;
+  calibration::Positions finished;  // steps already on disk (resume)
+  SessionDir dir{""};
+};
+
+class SessionRunner {
+ public:
+  using Publish = std::function<void(const SessionUpdate&)>;
+  using PublishTable = std::function<void(const TableSnapshot&)>;
+
+  SessionRunner(const config::StandConfig& config, const calibration::StandChain& chain,
+                drivers::TableDriver& table, SampleBuffer& samples, SessionControl& control,
+                Publish publish, PublishTable publish_table, RunnerOptions options = {});
+
+  // Runs to a terminal state and returns it. Never throws.
+  SessionState run(SessionJob job);
+
+ private:
+  struct Halt {
+    SessionState state;
+    std::string reason;
+  };
+  using MaybeHalt = std::optional<Halt>;
+
+  MaybeHalt preflight();
+  MaybeHalt run_step(int index, const ProgramStep& step, calibration::Position& out,
+                     std::vector<drivers::ImuSample>& samples);
+  MaybeHalt move_to(const std::vector<double>& target_deg);
+  MaybeHalt spin(int axis, double rate_dps);
+  MaybeHalt settle(bool encoders_still);
+  MaybeHalt acquire(double duration_s, std::vector<std::vector<double>>& encoder_reads,
+                    std::vector<drivers::ImuSample>& samples, int64_t& t0, int64_t& t1);
+  MaybeHalt wait_confirm(const std::string& prompt);
+  MaybeHalt stop_and_wait_still();
+  // One poll: heartbeat, read, safety checks. `state` is filled on success.
+  MaybeHalt poll(drivers::TableState& state);
+  MaybeHalt check_flags();
+  void sleep_poll();
+  void stop_table(const std::string& why);
+  void publish(SessionState state, const std::string& error = {});
+  double eta_s(int next_step) const;
+  SessionState finish(const Halt& halt);
+
+  const config::StandConfig& config_;
+  const calibration::StandChain& chain_;
+  drivers::TableDriver& table_;
+  SampleBuffer& samples_;
+  SessionControl& control_;
+  Publish publish_;
+  PublishTable publish_table_;
+  RunnerOptions options_;
+
+  SessionJob job_;
+  std::vector<double> commanded_deg_;  // last commanded angle per axis
+  std::vector<double> encoder_deg_;    // last read
+  int consecutive_read_errors_ = 0;
+  std::string prompt_;
+  TableSnapshot table_snapshot_;
+};
+
+// Seconds the rest of the program (from step `next`) should take on this stand, moving at
+// each axis's max_rate_dps from `from_deg`; prompt steps count only their settle and dwell.
+double estimate_remaining_s(const StepProgram& program, int next,
+                            const std::vector<double>& from_deg, const config::TableConfig& table);
+
+}  // namespace calstand::daemon

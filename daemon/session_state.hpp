@@ -1,0 +1,23 @@
+#pragma once
+// The states of a calibration session (SPEC §7) and what may follow what.
+//   queued → homing → (moving → settling → acquiring | waiting → settling → acquiring)* →
+//   solving → done; any non-terminal state → failed | aborted | interrupted.
+// interrupted (daemon stopped or crashed mid-session) is the one terminal-looking state that
+// can be left again: resume → queued.
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace calstand::daemon {
+
+enum class SessionState {
+  queued, homing, moving, settling, acquiring, waiting, solving, done, failed, aborted, interrupted
+};
+
+std::string_view to_string(SessionState s);
+std::optional<SessionState> session_state_from_string(std::string_view s);
+// done, failed, aborted, interrupted: no thread works on the session.
+bool is_terminal(SessionState s);
+
+}  // namespace calstand::daemon

@@ -1,0 +1,143 @@
+#include "daemon/session_store.hpp"
+
+namespace calstand::daemon {
+
+namespace {
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS sessions (
+  id TEXT PRIMARY KEY,
+  state TEXT NOT NULL,
+  step INTEGER NOT NULL,
+  steps INTEGER NOT NULL,
+  plan_name TEXT NOT NULL,
+  dut TEXT NOT NULL,
+  label TEXT NOT NULL,
+  error TEXT NOT NULL,
+  created_utc TEXT NOT NULL,
+  started_utc TEXT NOT NULL,
+  ended_utc TEXT NOT NULL,
+  summary TEXT NOT NULL
+);
+)sql";
+
+Error sql_error(sqlite3* db, const std::string& what) {
+  return Error{"standd.db: " + what + ": " + sqlite3_errmsg(db)};
+}
+
+// A prepared statement that finalizes itself.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) { sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  sqlite3_stmt* get() const { return stmt_; }
+  void bind(int i, const std::string& s) {
+    sqlite3_bind_text(stmt_, i, s.c_str(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
+  }
+  void bind(int i, int v) { sqlite3_bind_int(stmt_, i, v); }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+std::string text(sqlite3_stmt* s, int col) {
+  const auto* p = sqlite3_column_text(s, col);
+  return p ? reinterpret_cast<const char*>(p) : "";
+}
+
+SessionRow row_from(sqlite3_stmt* s) {
+  SessionRow r;
+  r.id = text(s, 0);
+  r.state = session_state_from_string(text(s, 1)).value_or(SessionState::interrupted);
+  r.step = sqlite3_column_int(s, 2);
+  r.steps = sqlite3_column_int(s, 3);
+  r.plan_name = text(s, 4);
+  r.dut = text(s, 5);
+  r.label = text(s, 6);
+  r.error = text(s, 7);
+  r.created_utc = text(s, 8);
+  r.started_utc = text(s, 9);
+  r.ended_utc = text(s, 10);
+  r.summary_json = text(s, 11);
+  return r;
+}
+
+constexpr const char* kColumns =
+    "id, state, step, steps, plan_name, dut, label, error, created_utc, started_utc, "
+    "ended_utc, summary";
+}  // namespace
+
+Result<SessionStore> SessionStore::open(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
+    Error e = sql_error(db, "open " + path);
+    sqlite3_close(db);
+    return e;
+  }
+  SessionStore store(db);
+  sqlite3_busy_timeout(db, 2000);
+  // WAL + synchronous=FULL: a committed state change survives power loss.
+  for (const char* sql : {"PRAGMA journal_mode=WAL;", "PRAGMA synchronous=FULL;", kSchema}) {
+    char* msg = nullptr;
+    if (sqlite3_exec(db, sql, nullptr, nullptr, &msg) != SQLITE_OK) {
+      Error e{"standd.db: " + std::string(msg ? msg : "error")};
+      sqlite3_free(msg);
+      return e;
+    }
+  }
+  return store;
+}
+
+SessionStore::~SessionStore() {
+  if (db_) sqlite3_close(db_);
+}
+
+Result<void> SessionStore::upsert(const SessionRow& r) {
+  Statement st(db_,
+               "INSERT INTO sessions (id, state, step, steps, plan_name, dut, label, error, "
+               "created_utc, started_utc, ended_utc, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?) "
+               "ON CONFLICT(id) DO UPDATE SET state=excluded.state, step=excluded.step, "
+               "steps=excluded.steps, error=excluded.error, started_utc=excluded.started_utc, "
+               "ended_utc=excluded.ended_utc, summary=excluded.summary;");
+  if (!st.get()) return sql_error(db_, "prepare upsert");
+  st.bind(1, r.id);
+  st.bind(2, std::string(to_string(r.state)));
+  st.bind(3, r.step);
+  st.bind(4, r.steps);
+  st.bind(5, r.plan_name);
+  st.bind(6, r.dut);
+  st.bind(7, r.label);
+  st.bind(8, r.error);
+  st.bind(9, r.created_utc);
+  st.bind(10, r.started_utc);
+  st.bind(11, r.ended_utc);
+  st.bind(12, r.summary_json);
+  if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "upsert " + r.id);
+  return success();
+}
+
+Result<std::vector<SessionRow>> SessionStore::list() const {
+  const std::string sql = std::string("SELECT ") + kColumns + " FROM sessions ORDER BY created_utc, id;";
+  Statement st(db_, sql.c_str());
+  if (!st.get()) return sql_error(db_, "prepare list");
+  std::vector<SessionRow> out;
+  int rc;
+  while ((rc = sqlite3_step(st.get())) == SQLITE_ROW) out.push_back(row_from(st.get()));
+  if (rc != SQLITE_DONE) return sql_error(db_, "list");
+  return out;
+}
+
+Result<std::optional<SessionRow>> SessionStore::get(const std::string& id) const {
+  const std::string sql = std::string("SELECT ") + kColumns + " FROM sessions WHERE id = ?;";
+  Statement st(db_, sql.c_str());
+  if (!st.get()) return sql_error(db_, "prepare get");
+  st.bind(1, id);
+  const int rc = sqlite3_step(st.get());
+  if (rc == SQLITE_ROW) return std::optional<SessionRow>(row_from(st.get()));
+  if (rc != SQLITE_DONE) return sql_error(db_, "get " + id);
+  return std::optional<SessionRow>();
+}
+
+}  // namespace calstand::daemon

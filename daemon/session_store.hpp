@@ -1,0 +1,52 @@
+#pragma once
+// SessionStore: the SQLite index of sessions, state_dir/standd.db (SPEC §7). WAL journal so
+// that readers never wait for the writer and a crash loses at most the last transaction; the
+// session directory stays the source of truth for the data (positions.csv, record.json), the
+// index only says which sessions exist, their state and a summary. Used from the io_context
+// thread only (one connection, no sharing).
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/result.hpp"
+#include "daemon/session_state.hpp"
+
+namespace calstand::daemon {
+
+struct SessionRow {
+  std::string id;
+  SessionState state = SessionState::queued;
+  int step = 0;   // finished steps
+  int steps = 0;  // steps in the plan
+  std::string plan_name;
+  std::string dut;
+  std::string label;
+  std::string error;
+  std::string created_utc;  // ISO 8601
+  std::string started_utc;
+  std::string ended_utc;
+  std::string summary_json = "{}";  // outcome and headline figures once solved
+};
+
+class SessionStore {
+ public:
+  static Result<SessionStore> open(const std::string& path);
+  SessionStore(SessionStore&& other) noexcept : db_(other.db_) { other.db_ = nullptr; }
+  SessionStore& operator=(SessionStore&&) = delete;
+  SessionStore(const SessionStore&) = delete;
+  ~SessionStore();
+
+  Result<void> upsert(const SessionRow& row);
+  Result<std::vector<SessionRow>> list() const;  // oldest first
+  Result<std::optional<SessionRow>> get(const std::string& id) const;
+
+ private:
+  explicit SessionStore(sqlite3* db) : db_(db) {}
+  sqlite3* db_;
+};
+
+}  // namespace calstand::daemon

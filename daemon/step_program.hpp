@@ -1,0 +1,36 @@
+#pragma once
+// StepProgram: a plan resolved against this stand, what the session engine executes.
+// Axis names are turned into indices in config order (outermost first) once, when the
+// session is created, so the table thread never looks a name up and never meets an unknown
+// axis. A static step's axis without an angle stays where the previous step left it.
+// Limits are kept as in the plan: triad → parameter group → absolute limit (SI).
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace calstand::daemon {
+
+struct ProgramStep {
+  enum class Kind { static_step, rate_step, prompt_step };
+  Kind kind = Kind::static_step;
+  std::vector<std::optional<double>> angles_deg;  // per config axis
+  int rate_axis = -1;                             // rate steps
+  double rate_dps = 0.0;
+  double revolutions = 0.0;
+  std::string prompt;                             // prompt steps
+};
+
+struct StepProgram {
+  std::string name;
+  double settle_s = 2.0;
+  double dwell_s = 10.0;
+  std::vector<ProgramStep> steps;
+  // "accelerometer" | "gyroscope" → "bias" | "scale_error" | "nonorthogonality" → limit.
+  std::map<std::string, std::map<std::string, double>> limits;
+  bool calibrate_accelerometer = true;
+  bool calibrate_gyroscope = true;
+};
+
+}  // namespace calstand::daemon

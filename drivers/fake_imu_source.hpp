@@ -1,0 +1,46 @@
+#pragma once
+// FakeImuSource: an ImuSource that samples a FakeStand at a fixed rate on the io_context (a
+// steady_timer), with an injected stall (no samples after the Nth) for the daemon's stall
+// detection. Timestamps are CLOCK_MONOTONIC like the real sources.
+
+#include <boost/asio/steady_timer.hpp>
+#include <memory>
+#include <optional>
+
+#include "drivers/fake_stand.hpp"
+#include "drivers/imu_source.hpp"
+
+namespace calstand::drivers {
+
+struct FakeImuOptions {
+  double rate_hz = 200.0;
+  std::optional<uint64_t> stall_after_samples;
+  bool fail_start = false;
+};
+
+class FakeImuSource final : public ImuSource {
+ public:
+  FakeImuSource(std::shared_ptr<FakeStand> stand, FakeImuOptions options = {});
+  ~FakeImuSource() override;
+
+  Result<void> start(boost::asio::io_context& io, SampleHandler on_sample,
+                     ErrorHandler on_error) override;
+  void stop() override;
+  ImuStats stats() const override { return stats_; }
+  std::string describe() const override { return "fake imu"; }
+
+ private:
+  void arm();
+  void tick();
+
+  std::shared_ptr<FakeStand> stand_;
+  FakeImuOptions options_;
+  std::unique_ptr<boost::asio::steady_timer> timer_;
+  SampleHandler on_sample_;
+  ErrorHandler on_error_;
+  ImuStats stats_;
+  int64_t next_ns_ = 0;
+  bool running_ = false;
+};
+
+}  // namespace calstand::drivers

@@ -1,0 +1,87 @@
+#pragma once
+// FakeStand: the physics of an in-process rotary table with an IMU on it, shared by
+// FakeTableDriver (called from the daemon's table thread) and FakeImuSource (on the
+// io_context thread), so that tests drive the unmodified session engine without sockets.
+//
+// Truth model (SPEC §2): A = A_mount · A_n(θ_n) · … · A_1(θ_1) · A_base with A_i(θ) = R(axis_i, θ)ᵀ,
+// computed here independently of calibration/stand_chain so that a test compares the daemon's
+// kinematics against a second implementation. IMU: y = (I + M) x + B + white noise, with
+// x = A · [0, 0, g] for the accelerometer and x = A · Ω_enu + ω_table_body for the gyroscope.
+// Axes move at max_rate_dps (rate steps reach their rate after spinup_s); in_position reads 1
+// once an axis holds its target (or turns at its rate). Time is CLOCK_MONOTONIC nanoseconds.
+// Thread-safe: every public member locks one mutex.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <mutex>
+#include <random>
+#include <vector>
+
+#include "config/stand_config.hpp"
+
+namespace calstand::drivers {
+
+struct FakeTriadTruth {
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();  // y = (I + M) x + B
+  Eigen::Vector3d B = Eigen::Vector3d::Zero();
+  double noise_sd = 0.0;  // white noise per sample, SI units
+};
+
+struct FakeStandTruth {
+  FakeTriadTruth acc, gyro;
+  std::vector<double> angle_bias_deg;  // true angle = commanded + bias (per axis), encoder reads true
+  double spinup_s = 0.05;
+  uint64_t seed = 1;
+};
+
+struct FakeAxisReading {
+  double angle_deg = 0.0;
+  double rate_dps = 0.0;
+  bool in_position = true;
+};
+
+class FakeStand {
+ public:
+  FakeStand(const config::StandConfig& config, FakeStandTruth truth);
+
+  void command_move(int axis, double target_deg, int64_t now_ns);
+  void command_rate(int axis, double rate_dps, int64_t now_ns);
+  void command_stop(int axis, int64_t now_ns);
+  std::vector<FakeAxisReading> read(int64_t now_ns);
+
+  // One IMU sample at now_ns (advances the physics and the noise generator).
+  void imu_sample(int64_t now_ns, Eigen::Vector3d& acc_mps2, Eigen::Vector3d& gyro_radps);
+
+  // The body attitude (ENU → body) and table rate in body axes for true angles/rates.
+  Eigen::Matrix3d attitude(const std::vector<double>& angles_deg) const;
+  Eigen::Vector3d table_rate_body_radps(const std::vector<double>& angles_deg,
+                                        const std::vector<double>& rates_dps) const;
+
+  const FakeStandTruth& truth() const { return truth_; }
+  double gravity_mps2() const { return g_mps2_; }
+
+ private:
+  enum class Mode { hold, moving, spinning };
+  struct Axis {
+    Mode mode = Mode::hold;
+    double angle_deg = 0.0;  // true angle
+    double target_deg = 0.0;
+    double rate_dps = 0.0;
+    double max_rate_dps = 30.0;
+    int64_t spin_since_ns = 0;
+  };
+  void advance(int64_t now_ns);  // caller holds mutex_
+
+  config::StandConfig config_;
+  FakeStandTruth truth_;
+  double g_mps2_;
+  std::mutex mutex_;
+  std::vector<Axis> axes_;
+  int64_t t_ns_ = -1;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+int64_t monotonic_now_ns();
+
+}  // namespace calstand::drivers

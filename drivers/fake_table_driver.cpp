@@ -1,0 +1,95 @@
+#include "drivers/fake_table_driver.hpp"
+
+#include <cmath>
+
+namespace calstand::drivers {
+
+FakeTableDriver::FakeTableDriver(const config::TableConfig& config,
+                                 std::shared_ptr<FakeStand> stand, FakeTableFaults faults)
+    : config_(config),
+      stand_(std::move(stand)),
+      faults_(faults),
+      interlock_open_(faults.interlock_open) {}
+
+Result<void> FakeTableDriver::connect() {
+  if (faults_.fail_connect) {
+    ++errors_;
+    return Error{"fake table: connection refused"};
+  }
+  connected_ = true;
+  return success();
+}
+
+void FakeTableDriver::disconnect() { connected_ = false; }
+
+Result<void> FakeTableDriver::link_check() {
+  if (!connected_) return Error{"fake table: not connected"};
+  if (link_lost_) {
+    ++errors_;
+    return Error{"fake table: link lost (injected)"};
+  }
+  return success();
+}
+
+Result<TableState> FakeTableDriver::read_state() {
+  const uint64_t n = ++reads_;
+  if (faults_.link_lost_at && n >= *faults_.link_lost_at) link_lost_ = true;
+  if (auto ok = link_check(); !ok) return ok.error();
+  if (faults_.fail_read_at && n == *faults_.fail_read_at) {
+    ++errors_;
+    return Error{"fake table: read timed out (injected at read " + std::to_string(n) + ")"};
+  }
+  TableState state;
+  const auto readings = stand_->read(monotonic_now_ns());
+  for (size_t i = 0; i < readings.size(); ++i) {
+    AxisState a;
+    a.encoder_deg = readings[i].angle_deg;
+    a.in_position = readings[i].in_position;
+    a.fault = i == 0 && faults_.fault_bit_at && n >= *faults_.fault_bit_at;
+    a.interlock_ok = !(i == 0 && interlock_open_);
+    a.status_raw = static_cast<uint16_t>((a.in_position ? 1u : 0u) | (a.fault ? 2u : 0u) |
+                                         (a.interlock_ok ? 4u : 0u));
+    state.axes.push_back(a);
+  }
+  return state;
+}
+
+Result<void> FakeTableDriver::move_to(int axis, double angle_deg) {
+  if (auto ok = link_check(); !ok) return ok.error();
+  if (axis < 0 || axis >= static_cast<int>(config_.axes.size()))
+    return Error{"fake table: no axis " + std::to_string(axis)};
+  ++moves_;
+  stand_->command_move(axis, angle_deg, monotonic_now_ns());
+  return success();
+}
+
+Result<void> FakeTableDriver::start_rate(int axis, double rate_dps) {
+  if (auto ok = link_check(); !ok) return ok.error();
+  if (axis < 0 || axis >= static_cast<int>(config_.axes.size()))
+    return Error{"fake table: no axis " + std::to_string(axis)};
+  ++moves_;
+  stand_->command_rate(axis, rate_dps, monotonic_now_ns());
+  return success();
+}
+
+Result<void> FakeTableDriver::stop_all() {
+  ++stops_;
+  // A real drive brakes even if our link is gone only when its watchdog fires; the fake
+  // models the command reaching the drive whenever the link is up.
+  if (auto ok = link_check(); !ok) return ok.error();
+  for (size_t i = 0; i < config_.axes.size(); ++i)
+    stand_->command_stop(static_cast<int>(i), monotonic_now_ns());
+  return success();
+}
+
+Result<void> FakeTableDriver::service_heartbeat(int64_t now_ns) {
+  if (!config_.heartbeat) return success();
+  if (now_ns - last_heartbeat_ns_ < int64_t{config_.heartbeat->period_ms} * 1'000'000)
+    return success();
+  if (auto ok = link_check(); !ok) return ok.error();
+  last_heartbeat_ns_ = now_ns;
+  ++heartbeats_;
+  return success();
+}
+
+}  // namespace calstand::drivers
