@@ -1,0 +1,170 @@
+#include "sim_stand/axis_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim_stand/random_streams.hpp"
+
+namespace calstand::sim {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double approach(double v, double target, double max_step) {
+  if (v < target) return std::min(target, v + max_step);
+  return std::max(target, v - max_step);
+}
+
+double wrap180(double deg) {
+  double w = std::fmod(deg + 180.0, 360.0);
+  if (w < 0) w += 360.0;
+  return w - 180.0;
+}
+
+}  // namespace
+
+AxisModel::AxisModel(AxisParams params, uint64_t seed, int axis_index)
+    : p_(std::move(params)),
+      move_rng_(make_stream(seed, StreamId::axis_move_error, static_cast<uint64_t>(axis_index))),
+      encoder_rng_(
+          make_stream(seed, StreamId::axis_encoder_noise, static_cast<uint64_t>(axis_index))) {
+  // Powered up holding commanded 0: the true angle is off by the bias alone.
+  pos_deg_ = goal_deg_ = p_.bias_deg;
+}
+
+bool AxisModel::command_move(double target_deg) {
+  if (fault_) return false;
+  if (!(target_deg >= p_.min_deg && target_deg <= p_.max_deg)) {
+    raise_fault();
+    return false;
+  }
+  ++moves_;
+  commanded_deg_ = target_deg;
+  double goal = target_deg + p_.bias_deg + p_.random_deg * standard_normal(move_rng_);
+  if (continuous()) goal += 360.0 * std::round((pos_deg_ - goal) / 360.0);
+  if (p_.never_in_position) {
+    // Stops short: far enough outside the tolerance that no rounding hides it.
+    const double dir = goal >= pos_deg_ ? 1.0 : -1.0;
+    goal -= dir * std::max(0.05, 50.0 * p_.position_tolerance_deg);
+  }
+  move_start_deg_ = pos_deg_;
+  goal_deg_ = goal;
+  fault_pending_ = p_.fault_on_move > 0 && moves_ == p_.fault_on_move;
+  ring_amp_deg_ = 0.0;
+  mode_ = Mode::move;
+  return true;
+}
+
+bool AxisModel::command_rate(double rate_dps) {
+  if (fault_) return false;
+  if (!(std::abs(rate_dps) <= p_.max_rate_dps)) {
+    raise_fault();
+    return false;
+  }
+  rate_cmd_dps_ = rate_dps;
+  ring_amp_deg_ = 0.0;
+  mode_ = Mode::rate;
+  return true;
+}
+
+void AxisModel::command_stop() {
+  fault_ = false;
+  fault_pending_ = false;
+  if (mode_ != Mode::hold) mode_ = Mode::braking;
+}
+
+void AxisModel::raise_fault() {
+  fault_ = true;
+  fault_pending_ = false;
+  if (mode_ != Mode::hold) mode_ = Mode::braking;
+}
+
+void AxisModel::step(double dt_s) {
+  const double a = p_.max_accel_dps2;
+  switch (mode_) {
+    case Mode::hold:
+      ring_t_s_ += dt_s;
+      break;
+    case Mode::move: {
+      const double e = goal_deg_ - pos_deg_;
+      // The fastest speed from which the axis can still brake to the goal, never more than
+      // the distance left in one step (so the last step lands on the goal exactly).
+      const double v_des = std::copysign(
+          std::min({p_.max_rate_dps, std::sqrt(2.0 * a * std::abs(e)), std::abs(e) / dt_s}), e);
+      vel_dps_ = approach(vel_dps_, v_des, a * dt_s);
+      pos_deg_ += vel_dps_ * dt_s;
+      if (fault_pending_ &&
+          std::abs(pos_deg_ - move_start_deg_) >= 0.5 * std::abs(goal_deg_ - move_start_deg_)) {
+        raise_fault();
+        break;
+      }
+      if (std::abs(goal_deg_ - pos_deg_) < 1e-9 && std::abs(vel_dps_) <= a * dt_s) {
+        const double dir = goal_deg_ >= move_start_deg_ ? 1.0 : -1.0;
+        pos_deg_ = goal_deg_;
+        vel_dps_ = 0.0;
+        ring_amp_deg_ = dir * p_.settle_overshoot_deg;
+        ring_t_s_ = 0.0;
+        mode_ = Mode::hold;
+      }
+      break;
+    }
+    case Mode::rate:
+      vel_dps_ = approach(vel_dps_, rate_cmd_dps_, a * dt_s);
+      pos_deg_ += vel_dps_ * dt_s;
+      break;
+    case Mode::braking:
+      vel_dps_ = approach(vel_dps_, 0.0, a * dt_s);
+      pos_deg_ += vel_dps_ * dt_s;
+      if (vel_dps_ == 0.0) {
+        goal_deg_ = pos_deg_;
+        ring_amp_deg_ = 0.0;
+        mode_ = Mode::hold;
+      }
+      break;
+  }
+  // Keep a continuous axis's position bounded without changing the attitude.
+  if (continuous() && std::abs(pos_deg_) > 720.0 && mode_ != Mode::move) {
+    const double turns = 360.0 * std::trunc(pos_deg_ / 360.0);
+    pos_deg_ -= turns;
+    goal_deg_ -= turns;
+  }
+}
+
+double AxisModel::ring_envelope_deg() const {
+  if (mode_ != Mode::hold || ring_amp_deg_ == 0.0) return 0.0;
+  return std::abs(ring_amp_deg_) * std::exp(-ring_t_s_ / p_.settle_tau_s);
+}
+
+double AxisModel::true_angle_deg() const {
+  if (mode_ != Mode::hold || ring_amp_deg_ == 0.0) return pos_deg_;
+  const double w = 2 * kPi * p_.settle_freq_hz;
+  return pos_deg_ +
+         ring_amp_deg_ * std::exp(-ring_t_s_ / p_.settle_tau_s) * std::cos(w * ring_t_s_);
+}
+
+double AxisModel::true_rate_dps() const {
+  if (mode_ != Mode::hold || ring_amp_deg_ == 0.0) return vel_dps_;
+  const double w = 2 * kPi * p_.settle_freq_hz;
+  const double env = ring_amp_deg_ * std::exp(-ring_t_s_ / p_.settle_tau_s);
+  return env * (-std::cos(w * ring_t_s_) / p_.settle_tau_s - w * std::sin(w * ring_t_s_));
+}
+
+double AxisModel::encoder_deg() {
+  const double noise = p_.encoder_noise_deg * standard_normal(encoder_rng_);
+  const double angle = true_angle_deg() + noise;
+  return continuous() ? wrap180(angle) : angle;
+}
+
+bool AxisModel::in_position() const {
+  if (fault_ || (p_.never_in_position && mode_ != Mode::rate)) return false;
+  switch (mode_) {
+    case Mode::hold:
+      return ring_envelope_deg() <= p_.position_tolerance_deg;
+    case Mode::rate:
+      return std::abs(vel_dps_ - rate_cmd_dps_) <= p_.rate_tolerance_dps;
+    default:
+      return false;
+  }
+}
+
+}  // namespace calstand::sim
