@@ -31,6 +31,12 @@ StandChain::StandChain(std::vector<StandAxisGeometry> axes, const Eigen::Vector3
   }
 }
 
+StandChain StandChain::with_mount(const Eigen::Vector3d& mount_ek_deg) const {
+  StandChain out = *this;
+  out.A_mount_ = dcm_from_euler_krylov_deg(mount_ek_deg);
+  return out;
+}
+
 std::vector<std::string> StandChain::axis_names() const {
   std::vector<std::string> out;
   for (const auto& a : axes_) out.push_back(a.name);

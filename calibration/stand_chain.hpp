@@ -42,6 +42,9 @@ class StandChain {
   int axis_index(const std::string& name) const;
   const Eigen::Vector3d& axis_vector(int i) const { return axes_.at(i).axis; }
 
+  // The same stand with the IMU remounted (a prompt step of a plan).
+  StandChain with_mount(const Eigen::Vector3d& mount_ek_deg) const;
+
   const Eigen::Matrix3d& base_dcm() const { return A_base_; }
   const Eigen::Matrix3d& mount_dcm() const { return A_mount_; }
 

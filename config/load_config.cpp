@@ -1,11 +1,10 @@
 #include "config/load_config.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
+#include "config/read_text_file.hpp"
 #include "config/toml_reader.hpp"
 
 namespace calstand::config {
@@ -513,11 +512,7 @@ StandConfig parse_stand_config(std::string_view toml_text, const std::string& so
 }
 
 StandConfig load_stand_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LocatedError(path, 0, "", "cannot read the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_stand_config(text.str(), path);
+  return parse_stand_config(read_text_file(path), path);
 }
 
 }  // namespace calstand::config

@@ -1,0 +1,75 @@
+#pragma once
+// A calibration plan (SPEC §6): the sequence of stand attitudes and rate steps of a session,
+// with settle and dwell times and optional acceptance limits. Parsed from TOML text only (no
+// file I/O here: config/load_plan_file.hpp reads files).
+//
+// Step kinds:
+//   static — move every axis to angles_deg, settle settle_s, average dwell_s of samples;
+//   rate   — set the axes of angles_deg, then turn axis `rate_axis` at rate_dps (deg/s, sign =
+//            direction, right-handed about the axis vector) for `revolutions` whole turns after
+//            settling; the spinning axis may be left out of angles_deg (its start angle is
+//            irrelevant to the mean rate);
+//   prompt — move to angles_deg if any are given, wait for an operator's confirm, then settle
+//            and average dwell_s like a static step. Its attitude comes from the measurement;
+//            `mount` (Euler–Krylov degrees) optionally states the IMU mount the operator was asked
+//            to make, which then holds for this and every later step (plan-check uses it).
+// Times are seconds, angles degrees, rates deg/s. Limits are absolute, SI (m/s², rad/s, 1).
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace calstand::plans {
+
+enum class StepKind { static_step, rate_step, prompt };
+
+struct PlanStep {
+  StepKind kind = StepKind::static_step;
+  std::map<std::string, double> angles_deg;  // axis name → angle
+  std::string rate_axis;                     // rate steps
+  double rate_dps = 0.0;
+  int revolutions = 0;
+  std::string prompt;                        // prompt steps
+  std::optional<Eigen::Vector3d> mount_ek_deg;  // prompt steps: the new nominal mount
+  std::optional<double> settle_s, dwell_s;   // overrides of the plan's values
+  int line = 0;                              // where the step starts in the source
+};
+
+struct TriadLimits {
+  std::optional<double> bias;              // m/s² or rad/s, each axis
+  std::optional<double> scale_error;       // dimensionless
+  std::optional<double> nonorthogonality;  // dimensionless, each pair
+};
+
+struct PlanLimits {
+  std::optional<TriadLimits> accelerometer;
+  std::optional<TriadLimits> gyroscope;
+};
+
+struct Plan {
+  std::string source_name;  // for messages
+  std::string name;
+  std::string description;
+  double settle_s = 2.0;
+  double dwell_s = 10.0;
+  bool calibrate_accelerometer = true;  // calibrate = ["accelerometer", "gyroscope"]
+  bool calibrate_gyroscope = true;
+  PlanLimits limits;
+  std::vector<PlanStep> steps;
+
+  double settle_for(const PlanStep& s) const { return s.settle_s.value_or(settle_s); }
+  double dwell_for(const PlanStep& s) const { return s.dwell_s.value_or(dwell_s); }
+};
+
+// Throws calstand::LocatedError "SOURCE:LINE: key: what" on any problem, unknown keys
+// included. A plan needs a name and at least one step.
+Plan parse_plan(std::string_view toml_text, const std::string& source_name);
+
+// Seconds a step takes at the table (settle + dwell, or settle + revolutions at the rate),
+// not counting the move or an operator.
+double step_duration_s(const Plan& plan, const PlanStep& step);
+
+}  // namespace calstand::plans

@@ -1,0 +1,1 @@
+calstand_test(test_plan_parse SOURCES test_plan_parse.cpp DEPS calstand_plans calstand_config)
