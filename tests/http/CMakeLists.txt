@@ -1,0 +1,3 @@
+# Tests of the HTTP API layer (daemon/http) and of standctl (daemon/standctl).
+calstand_test(test_http_units SOURCES test_http_units.cpp DEPS calstand_http)
+calstand_test(test_http_server SOURCES test_http_server.cpp DEPS calstand_http calstand_standctl)

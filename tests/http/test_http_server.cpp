@@ -1,0 +1,505 @@
+// The HTTP server on real sockets (TCP 127.0.0.1:0 and a Unix socket) in front of a fake
+// backend, driven by curl (child process), by the Beast client standctl uses, and by raw
+// bytes. Checks every route, every error status, that refused requests reach no backend
+// call, SSE order and end, limits on size, time and connection count, and clean stop.
+
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+
+#include <atomic>
+#include <chrono>
+
+#include "daemon/http/sse.hpp"
+#include "daemon/standctl/api_client.hpp"
+#include "test_server.hpp"
+
+namespace calstand::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+standctl::ApiClient client_for(const TestServer& s) {
+  auto c = standctl::ApiClient::create(s.endpoint(), s.token(), 10s);
+  if (!c) throw std::runtime_error(c.error().message);
+  return std::move(*c);
+}
+
+class OnBothSockets : public ::testing::TestWithParam<std::string> {};
+INSTANTIATE_TEST_SUITE_P(Http, OnBothSockets, ::testing::Values("tcp", "unix"));
+
+struct CurlCase {
+  std::string method, target, body;
+  int status;
+  std::string call;
+};
+
+TEST_P(OnBothSockets, EveryRouteReachesItsBackendCallThroughCurl) {
+  TestServer s(GetParam());
+  const std::vector<CurlCase> cases{
+      {"GET", "/v1/health", "", 200, "health"},
+      {"GET", "/v1/stand", "", 200, "stand"},
+      {"POST", "/v1/sessions", R"({"plan":"quick","dut":"SN7","label":"L"})", 201, "create_session"},
+      {"GET", "/v1/sessions", "", 200, "list_sessions"},
+      {"GET", "/v1/sessions/s-1", "", 200, "get_session s-1"},
+      {"POST", "/v1/sessions/s-1/abort", "", 200, "abort s-1"},
+      {"POST", "/v1/sessions/s-1/resume", "", 200, "resume s-1"},
+      {"POST", "/v1/sessions/s-1/confirm", "", 200, "confirm s-1"},
+      {"GET", "/v1/sessions/s-1/result", "", 200, "result s-1"},
+      {"GET", "/v1/sessions/s-1/positions.csv", "", 200, "positions_csv s-1"},
+      {"GET", "/metrics", "", 200, "metrics"},
+  };
+  std::vector<std::string> expected_calls;
+  for (const auto& c : cases) {
+    auto args = bearer(s);
+    args.insert(args.end(), {"-X", c.method});
+    if (!c.body.empty()) args.insert(args.end(), {"-H", "Content-Type: application/json", "--data-binary", c.body});
+    const auto r = curl(s, c.target, args);
+    EXPECT_EQ(r.status, c.status) << c.method << " " << c.target << ": " << r.body;
+    expected_calls.push_back(c.call);
+  }
+  EXPECT_EQ(s.backend().calls(), expected_calls);
+  EXPECT_EQ(s.backend().last_body()["dut"], "SN7");
+}
+
+TEST_P(OnBothSockets, ContentTypesPassThrough) {
+  TestServer s(GetParam());
+  auto r = curl(s, "/v1/sessions/s-1/positions.csv", bearer(s));
+  EXPECT_EQ(r.status, 200);
+  EXPECT_NE(r.headers.find("Content-Type: text/csv"), std::string::npos) << r.headers;
+  EXPECT_EQ(r.body, "index,kind\n0,static\n");
+  r = curl(s, "/metrics", bearer(s));
+  EXPECT_NE(r.headers.find("Content-Type: text/plain; version=0.0.4"), std::string::npos) << r.headers;
+  EXPECT_EQ(r.body, "standd_up 1\n");
+}
+
+TEST_P(OnBothSockets, EveryRouteThroughTheBeastClient) {
+  TestServer s(GetParam());
+  const auto c = client_for(s);
+  auto r = c.request("POST", "/v1/sessions", R"({"plan": {"name": "inline"}})");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->status, 201);
+  EXPECT_EQ(nlohmann::json::parse(r->body)["id"], "s-0001");
+  for (const char* action : {"abort", "resume", "confirm"}) {
+    r = c.request("POST", std::string("/v1/sessions/x1/") + action);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r->status, 200);
+  }
+  r = c.request("GET", "/v1/sessions/x1");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(nlohmann::json::parse(r->body)["state"], "moving");
+  const std::vector<std::string> expected{"create_session", "abort x1", "resume x1", "confirm x1", "get_session x1"};
+  EXPECT_EQ(s.backend().calls(), expected);
+}
+
+TEST_P(OnBothSockets, ErrorStatusesAreJsonAndRefusalsReachNoBackendCall) {
+  TestServer s(GetParam());
+  const auto c = client_for(s);
+  auto r = c.request("GET", "/v1/nothing");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, 404);
+  EXPECT_TRUE(nlohmann::json::parse(r->body).contains("error"));
+
+  r = c.request("DELETE", "/v1/sessions/s-1");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, 405);
+  EXPECT_EQ(r->allow, "GET");
+
+  r = c.request("POST", "/v1/sessions", R"({"plan": "quick", })");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, 400);
+  auto j = nlohmann::json::parse(r->body);
+  EXPECT_EQ(j["byte"], 19) << j;  // the '}' after the trailing comma is byte 19 (1-based)
+  EXPECT_NE(j["error"].get<std::string>().find("byte 19"), std::string::npos);
+
+  r = c.request("POST", "/v1/sessions", R"({"plan": "quick", "dut": 17})");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->status, 400);
+  EXPECT_EQ(nlohmann::json::parse(r->body)["field"], "dut");
+
+  EXPECT_TRUE(s.backend().calls().empty());
+}
+
+TEST_P(OnBothSockets, BackendConflictsAndRefusalsPassThrough) {
+  TestServer s(GetParam());
+  s.backend().set_reply("create_session", daemon::ApiReply::error(409, "busy: session s-0001 is moving"));
+  s.backend().set_reply("resume", daemon::ApiReply::error(409, "session s-2 is done, not interrupted"));
+  auto args = bearer(s);
+  args.insert(args.end(), {"--data-binary", R"({"plan":"quick"})"});
+  auto r = curl(s, "/v1/sessions", args);
+  EXPECT_EQ(r.status, 409);
+  EXPECT_EQ(nlohmann::json::parse(r.body)["error"], "busy: session s-0001 is moving");
+
+  s.backend().set_reply("create_session",
+                        daemon::ApiReply::error(422, "plan leaves accelerometer nonorthogonality.xy unobservable"));
+  r = curl(s, "/v1/sessions", args);
+  EXPECT_EQ(r.status, 422);
+  EXPECT_NE(r.body.find("nonorthogonality.xy"), std::string::npos);
+
+  auto post = bearer(s);
+  post.insert(post.end(), {"-X", "POST"});
+  r = curl(s, "/v1/sessions/s-2/resume", post);
+  EXPECT_EQ(r.status, 409);
+}
+
+TEST_P(OnBothSockets, OversizedBodiesGet413AndNoCall) {
+  TestServer s(GetParam());
+  const auto big = s.dir() / "big.json";
+  {
+    // Valid JSON just over 1 MiB: the size alone must refuse it.
+    std::ofstream out(big);
+    out << R"({"plan": "quick", "pad": ")" << std::string(1024 * 1024, 'x') << "\"}";
+  }
+  auto args = bearer(s);
+  args.insert(args.end(), {"-H", "Content-Type: application/json", "--data-binary", "@" + big.string()});
+  auto r = curl(s, "/v1/sessions", args);
+  EXPECT_EQ(r.status, 413) << r.body;
+  EXPECT_TRUE(nlohmann::json::parse(r.body).contains("error"));
+
+  // Announced by Content-Length: refused on the header, before any body byte.
+  std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  auto raw = raw_exchange(s.endpoint(), "POST /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth +
+                                            "Content-Length: 1048577\r\n\r\n{");
+  EXPECT_EQ(status_of(raw), 413) << raw;
+
+  // Chunked, no length announced: refused once the chunks pass the limit.
+  raw = raw_exchange(s.endpoint(), "POST /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth +
+                                       "Transfer-Encoding: chunked\r\n\r\n200000\r\n" + std::string(0x200000, ' ') +
+                                       "\r\n0\r\n\r\n");
+  EXPECT_EQ(status_of(raw), 413) << raw.substr(0, 200);
+
+  // A request line and fields over the header limit.
+  raw = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Pad: " + std::string(64 * 1024, 'p') +
+                                       "\r\n\r\n");
+  EXPECT_EQ(status_of(raw), 431) << raw.substr(0, 200);
+
+  // A body exactly at the limit is read and goes through.
+  const std::string at_limit = R"({"plan": "quick", "pad": ")" + std::string(1024 * 1024 - 28, 'x') + "\"}";
+  ASSERT_EQ(at_limit.size(), 1024u * 1024u);
+  const auto c = client_for(s);
+  auto ok = c.request("POST", "/v1/sessions", at_limit);
+  ASSERT_TRUE(ok.ok());
+  EXPECT_EQ(ok->status, 201);
+  EXPECT_EQ(s.backend().calls(), std::vector<std::string>{"create_session"});
+}
+
+TEST_P(OnBothSockets, GarbageGets400AndNoCall) {
+  TestServer s(GetParam());
+  const std::vector<std::string> garbage{
+      std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03", 11) + "\r\n\r\n",  // a TLS ClientHello
+      "HELLO\r\n\r\n",
+      "GET /v1/health HTTP/1.1\r\nHost: x\r\nContent-Length: abc\r\n\r\n",
+      "GET /v1/health HTTP/1.1\r\nHost: x\r\nContent-Length: 1\r\nContent-Length: 2\r\n\r\n",
+      "GET /v1/health HTTP/1.1\r\nBad Header\r\n\r\n",
+      "POST /v1/sessions HTTP/1.1\r\nTransfer-Encoding: chunked\r\n\r\nzz\r\n",
+      std::string("GET /v1/he\0lth HTTP/1.1\r\n\r\n", 27),
+  };
+  for (const auto& g : garbage) {
+    const auto reply = raw_exchange(s.endpoint(), g);
+    EXPECT_EQ(status_of(reply), 400) << "for " << nlohmann::json(g).dump(-1, ' ', true, nlohmann::json::error_handler_t::replace)
+                                     << ": " << reply;
+    const auto body_at = reply.find("\r\n\r\n");
+    ASSERT_NE(body_at, std::string::npos);
+    EXPECT_TRUE(nlohmann::json::parse(reply.substr(body_at + 4)).contains("error"));
+  }
+  EXPECT_TRUE(s.backend().calls().empty());
+  // …and the server still serves.
+  EXPECT_EQ(curl(s, "/v1/health").status, 200);
+}
+
+TEST_P(OnBothSockets, KeepAliveServesPipelinedRequestsOnOneConnection) {
+  TestServer s(GetParam());
+  std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  const auto reply = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"
+                                                "GET /v1/stand HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n"
+                                                "GET /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth +
+                                                "Connection: close\r\n\r\n");
+  std::size_t responses = 0;
+  for (std::size_t at = reply.find("HTTP/1.1 200"); at != std::string::npos; at = reply.find("HTTP/1.1 200", at + 1)) {
+    ++responses;
+  }
+  EXPECT_EQ(responses, 3u) << reply;
+  const std::vector<std::string> expected{"health", "stand", "list_sessions"};
+  EXPECT_EQ(s.backend().calls(), expected);
+}
+
+TEST_P(OnBothSockets, BackendExceptionIs500AndTheServerCarriesOn) {
+  TestServer s(GetParam());
+  s.backend().throw_on("stand");
+  auto r = curl(s, "/v1/stand", bearer(s));
+  EXPECT_EQ(r.status, 500);
+  EXPECT_NE(nlohmann::json::parse(r.body)["error"].get<std::string>().find("fake failure"), std::string::npos);
+  EXPECT_EQ(curl(s, "/v1/health").status, 200);
+}
+
+// ---- Server-Sent Events ----
+
+TEST_P(OnBothSockets, EventStreamArrivesInOrderAndEnds) {
+  TestServer s(GetParam());
+  auto args = bearer(s);
+  args.push_back("-N");
+  auto streamed = std::async(std::launch::async, [&] { return curl(s, "/v1/sessions/s-5/events", args); });
+  ASSERT_TRUE(s.backend().wait_subscribers(1));
+  for (int step = 1; step <= 3; ++step) {
+    s.backend().emit("s-5", "step", {{"step", step}, {"steps", 3}});
+  }
+  s.backend().emit("s-5", "state", {{"state", "solving"}});
+  s.backend().emit("s-5", "end", {{"state", "done"}});
+  s.backend().emit("s-5", "step", {{"step", 99}});  // after the end: must not be sent
+  ASSERT_EQ(streamed.wait_for(20s), std::future_status::ready) << "the stream did not end after 'end'";
+  const auto r = streamed.get();
+  EXPECT_EQ(r.status, 200);
+  EXPECT_NE(r.headers.find("Content-Type: text/event-stream"), std::string::npos) << r.headers;
+  http::SseParser parser;
+  const auto events = parser.feed(r.body);
+  std::vector<std::string> got;
+  for (const auto& e : events) got.push_back(e.event + " " + e.data);
+  const std::vector<std::string> expected{
+      R"(state {"state":"moving","step":0})", R"(step {"step":1,"steps":3})", R"(step {"step":2,"steps":3})",
+      R"(step {"step":3,"steps":3})",         R"(state {"state":"solving"})", R"(end {"state":"done"})"};
+  EXPECT_EQ(got, expected);
+  EXPECT_TRUE(s.backend().wait_subscribers(0)) << "the subscription outlived the stream";
+}
+
+TEST_P(OnBothSockets, EventStreamThroughTheBeastClient) {
+  TestServer s(GetParam());
+  std::thread feeder([&] {
+    if (!s.backend().wait_subscribers(1)) return;
+    s.backend().emit("s-6", "step", {{"step", 1}});
+    s.backend().emit("s-6", "end", {{"state", "aborted"}});
+  });
+  std::vector<std::string> names;
+  const auto r = client_for(s).stream_events("/v1/sessions/s-6/events", [&](const http::SseEvent& e) {
+    names.push_back(e.event);
+    return true;
+  });
+  feeder.join();
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(names, (std::vector<std::string>{"state", "step", "end"}));
+}
+
+TEST_P(OnBothSockets, EventStreamKeepaliveAndClientLeaving) {
+  TestServer s(GetParam());
+  std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  // No events after the first: the keepalive comment (every 100 ms in test_limits) must show;
+  // the client leaves after 1 s, and the server must drop the subscription.
+  const auto raw = raw_exchange(s.endpoint(), "GET /v1/sessions/s-7/events HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n",
+                                1000ms);
+  EXPECT_EQ(status_of(raw), 200);
+  EXPECT_NE(raw.find("event: state\n"), std::string::npos);
+  EXPECT_NE(raw.find(": keepalive\n\n"), std::string::npos);
+  EXPECT_TRUE(s.backend().wait_subscribers(0));
+}
+
+TEST_P(OnBothSockets, EventStreamOfUnknownSessionIs404) {
+  TestServer s(GetParam());
+  const auto r = curl(s, "/v1/sessions/nope/events", bearer(s));
+  EXPECT_EQ(r.status, 404);
+  EXPECT_EQ(nlohmann::json::parse(r.body)["error"], "no session nope");
+}
+
+// ---- Limits in time and count ----
+
+TEST_P(OnBothSockets, SlowClientIsCutOffAfterTheRequestTimeout) {
+  TestServer s(GetParam());
+  const auto t0 = std::chrono::steady_clock::now();
+  // Half a request line, then silence: the server must close (request_timeout 1.5 s here);
+  // raw_exchange would wait up to 30 s.
+  const auto reply = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nHost:", 30s);
+  const auto waited = std::chrono::steady_clock::now() - t0;
+  EXPECT_TRUE(reply.empty()) << reply;
+  EXPECT_LT(waited, 20s) << "the server held a silent client far beyond its timeout";
+  EXPECT_TRUE(s.backend().calls().empty());
+}
+
+TEST_P(OnBothSockets, ConnectionCountIsBounded) {
+  http::HttpLimits limits = test_limits();
+  limits.max_connections = 8;
+  limits.request_timeout = 3000ms;
+  TestServer s(GetParam(), std::string("t0ken-123"), limits);
+  namespace net = boost::asio;
+  net::io_context io;
+  auto a = http::parse_listen_address(s.endpoint());
+  // 24 idle connections at once: 8 are held, the rest get 503 at once.
+  std::vector<std::unique_ptr<net::ip::tcp::socket>> tcp_socks;
+  std::vector<std::unique_ptr<net::local::stream_protocol::socket>> unix_socks;
+  int refused = 0;
+  auto check_503 = [&](auto& sock) {
+    // A held connection sends nothing until asked; a refused one gets 503 and EOF.
+    sock.non_blocking(false);
+    struct timeval tv{0, 300000};
+    ::setsockopt(sock.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char buf[256];
+    const auto n = ::recv(sock.native_handle(), buf, sizeof buf, 0);
+    if (n > 0 && std::string(buf, static_cast<std::size_t>(n)).starts_with("HTTP/1.1 503")) ++refused;
+  };
+  for (int i = 0; i < 24; ++i) {
+    if (a->kind == http::ListenAddress::Kind::tcp) {
+      auto sock = std::make_unique<net::ip::tcp::socket>(io);
+      sock->connect({net::ip::make_address(a->host), a->port});
+      tcp_socks.push_back(std::move(sock));
+    } else {
+      auto sock = std::make_unique<net::local::stream_protocol::socket>(io);
+      sock->connect(net::local::stream_protocol::endpoint(a->path));
+      unix_socks.push_back(std::move(sock));
+    }
+  }
+  for (auto& sock : tcp_socks) check_503(*sock);
+  for (auto& sock : unix_socks) check_503(*sock);
+  EXPECT_EQ(refused, 16);
+  EXPECT_LE(s.connection_count(), 8u);
+  // The held ones time out; then the server serves again without anyone closing them.
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (s.connection_count() > 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(s.connection_count(), 0u);
+  EXPECT_EQ(curl(s, "/v1/health").status, 200);
+}
+
+TEST_P(OnBothSockets, ManyConcurrentClientsAllGetAnAnswer) {
+  TestServer s(GetParam());
+  std::atomic<int> ok{0};
+  std::atomic<int> busy{0};
+  std::atomic<int> failed{0};
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 32; ++i) {
+    clients.emplace_back([&] {
+      const auto c = client_for(s);
+      for (int k = 0; k < 5; ++k) {
+        const auto r = c.request("GET", "/v1/stand");
+        if (!r.ok()) ++failed;
+        else if (r->status == 200) ++ok;
+        else if (r->status == 503) ++busy;
+        else ++failed;
+      }
+    });
+  }
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(failed.load(), 0);
+  EXPECT_EQ(ok.load() + busy.load(), 160);
+  EXPECT_GT(ok.load(), 0);
+  EXPECT_EQ(static_cast<int>(s.backend().calls().size()), ok.load());
+}
+
+TEST_P(OnBothSockets, StopEndsRunWithOpenConnectionsAndStreams) {
+  TestServer s(GetParam());
+  auto args = bearer(s);
+  args.push_back("-N");
+  auto streamed = std::async(std::launch::async, [&] { return curl(s, "/v1/sessions/s-8/events", args); });
+  ASSERT_TRUE(s.backend().wait_subscribers(1));
+  namespace net = boost::asio;
+  net::io_context io;
+  auto a = http::parse_listen_address(s.endpoint());
+  net::local::stream_protocol::socket us(io);
+  net::ip::tcp::socket ts(io);
+  if (a->kind == http::ListenAddress::Kind::tcp) ts.connect({net::ip::make_address(a->host), a->port});
+  else us.connect(net::local::stream_protocol::endpoint(a->path));
+  EXPECT_TRUE(s.stop()) << "io_context::run did not return after stop()";
+  EXPECT_EQ(streamed.wait_for(20s), std::future_status::ready);
+  EXPECT_TRUE(s.backend().wait_subscribers(0));
+}
+
+// ---- Authentication (TCP) ----
+
+TEST(HttpAuth, EveryRouteButHealthNeedsTheTokenOnTcp) {
+  TestServer s("tcp", std::string("correct-horse"));
+  const std::vector<std::pair<std::string, std::string>> routes{
+      {"GET", "/v1/stand"},           {"POST", "/v1/sessions"},        {"GET", "/v1/sessions"},
+      {"GET", "/v1/sessions/a"},      {"POST", "/v1/sessions/a/abort"}, {"POST", "/v1/sessions/a/resume"},
+      {"POST", "/v1/sessions/a/confirm"}, {"GET", "/v1/sessions/a/events"}, {"GET", "/v1/sessions/a/result"},
+      {"GET", "/v1/sessions/a/positions.csv"}, {"GET", "/metrics"},    {"GET", "/v1/unknown"}};
+  for (const auto& token : {std::string(), std::string("Bearer wrong-horse"), std::string("Bearer correct-hors"),
+                            std::string("Basic Y29ycmVjdC1ob3JzZQ==")}) {
+    for (const auto& [method, target] : routes) {
+      std::vector<std::string> args{"-X", method, "--data-binary", R"({"plan":"quick"})"};
+      if (!token.empty()) args.insert(args.end(), {"-H", "Authorization: " + token});
+      const auto r = curl(s, target, args);
+      EXPECT_EQ(r.status, 401) << method << " " << target << " with '" << token << "'";
+      EXPECT_NE(r.headers.find("WWW-Authenticate: Bearer"), std::string::npos);
+    }
+  }
+  EXPECT_TRUE(s.backend().calls().empty());
+  EXPECT_EQ(curl(s, "/v1/health").status, 200);
+  EXPECT_EQ(curl(s, "/v1/stand", {"-H", "Authorization: Bearer correct-horse"}).status, 200);
+  const std::vector<std::string> expected{"health", "stand"};
+  EXPECT_EQ(s.backend().calls(), expected);
+}
+
+TEST(HttpAuth, UnixSocketNeedsNoTokenAndIsMode0660) {
+  TestServer s("unix");
+  EXPECT_EQ(curl(s, "/v1/stand").status, 200);
+  struct stat st {};
+  ASSERT_EQ(::stat((s.dir() / "api.sock").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISSOCK(st.st_mode));
+  EXPECT_EQ(st.st_mode & 0777, 0660u);
+}
+
+// ---- Start-up errors as values ----
+
+TEST(HttpStart, TcpWithoutTokenIsRefused) {
+  boost::asio::io_context io;
+  FakeBackend backend(io);
+  for (const auto& token : {std::optional<std::string>{}, std::optional<std::string>{""}}) {
+    http::HttpServer server(io, backend, "tcp:127.0.0.1:0", token);
+    const auto r = server.start();
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("bearer token"), std::string::npos) << r.error().message;
+  }
+}
+
+TEST(HttpStart, BadAddressesAndBusyPortAreErrors) {
+  boost::asio::io_context io;
+  FakeBackend backend(io);
+  http::HttpServer bad(io, backend, "udp:1.2.3.4:5", std::string("t"));
+  EXPECT_FALSE(bad.start().ok());
+  http::HttpServer first(io, backend, "tcp:127.0.0.1:0", std::string("t"));
+  ASSERT_TRUE(first.start().ok());
+  http::HttpServer second(io, backend, first.endpoint(), std::string("t"));
+  const auto r = second.start();
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("bind"), std::string::npos) << r.error().message;
+}
+
+TEST(HttpStart, UnixSocketFileHandling) {
+  const auto dir = make_temp_dir();
+  const auto path = (dir / "api.sock").string();
+  boost::asio::io_context io;
+  FakeBackend backend(io);
+  {
+    // A socket file left by a dead daemon (bound, never unlinked) is replaced.
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un sa{};
+    sa.sun_family = AF_UNIX;
+    std::strncpy(sa.sun_path, path.c_str(), sizeof sa.sun_path - 1);
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa), 0);
+    ::close(fd);
+    ASSERT_TRUE(std::filesystem::exists(path));
+  }
+  {
+    http::HttpServer server(io, backend, "unix:" + path, std::nullopt);
+    const auto r = server.start();
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    // A live listener is not stolen.
+    http::HttpServer thief(io, backend, "unix:" + path, std::nullopt);
+    const auto t = thief.start();
+    ASSERT_FALSE(t.ok());
+    EXPECT_NE(t.error().message.find("another process"), std::string::npos) << t.error().message;
+    server.stop();
+    EXPECT_FALSE(std::filesystem::exists(path)) << "stop() left the socket file";
+  }
+  {
+    std::ofstream(path) << "not a socket";
+    http::HttpServer server(io, backend, "unix:" + path, std::nullopt);
+    const auto r = server.start();
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().message.find("not a socket"), std::string::npos) << r.error().message;
+    EXPECT_EQ(read_file(path), "not a socket");  // and it is left alone
+  }
+  http::HttpServer missing_dir(io, backend, "unix:" + (dir / "no/such/dir/api.sock").string(), std::nullopt);
+  EXPECT_FALSE(missing_dir.start().ok());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace calstand::test
