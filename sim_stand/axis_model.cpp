@@ -87,10 +87,13 @@ void AxisModel::step(double dt_s) {
       break;
     case Mode::move: {
       const double e = goal_deg_ - pos_deg_;
-      // The fastest speed from which the axis can still brake to the goal, never more than
-      // the distance left in one step (so the last step lands on the goal exactly).
-      const double v_des = std::copysign(
-          std::min({p_.max_rate_dps, std::sqrt(2.0 * a * std::abs(e)), std::abs(e) / dt_s}), e);
+      // The fastest speed v from which the axis, after this step, can still brake to the
+      // goal: v² = 2a(|e| − v·dt), the discrete form of v = √(2a|e|) (which would lag and
+      // creep at the end); never more than the distance left in one step.
+      const double ad = a * dt_s;
+      const double v_brake = -ad + std::sqrt(ad * ad + 2.0 * a * std::abs(e));
+      const double v_des =
+          std::copysign(std::min({p_.max_rate_dps, v_brake, std::abs(e) / dt_s}), e);
       vel_dps_ = approach(vel_dps_, v_des, a * dt_s);
       pos_deg_ += vel_dps_ * dt_s;
       if (fault_pending_ &&
