@@ -29,7 +29,7 @@ SampleAssembler::SampleAssembler(std::vector<CanSignalSpec> signals, uint32_t sa
     it->signals.push_back(s);
     it->bytes_needed = std::max(it->bytes_needed, signal_bytes_needed(s));
     if (s.quantity == Quantity::counter) {
-      counter_modulus_ = s.length >= 64 ? 0 : (uint64_t{1} << s.length);
+      counter_ = CounterTracker(s.length);
     }
   }
 }
@@ -64,13 +64,9 @@ std::optional<AssembledSample> SampleAssembler::on_frame(const CanFrame& frame) 
     // The counter, if it came, still tells how many samples went by.
   }
   if (done.counter) {
-    if (last_counter_) {
-      const uint64_t d = counter_modulus_ ? (*done.counter - *last_counter_) % counter_modulus_
-                                          : *done.counter - *last_counter_;
-      if (d == 0) ++counters_.duplicates;
-      else counters_.lost += d - 1;
-    }
-    last_counter_ = done.counter;
+    counter_.observe(*done.counter);
+    counters_.lost = counter_.lost();
+    counters_.duplicates = counter_.duplicates();
   }
   if ((done.present & configured_) != configured_) return std::nullopt;
   ++counters_.samples;

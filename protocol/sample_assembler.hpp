@@ -21,6 +21,7 @@
 
 #include "protocol/can_frame.hpp"
 #include "protocol/can_signal_spec.hpp"
+#include "protocol/counter_tracker.hpp"
 #include "protocol/quantity.hpp"
 #include "protocol/serial_frame.hpp"
 
@@ -64,8 +65,7 @@ class SampleAssembler {
   uint32_t sample_frame_id_;
   std::bitset<kQuantityCount> configured_;
   AssembledSample pending_;
-  std::optional<uint64_t> last_counter_;
-  uint64_t counter_modulus_ = 0;  // 2^L of the counter signal; 0 for a 64-bit counter
+  CounterTracker counter_{64};
   AssemblerCounters counters_;
 };
 

@@ -1,0 +1,1 @@
+calstand_test(test_modbus_table SOURCES test_modbus_table.cpp DEPS calstand_drivers)
