@@ -1,16 +1,122 @@
-// Placeholder until its issue lands: registers the subcommand so the tool links.
+// standcal plan-check PLAN.toml --config standd.toml [--json] (SPEC §4): what a plan can
+// identify on a stand, before anything moves. Exit 0 when every triad the plan calibrates is
+// fully observable, 3 otherwise, 1 for a bad plan or config (every problem listed).
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
+#include "config/load_config.hpp"
+#include "config/make_stand_chain.hpp"
+#include "config/read_text_file.hpp"
+#include "plans/plan_observability.hpp"
+#include "plans/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
 
 namespace calstand::standcal {
 
+namespace {
+
+nlohmann::json sigma_json(const plans::TriadCheck& c) {
+  auto v = [&](int k) -> nlohmann::json {
+    return c.report.estimable[k] ? nlohmann::json(c.sigma(k)) : nlohmann::json(nullptr);
+  };
+  return {{"bias", {v(0), v(1), v(2)}},
+          {"scale_error", {v(3), v(4), v(5)}},
+          {"nonorthogonality", {{"xy", v(6)}, {"xz", v(7)}, {"yz", v(8)}}}};
+}
+
+nlohmann::json triad_json(const plans::TriadCheck& c, bool calibrated) {
+  nlohmann::json j = {{"rank", c.report.rank},
+                      {"condition_number", c.report.rank > 0
+                                               ? nlohmann::json(c.report.condition_number)
+                                               : nlohmann::json(nullptr)},
+                      {"sigma", sigma_json(c)},
+                      {"unobservable", c.report.unobservable},
+                      {"rows", c.rows},
+                      {"calibrate", calibrated},
+                      {"fully_observable", c.fully_observable()}};
+  if (!c.note.empty()) j["note"] = c.note;
+  return j;
+}
+
+void print_triad(const char* title, const plans::TriadCheck& c, bool calibrated,
+                 const char* bias_unit) {
+  std::printf("%s%s: %d rows, rank %d of 9", title, calibrated ? "" : " (not calibrated by this plan)",
+              c.rows, c.report.rank);
+  if (c.report.rank > 0) std::printf(", condition number %.3g", c.report.condition_number);
+  std::printf("\n");
+  if (!c.note.empty()) std::printf("  note: %s\n", c.note.c_str());
+  if (c.rows == 0) return;
+  for (int k = 0; k < 9; ++k) {
+    const char* unit = k < 3 ? bias_unit : "";
+    if (c.report.estimable[k])
+      std::printf("  %-22s expected 1σ %.3g %s\n", calibration::kParameterNames[k], c.sigma(k), unit);
+    else
+      std::printf("  %-22s not observable\n", calibration::kParameterNames[k]);
+  }
+  for (const auto& u : c.report.unobservable) std::printf("  unobservable: %s\n", u.c_str());
+}
+
+}  // namespace
+
 void add_plan_check_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("plan-check", "not built yet");
-  cmd->allow_extras();
-  cmd->callback([&exit_code] {
-    std::cerr << "standcal plan-check: not built yet\n";
-    exit_code = 2;
+  struct Args {
+    std::string plan, config;
+    bool json = false;
+    std::optional<double> acc_noise, gyro_noise;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("plan-check",
+                                 "rank, condition number and expected sigma of a plan on a stand");
+  cmd->add_option("plan", args->plan, "plan file (TOML, SPEC §6)")->required();
+  cmd->add_option("--config", args->config, "standd.toml of the stand")->required();
+  cmd->add_flag("--json", args->json, "print the result as JSON");
+  cmd->add_option("--acc-noise", args->acc_noise,
+                  "accelerometer white noise, m/s²/√Hz (default [imu.noise] or 6e-4)");
+  cmd->add_option("--gyro-noise", args->gyro_noise,
+                  "gyroscope white noise, rad/s/√Hz (default [imu.noise] or 8.7e-5)");
+  cmd->callback([args, &exit_code] {
+    const config::StandConfig stand = config::load_stand_config(args->config);
+    const plans::Plan plan = plans::parse_plan(config::read_text_file(args->plan), args->plan);
+    const auto problems = plans::validate_plan_against_stand(plan, stand);
+    if (!problems.empty()) {
+      for (const auto& p : problems) std::cerr << "standcal: " << p.what() << "\n";
+      exit_code = 1;
+      return;
+    }
+    plans::NoiseDensities noise;
+    if (stand.imu.noise) {
+      noise.acc_mps2_per_rthz = stand.imu.noise->acc_density_mps2_per_rthz;
+      noise.gyro_radps_per_rthz = stand.imu.noise->gyro_density_radps_per_rthz;
+    }
+    if (args->acc_noise) noise.acc_mps2_per_rthz = *args->acc_noise;
+    if (args->gyro_noise) noise.gyro_radps_per_rthz = *args->gyro_noise;
+    if (!(noise.acc_mps2_per_rthz > 0) || !(noise.gyro_radps_per_rthz > 0)) {
+      std::cerr << "standcal: --acc-noise and --gyro-noise must be greater than 0\n";
+      exit_code = 2;
+      return;
+    }
+    const auto check =
+        plans::check_plan(plan, config::make_stand_chain(stand), stand.site, noise);
+    if (args->json) {
+      nlohmann::json j = {
+          {"plan", plan.name},
+          {"accelerometer", triad_json(check.accelerometer, check.calibrate_accelerometer)},
+          {"gyroscope", triad_json(check.gyroscope, check.calibrate_gyroscope)},
+          {"noise", {{"acc_density", noise.acc_mps2_per_rthz},
+                     {"gyro_density", noise.gyro_radps_per_rthz}}},
+          {"ok", check.ok()}};
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("plan \"%s\": %zu steps on %s\n", plan.name.c_str(), plan.steps.size(),
+                  args->config.c_str());
+      print_triad("accelerometer", check.accelerometer, check.calibrate_accelerometer, "m/s²");
+      print_triad("gyroscope", check.gyroscope, check.calibrate_gyroscope, "rad/s");
+      std::printf("%s\n", check.ok() ? "ok: every calibrated triad is fully observable"
+                                     : "NOT OBSERVABLE: see the combinations above");
+    }
+    exit_code = check.ok() ? 0 : 3;
   });
 }
 
