@@ -39,7 +39,9 @@ Result<void> make_raw(int fd, int baud, const std::string& path) {
   cfmakeraw(&tio);
   tio.c_cflag |= CLOCAL | CREAD;
   tio.c_cflag &= ~(CSTOPB | PARENB | CRTSCTS);
-  tio.c_cc[VMIN] = 0;
+  // VMIN 1: with VMIN 0 a non-blocking read of an empty tty returns 0, which Asio (rightly)
+  // takes for end of stream; with VMIN 1 it returns EAGAIN.
+  tio.c_cc[VMIN] = 1;
   tio.c_cc[VTIME] = 0;
   cfsetispeed(&tio, *speed);
   cfsetospeed(&tio, *speed);
@@ -228,6 +230,13 @@ Result<int> open_serial_fd(const std::string& path, int baud) {
   if (flags < 0 || ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) < 0) {
     ::close(fd);
     return Error{path + ": fcntl: " + std::strerror(errno)};
+  }
+  // libserialport leaves VMIN 0, which reads as end of stream on the Asio loop (see make_raw).
+  termios tio{};
+  if (tcgetattr(fd, &tio) == 0) {
+    tio.c_cc[VMIN] = 1;
+    tio.c_cc[VTIME] = 0;
+    tcsetattr(fd, TCSANOW, &tio);
   }
   return fd;
 }

@@ -4,8 +4,6 @@
 #include "drivers/modbus_table.hpp"
 
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <thread>
 
 #include "modbus_test_server.hpp"
+#include "pty_helpers.hpp"
 
 namespace calstand::drivers {
 namespace {
@@ -270,43 +269,8 @@ TEST(ModbusTable, BacksOffWhenTheTableIsUnreachable) {
   EXPECT_FALSE(table.read_state().ok());
 }
 
-// A pty pair from socat: the server on one end, the driver on the other, through libmodbus RTU.
-class SocatPair {
- public:
-  SocatPair() {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("calstand-rtu-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
-    a_ = (dir_ / "a").string();
-    b_ = (dir_ / "b").string();
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const std::string pa = "pty,raw,echo=0,link=" + a_;
-      const std::string pb = "pty,raw,echo=0,link=" + b_;
-      ::execlp("socat", "socat", pa.c_str(), pb.c_str(), static_cast<char*>(nullptr));
-      ::_exit(127);
-    }
-    for (int i = 0; i < 200 && !(std::filesystem::exists(a_) && std::filesystem::exists(b_)); ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
-  ~SocatPair() {
-    ::kill(pid_, SIGTERM);
-    ::waitpid(pid_, nullptr, 0);
-    std::filesystem::remove_all(dir_);
-  }
-  bool ready() const { return std::filesystem::exists(a_) && std::filesystem::exists(b_); }
-  const std::string& a() const { return a_; }
-  const std::string& b() const { return b_; }
-
- private:
-  std::filesystem::path dir_;
-  std::string a_, b_;
-  pid_t pid_ = -1;
-};
-
 TEST(ModbusTable, WorksOverRtuOnAPtyPair) {
-  SocatPair pty;
+  testing::SocatPair pty("rtu");
   ASSERT_TRUE(pty.ready()) << "socat did not create the pty pair";
   auto server = testing::ModbusTestServer::rtu(pty.a(), 7, drive);
   server->with_map([](modbus_mapping_t* m) { m->tab_registers[130] = 1u << 2; });
