@@ -2,3 +2,4 @@ calstand_test(test_modbus_table SOURCES test_modbus_table.cpp DEPS calstand_driv
 calstand_test(test_slcan_imu SOURCES test_slcan_imu.cpp DEPS calstand_drivers)
 calstand_test(test_serial_imu SOURCES test_serial_imu.cpp DEPS calstand_drivers)
 calstand_test(test_socketcan SOURCES test_socketcan.cpp DEPS calstand_drivers)
+calstand_test(test_probe SOURCES test_probe.cpp DEPS calstand_drivers calstand_config)
