@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -113,11 +115,11 @@ double estimate_remaining_s(const StepProgram& program, int next,
       move_s = std::max(move_s, std::abs(*s.angles_deg[a] - at[a]) / rate);
       at[a] = *s.angles_deg[a];
     }
-    total += move_s + program.settle_s;
+    total += move_s + s.settle_s;
     if (s.kind == ProgramStep::Kind::rate_step && s.rate_dps != 0.0)
       total += s.revolutions * 360.0 / std::abs(s.rate_dps) + 1.0;  // + spin-up and stop
     else
-      total += program.dwell_s;
+      total += s.dwell_s;
   }
   return total;
 }
@@ -278,11 +280,11 @@ SessionRunner::MaybeHalt SessionRunner::spin(int axis, double rate_dps) {
   }
 }
 
-SessionRunner::MaybeHalt SessionRunner::settle(bool encoders_still) {
+SessionRunner::MaybeHalt SessionRunner::settle(double settle_s, bool encoders_still) {
   publish(SessionState::settling);
   drivers::TableState state;
   const int64_t t0 = monotonic_now_ns();
-  const int64_t min_end = t0 + static_cast<int64_t>(job_.program.settle_s * 1e9);
+  const int64_t min_end = t0 + static_cast<int64_t>(settle_s * 1e9);
   const int64_t deadline =
       min_end + static_cast<int64_t>(options_.settle_extra_timeout_s * 1e9);
   std::vector<double> previous;
@@ -383,17 +385,22 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
 
   std::vector<std::vector<double>> reads;
   int64_t t0 = 0, t1 = 0;
-  double duration_s = job_.program.dwell_s;
+  double duration_s = step.dwell_s;
   if (step.kind == ProgramStep::Kind::prompt_step) {
+    const bool moves = std::any_of(step.angles_deg.begin(), step.angles_deg.end(),
+                                   [](const auto& a) { return a.has_value(); });
+    if (moves) {
+      if (auto h = move_to(target)) return h;
+    }
     if (auto h = wait_confirm(step.prompt)) return h;
-    if (auto h = settle(true)) return h;
+    if (auto h = settle(step.settle_s, true)) return h;
   } else {
     if (auto h = move_to(target)) return h;
     if (step.kind == ProgramStep::Kind::rate_step) {
       if (auto h = spin(step.rate_axis, step.rate_dps)) return h;
       duration_s = step.revolutions * 360.0 / std::abs(step.rate_dps);
     }
-    if (auto h = settle(step.kind == ProgramStep::Kind::static_step)) return h;
+    if (auto h = settle(step.settle_s, step.kind == ProgramStep::Kind::static_step)) return h;
   }
   if (auto h = acquire(duration_s, reads, samples, t0, t1)) return h;
 
@@ -407,13 +414,14 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
   }
   p = calibration::Position{};
   p.index = index;
+  const calibration::StandChain chain = chain_.with_mount(step.mount_ek_deg);
   if (step.kind == ProgramStep::Kind::rate_step) {
     const auto ax = static_cast<size_t>(step.rate_axis);
     enc[ax] = reads.front()[ax];
     if (!(ax < step.angles_deg.size() && step.angles_deg[ax])) cmd[ax] = enc[ax];
     p.kind = calibration::StepKind::rate_step;
     p.rate_body_radps =
-        chain_.spin_axis_body(enc, step.rate_axis) * (step.rate_dps * kDegToRad);
+        chain.spin_axis_body(enc, step.rate_axis) * (step.rate_dps * kDegToRad);
   }
   for (size_t a = 0; a < n_axes; ++a) {
     p.cmd_deg[config_.table.axes[a].name] = cmd[a];
@@ -428,12 +436,12 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
   p.acc_std_mps2 = m.acc_sd;
   p.gyro_std_radps = m.gyro_sd;
   if (step.kind == ProgramStep::Kind::prompt_step) {
-    const Eigen::Matrix3d A = attitude_from_measurement(chain_.dcm(enc), m.acc_mean);
+    const Eigen::Matrix3d A = attitude_from_measurement(chain.dcm(enc), m.acc_mean);
     p.q_encoder = calibration::quaternion_from_dcm(A);
     p.q_commanded = p.q_encoder;
   } else {
-    p.q_encoder = chain_.attitude(enc);
-    p.q_commanded = chain_.attitude(cmd);
+    p.q_encoder = chain.attitude(enc);
+    p.q_commanded = chain.attitude(cmd);
   }
   if (step.kind == ProgramStep::Kind::rate_step) {
     if (auto h = stop_and_wait_still()) return h;

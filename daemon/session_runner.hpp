@@ -67,7 +67,7 @@ class SessionRunner {
                      std::vector<drivers::ImuSample>& samples);
   MaybeHalt move_to(const std::vector<double>& target_deg);
   MaybeHalt spin(int axis, double rate_dps);
-  MaybeHalt settle(bool encoders_still);
+  MaybeHalt settle(double settle_s, bool encoders_still);
   MaybeHalt acquire(double duration_s, std::vector<std::vector<double>>& encoder_reads,
                     std::vector<drivers::ImuSample>& samples, int64_t& t0, int64_t& t1);
   MaybeHalt wait_confirm(const std::string& prompt);

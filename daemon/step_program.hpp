@@ -5,6 +5,7 @@
 // axis. A static step's axis without an angle stays where the previous step left it.
 // Limits are kept as in the plan: triad → parameter group → absolute limit (SI).
 
+#include <Eigen/Core>
 #include <map>
 #include <optional>
 #include <string>
@@ -20,12 +21,13 @@ struct ProgramStep {
   double rate_dps = 0.0;
   double revolutions = 0.0;
   std::string prompt;                             // prompt steps
+  double settle_s = 2.0;                          // the plan's value or the step's override
+  double dwell_s = 10.0;                          // static and prompt steps
+  Eigen::Vector3d mount_ek_deg = Eigen::Vector3d::Zero();  // IMU mount in force (prompts may change it)
 };
 
 struct StepProgram {
   std::string name;
-  double settle_s = 2.0;
-  double dwell_s = 10.0;
   std::vector<ProgramStep> steps;
   // "accelerometer" | "gyroscope" → "bias" | "scale_error" | "nonorthogonality" → limit.
   std::map<std::string, std::map<std::string, double>> limits;

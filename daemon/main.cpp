@@ -1,0 +1,218 @@
+// standd: the calibration stand daemon (SPEC §7). Reads standd.toml, brings up the table
+// (on its own thread) and the IMU and the HTTP API (on the main thread's io_context), and
+// runs one session at a time. `--probe` checks a new stand and exits.
+//
+// Exit codes: 0 clean stop (SIGTERM/SIGINT), 1 bad config or a startup failure (the message
+// names the file, line and key where it can), 2 usage error.
+
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "common/located_error.hpp"
+#include "config/load_config.hpp"
+#include "config/make_stand_chain.hpp"
+#include "daemon/clock.hpp"
+#include "daemon/config_hash.hpp"
+#include "daemon/durable_file.hpp"
+#include "daemon/http/http_server.hpp"
+#include "daemon/sample_buffer.hpp"
+#include "daemon/session_result.hpp"
+#include "daemon/session_store.hpp"
+#include "daemon/standd_backend.hpp"
+#include "daemon/systemd_notify.hpp"
+#include "daemon/table_worker.hpp"
+#include "drivers/make_drivers.hpp"
+#include "drivers/probe.hpp"
+
+namespace asio = boost::asio;
+using namespace calstand;
+
+namespace {
+
+// SIGTERM must leave within 5 s (SPEC §7): the table thread gets this long to stop the table
+// and record the session as interrupted; after it the process exits regardless, and the next
+// start finds the session non-terminal and marks it interrupted.
+constexpr auto kShutdownDeadline = std::chrono::milliseconds(4000);
+
+std::optional<std::string> read_token(const config::StandConfig& cfg) {
+  if (cfg.daemon.api.rfind("tcp:", 0) != 0) return std::nullopt;
+  auto text = daemon::read_whole_file(cfg.daemon.token_file);
+  if (!text) throw LocatedError(cfg.source_path, 0, "daemon.token_file", text.error().message);
+  std::string t = *text;
+  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
+  if (t.empty())
+    throw LocatedError(cfg.source_path, 0, "daemon.token_file", cfg.daemon.token_file + " is empty");
+  return t;
+}
+
+int run(const std::string& config_path, bool probe, double probe_s) {
+  config::StandConfig cfg;
+  std::string config_bytes;
+  try {
+    cfg = config::load_stand_config(config_path);
+  } catch (const LocatedError& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+  if (probe) {
+    auto doc = drivers::probe_stand(cfg, probe_s);
+    if (!doc) {
+      std::cerr << "standd --probe: " << doc.error().message << "\n";
+      return 1;
+    }
+    std::cout << doc->dump(2) << "\n";
+    return 0;
+  }
+
+  std::optional<std::string> token;
+  std::unique_ptr<drivers::TableDriver> table;
+  std::unique_ptr<drivers::ImuSource> imu;
+  std::unique_ptr<calibration::StandChain> chain;
+  try {
+    token = read_token(cfg);
+    chain = std::make_unique<calibration::StandChain>(config::make_stand_chain(cfg));
+    table = drivers::make_table_driver(cfg.table);
+    imu = drivers::make_imu_source(cfg.imu);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+  config_bytes = daemon::read_whole_file(config_path).value();
+
+  const std::string state_dir = cfg.daemon.state_dir;
+  if (auto ok = daemon::make_directory_durably(state_dir + "/sessions"); !ok) {
+    std::cerr << cfg.source_path << ": daemon.state_dir: " << ok.error().message << "\n";
+    return 1;
+  }
+  auto store = daemon::SessionStore::open(state_dir + "/standd.db");
+  if (!store) {
+    std::cerr << store.error().message << "\n";
+    return 1;
+  }
+
+  asio::io_context io;
+  daemon::SystemdNotifier notifier(io);
+  daemon::SampleBuffer samples;
+  daemon::StanddBackend backend(io, cfg, *chain, *store, daemon::sha256_hex(config_bytes));
+  backend.recover();
+  backend.on_status = [&](const std::string& s) { notifier.status(s); };
+
+  // The table thread talks to the io_context only through these posts.
+  daemon::TableWorker worker(
+      cfg, *chain, std::move(table), samples,
+      [&](const daemon::SessionUpdate& u) { asio::post(io, [&, u] { backend.on_update(u); }); },
+      [&](const daemon::TableSnapshot& s) { asio::post(io, [&, s] { backend.on_table(s); }); });
+  backend.attach(&worker, imu.get(), &samples);
+
+  if (auto ok = imu->start(
+          io, [&](const drivers::ImuSample& s) { samples.push(s); },
+          [&](const Error& e) {
+            spdlog::error("imu {}: {}", imu->describe(), e.message);
+            samples.report_error(e.message);
+          });
+      !ok) {
+    std::cerr << "imu " << imu->describe() << ": " << ok.error().message << "\n";
+    return 1;
+  }
+
+  http::HttpServer server(io, backend, cfg.daemon.api, token);
+  if (auto ok = server.start(); !ok) {
+    std::cerr << cfg.source_path << ": daemon.api: " << ok.error().message << "\n";
+    imu->stop();
+    return 1;
+  }
+  worker.start();
+  spdlog::info("standd {}: api {}, station {}", daemon::software_version(), server.endpoint(),
+               cfg.daemon.station);
+
+  // READY=1 only once the table link is up and the IMU delivers samples.
+  asio::steady_timer ready_timer(io);
+  std::function<void()> check_ready = [&] {
+    ready_timer.expires_after(std::chrono::milliseconds(100));
+    ready_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      if (backend.table_connected() && samples.total_samples() > 0) {
+        notifier.ready();
+        spdlog::info("standd ready: table and IMU up");
+        return;
+      }
+      check_ready();
+    });
+  };
+  check_ready();
+  if (const uint64_t us = notifier.start_watchdog())
+    spdlog::info("systemd watchdog every {} ms", us / 1000);
+
+  asio::signal_set signals(io, SIGTERM, SIGINT);
+  asio::steady_timer stop_timer(io);
+  int64_t stop_started_ns = 0;
+  std::function<void()> wait_worker = [&] {
+    stop_timer.expires_after(std::chrono::milliseconds(20));
+    stop_timer.async_wait([&](const boost::system::error_code&) {
+      const bool late =
+          daemon::monotonic_now_ns() - stop_started_ns > kShutdownDeadline.count() * 1'000'000;
+      if (!worker.finished() && !late) return wait_worker();
+      if (!worker.finished()) {
+        spdlog::critical("table thread did not stop in time; exiting, session left for recovery");
+        std::fflush(nullptr);
+        std::_Exit(1);
+      }
+      worker.join();
+      // The worker's last posts (the interrupted state) are queued before this one.
+      asio::post(io, [&] { io.stop(); });
+    });
+  };
+  signals.async_wait([&](const boost::system::error_code& ec, int signo) {
+    if (ec) return;
+    spdlog::info("signal {}: stopping", signo);
+    stop_started_ns = daemon::monotonic_now_ns();
+    notifier.stopping();
+    notifier.stop_watchdog();
+    ready_timer.cancel();
+    worker.request_shutdown();
+    server.stop();
+    imu->stop();
+    wait_worker();
+  });
+
+  io.run();
+  spdlog::info("standd stopped");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"standd: calibration stand daemon"};
+  std::string config_path;
+  bool probe = false;
+  double probe_s = 2.0;
+  std::string log_level = "info";
+  app.add_option("--config", config_path, "standd.toml")->required();
+  app.add_flag("--probe", probe, "connect to the table and the IMU, print one JSON document, exit");
+  app.add_option("--probe-seconds", probe_s, "how long --probe listens to the IMU")->check(CLI::PositiveNumber);
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  // Under systemd, journald adds the time; keep the pattern short.
+  spdlog::set_pattern(std::getenv("INVOCATION_ID") ? "%l: %v" : "%Y-%m-%dT%H:%M:%S.%e %l: %v");
+  try {
+    return run(config_path, probe, probe_s);
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,173 @@
+#include "daemon/plan_admission.hpp"
+
+#include <filesystem>
+#include <regex>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "common/located_error.hpp"
+#include "daemon/durable_file.hpp"
+#include "plans/nominal_steps.hpp"
+#include "plans/plan.hpp"
+#include "plans/plan_observability.hpp"
+#include "plans/validate_plan.hpp"
+
+namespace calstand::daemon {
+
+namespace {
+
+std::unique_ptr<toml::node> toml_from_json(const nlohmann::json& j, const std::string& key);
+
+toml::array toml_array(const nlohmann::json& j, const std::string& key) {
+  toml::array a;
+  for (const auto& e : j) a.push_back(*toml_from_json(e, key));
+  return a;
+}
+
+std::unique_ptr<toml::node> toml_from_json(const nlohmann::json& j, const std::string& key) {
+  switch (j.type()) {
+    case nlohmann::json::value_t::object: {
+      auto t = std::make_unique<toml::table>();
+      for (const auto& [k, v] : j.items()) t->insert(k, *toml_from_json(v, key.empty() ? k : key + "." + k));
+      return t;
+    }
+    case nlohmann::json::value_t::array:
+      return std::make_unique<toml::array>(toml_array(j, key));
+    case nlohmann::json::value_t::string:
+      return std::make_unique<toml::value<std::string>>(j.get<std::string>());
+    case nlohmann::json::value_t::boolean:
+      return std::make_unique<toml::value<bool>>(j.get<bool>());
+    case nlohmann::json::value_t::number_integer:
+    case nlohmann::json::value_t::number_unsigned:
+      return std::make_unique<toml::value<int64_t>>(j.get<int64_t>());
+    case nlohmann::json::value_t::number_float:
+      return std::make_unique<toml::value<double>>(j.get<double>());
+    default:
+      throw LocatedError("plan", 0, key, "null is not a plan value");
+  }
+}
+
+bool safe_plan_name(const std::string& name) {
+  static const std::regex re("[A-Za-z0-9_.-]+");
+  return std::regex_match(name, re) && name.find("..") == std::string::npos;
+}
+
+std::string unobservable_message(const std::string& triad, const plans::TriadCheck& check) {
+  std::string names;
+  for (const auto& u : check.report.unobservable) names += (names.empty() ? "" : ", ") + u;
+  if (check.rows == 0) return triad + ": the plan has no step that excites it";
+  return triad + ": rank " + std::to_string(check.report.rank) + " of 9, unobservable: " + names;
+}
+
+}  // namespace
+
+std::string json_to_toml_text(const nlohmann::json& doc) {
+  if (!doc.is_object()) throw LocatedError("plan", 0, "", "an inline plan must be a JSON object");
+  auto node = toml_from_json(doc, "");
+  std::ostringstream out;
+  out << *node->as_table() << "\n";
+  return out.str();
+}
+
+Admission admit_plan_text(const std::string& text, const std::string& source_name,
+                          const config::StandConfig& config,
+                          const calibration::StandChain& chain) {
+  Admission a;
+  plans::Plan plan;
+  try {
+    plan = plans::parse_plan(text, source_name);
+  } catch (const LocatedError& e) {
+    a.refusal = {400, e.what()};
+    return a;
+  }
+  const auto problems = plans::validate_plan_against_stand(plan, config);
+  if (!problems.empty()) {
+    std::string msg;
+    for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(p.what());
+    a.refusal = {422, msg};
+    return a;
+  }
+  std::vector<plans::NominalStep> nominal;
+  try {
+    nominal = plans::nominal_steps(plan, chain);
+  } catch (const LocatedError& e) {
+    a.refusal = {422, e.what()};
+    return a;
+  }
+
+  const plans::PlanCheck check = plans::check_plan(plan, nominal, config.site, {});
+  if (!check.ok()) {
+    std::string msg;
+    if (plan.calibrate_accelerometer && !check.accelerometer.fully_observable())
+      msg = unobservable_message("accelerometer", check.accelerometer);
+    if (plan.calibrate_gyroscope && !check.gyroscope.fully_observable())
+      msg += (msg.empty() ? "" : "; ") + unobservable_message("gyroscope", check.gyroscope);
+    a.refusal = {422, "plan " + plan.name + " cannot calibrate on this stand: " + msg};
+    return a;
+  }
+
+  AdmittedPlan out;
+  out.name = plan.name;
+  out.plan_toml = text;
+  StepProgram& p = out.program;
+  p.name = plan.name;
+  p.calibrate_accelerometer = plan.calibrate_accelerometer;
+  p.calibrate_gyroscope = plan.calibrate_gyroscope;
+  auto put_limits = [&](const std::optional<plans::TriadLimits>& l, const std::string& triad) {
+    if (!l) return;
+    if (l->bias) p.limits[triad]["bias"] = *l->bias;
+    if (l->scale_error) p.limits[triad]["scale_error"] = *l->scale_error;
+    if (l->nonorthogonality) p.limits[triad]["nonorthogonality"] = *l->nonorthogonality;
+  };
+  put_limits(plan.limits.accelerometer, "accelerometer");
+  put_limits(plan.limits.gyroscope, "gyroscope");
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const plans::PlanStep& s = plan.steps[i];
+    ProgramStep st;
+    st.kind = s.kind == plans::StepKind::rate_step ? ProgramStep::Kind::rate_step
+              : s.kind == plans::StepKind::prompt  ? ProgramStep::Kind::prompt_step
+                                                   : ProgramStep::Kind::static_step;
+    st.angles_deg.assign(config.table.axes.size(), std::nullopt);
+    for (const auto& [name, angle] : s.angles_deg) st.angles_deg.at(chain.axis_index(name)) = angle;
+    st.rate_axis = s.kind == plans::StepKind::rate_step ? chain.axis_index(s.rate_axis) : -1;
+    st.rate_dps = s.rate_dps;
+    st.revolutions = s.revolutions;
+    st.prompt = s.prompt;
+    st.settle_s = plan.settle_for(s);
+    st.dwell_s = plan.dwell_for(s);
+    st.mount_ek_deg = nominal[i].remount_ek_deg.value_or(
+        Eigen::Vector3d(config.stand.mount.alpha_deg, config.stand.mount.beta_deg,
+                        config.stand.mount.gamma_deg));
+    p.steps.push_back(std::move(st));
+  }
+  a.plan = std::move(out);
+  return a;
+}
+
+Admission admit_plan(const nlohmann::json& field, const config::StandConfig& config,
+                     const calibration::StandChain& chain) {
+  if (field.is_string()) {
+    const std::string name = field.get<std::string>();
+    if (!safe_plan_name(name)) return {std::nullopt, {400, "plan: not a plan name: " + name}};
+    for (const auto& dir : config.daemon.plans_dirs) {
+      const std::string path = (std::filesystem::path(dir) / (name + ".toml")).string();
+      if (!std::filesystem::exists(path)) continue;
+      auto text = read_whole_file(path);
+      if (!text) return {std::nullopt, {500, text.error().message}};
+      return admit_plan_text(*text, path, config, chain);
+    }
+    return {std::nullopt, {404, "plan: no plan named " + name + " in plans_dirs"}};
+  }
+  if (field.is_object()) {
+    std::string text;
+    try {
+      text = json_to_toml_text(field);
+    } catch (const LocatedError& e) {
+      return {std::nullopt, {400, e.what()}};
+    }
+    return admit_plan_text(text, "plan", config, chain);
+  }
+  return {std::nullopt, {400, "plan: expected a plan name or an inline plan object"}};
+}
+
+}  // namespace calstand::daemon

@@ -1,0 +1,53 @@
+#pragma once
+// Plan admission: from the "plan" of POST /v1/sessions (a name or an inline plan object) to a
+// StepProgram the table thread can run, or the HTTP status that refuses it (SPEC §7):
+//   400 malformed (not a name or an object, TOML/plan syntax, unknown keys),
+//   404 no plan of that name in plans_dirs,
+//   422 the plan does not fit the stand (axis limits, rates) or leaves a triad it must
+//       calibrate unobservable (naming the combinations).
+// A named plan is NAME.toml in the first of daemon.plans_dirs that has it; names are
+// [A-Za-z0-9_.-]+ without "..", so a request cannot reach outside those folders.
+// An inline plan (JSON) is turned into TOML text, which is what plan.toml stores: resume
+// re-reads exactly what was run.
+//
+// Observability (the 422 check) is plans::check_plan on the plan's nominal attitudes with
+// the default noise densities: a triad the plan calibrates must reach rank 9.
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "calibration/stand_chain.hpp"
+#include "config/stand_config.hpp"
+#include "daemon/step_program.hpp"
+
+namespace calstand::daemon {
+
+struct AdmittedPlan {
+  StepProgram program;
+  std::string plan_toml;  // what goes to plan.toml
+  std::string name;
+};
+
+struct Refusal {
+  int status = 400;
+  std::string message;
+};
+
+struct Admission {
+  std::optional<AdmittedPlan> plan;
+  Refusal refusal;  // when !plan
+};
+
+Admission admit_plan(const nlohmann::json& plan_field, const config::StandConfig& config,
+                     const calibration::StandChain& chain);
+
+// The same for TOML text (plan.toml of a session being resumed, or a named plan's file).
+Admission admit_plan_text(const std::string& toml_text, const std::string& source_name,
+                          const config::StandConfig& config, const calibration::StandChain& chain);
+
+// JSON value → TOML document text (objects → tables, arrays of objects → arrays of tables).
+// Throws LocatedError for null or a non-object top level.
+std::string json_to_toml_text(const nlohmann::json& doc);
+
+}  // namespace calstand::daemon

@@ -1,0 +1,10 @@
+// standctl: the operator's command-line client of standd (SPEC §7); see commands.hpp.
+#include <unistd.h>
+
+#include <iostream>
+
+#include "daemon/standctl/commands.hpp"
+
+int main(int argc, char** argv) {
+  return calstand::standctl::standctl_main(argc, argv, std::cout, std::cerr, ::isatty(STDOUT_FILENO) == 1);
+}

@@ -1,0 +1,409 @@
+#include "daemon/standd_backend.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/post.hpp>
+#include <cstdio>
+#include <ctime>
+#include <random>
+#include <sstream>
+
+#include "daemon/clock.hpp"
+#include "daemon/plan_admission.hpp"
+#include "daemon/session_dir.hpp"
+#include "daemon/session_result.hpp"
+
+namespace calstand::daemon {
+
+std::string new_session_id() {
+  // Sortable by creation time, unique enough for one stand: UTC second plus 32 random bits.
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[48];
+  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
+  static std::mt19937 rng{std::random_device{}()};
+  char suffix[16];
+  std::snprintf(suffix, sizeof suffix, "-%08x", static_cast<unsigned>(rng()));
+  return std::string(buf) + suffix;
+}
+
+StanddBackend::StanddBackend(boost::asio::io_context& io, const config::StandConfig& config,
+                             const calibration::StandChain& chain, SessionStore& store,
+                             std::string config_sha256)
+    : io_(io), config_(config), chain_(chain), store_(store),
+      config_sha256_(std::move(config_sha256)) {}
+
+void StanddBackend::attach(TableWorker* worker, const drivers::ImuSource* imu,
+                           const SampleBuffer* samples) {
+  worker_ = worker;
+  imu_ = imu;
+  samples_ = samples;
+}
+
+Result<void> StanddBackend::save(const View& v) {
+  auto ok = store_.upsert(v.row);
+  if (!ok) spdlog::error("{}", ok.error().message);
+  return ok;
+}
+
+void StanddBackend::recover() {
+  auto rows = store_.list();
+  if (!rows) {
+    spdlog::error("{}", rows.error().message);
+    return;
+  }
+  for (auto& row : *rows) {
+    View v;
+    v.row = row;
+    if (!is_terminal(row.state)) {
+      SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, row.id));
+      if (auto positions = dir.read_positions(); positions)
+        v.row.step = static_cast<int>(positions->size());
+      auto rec = dir.read("record.json");
+      nlohmann::json record;
+      if (rec) record = nlohmann::json::parse(*rec, nullptr, false);
+      const std::string outcome = record.is_object() ? record.value("outcome", "") : "";
+      if (outcome == "pass" || outcome == "fail") {
+        v.row.state = SessionState::done;
+        v.row.summary_json = nlohmann::json{{"outcome", outcome}, {"reason", record.value("reason", "")}}.dump();
+      } else if (outcome == "aborted") {
+        v.row.state = SessionState::aborted;
+      } else if (outcome == "error") {
+        v.row.state = SessionState::failed;
+        v.row.error = record.value("reason", "");
+      } else {
+        v.row.state = SessionState::interrupted;
+        v.row.error = "standd stopped during the session; finished steps are kept, resume continues";
+      }
+      spdlog::warn("session {}: found {} at startup, now {} with {} finished steps", row.id,
+                   to_string(row.state), to_string(v.row.state), v.row.step);
+      (void)save(v);
+    }
+    sessions_[row.id] = std::move(v);
+  }
+}
+
+bool StanddBackend::busy() const {
+  for (const auto& [id, v] : sessions_)
+    if (!is_terminal(v.row.state)) return true;
+  return false;
+}
+
+nlohmann::json StanddBackend::view_json(const View& v) const {
+  nlohmann::json j = {{"id", v.row.id},       {"state", to_string(v.row.state)},
+                      {"step", v.row.step},   {"steps", v.row.steps},
+                      {"eta_s", v.eta_s},     {"error", v.row.error},
+                      {"plan", v.row.plan_name}, {"dut", v.row.dut},
+                      {"label", v.row.label}, {"created", v.row.created_utc},
+                      {"started", v.row.started_utc}, {"ended", v.row.ended_utc}};
+  if (!v.prompt.empty()) j["prompt"] = v.prompt;
+  auto summary = nlohmann::json::parse(v.row.summary_json, nullptr, false);
+  if (summary.is_object() && summary.contains("outcome")) j["outcome"] = summary["outcome"];
+  return j;
+}
+
+void StanddBackend::emit(const std::string& id, const std::string& event,
+                         const nlohmann::json& data) {
+  for (auto it = subscribers_.begin(); it != subscribers_.end();) {
+    auto& s = **it;
+    if (s.alive && s.id == id && !s.sink(event, data)) s.alive = false;
+    if (!s.alive) {
+      it = subscribers_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void StanddBackend::on_update(const SessionUpdate& u) {
+  auto it = sessions_.find(u.id);
+  if (it == sessions_.end()) return;
+  View& v = it->second;
+  const bool state_changed = v.row.state != u.state;
+  v.row.state = u.state;
+  v.row.step = u.step;
+  v.row.steps = u.steps;
+  v.row.error = u.error;
+  v.eta_s = u.eta_s;
+  v.prompt = u.prompt;
+  if (!u.started_utc.empty()) v.row.started_utc = u.started_utc;
+  if (is_terminal(u.state)) v.row.ended_utc = u.ended_utc.empty() ? utc_now_iso() : u.ended_utc;
+  if (u.summary) v.row.summary_json = u.summary->dump();
+  if (state_changed || u.step_row || is_terminal(u.state)) (void)save(v);
+  if (u.step_row) {
+    ++steps_total_;
+    nlohmann::json data = view_json(v);
+    data["row"] = *u.step_row;
+    emit(u.id, "step", data);
+  }
+  if (state_changed) emit(u.id, "state", view_json(v));
+  if (is_terminal(u.state)) {
+    emit(u.id, "end", view_json(v));
+    v.control.reset();
+  }
+  if (on_status) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "session %s: %s, step %d/%d, eta %.0f s", u.id.c_str(),
+                  std::string(to_string(u.state)).c_str(), u.step, u.steps, u.eta_s);
+    on_status(is_terminal(u.state) ? std::string("idle; last session ") + u.id + " " +
+                                         std::string(to_string(u.state))
+                                   : std::string(buf));
+  }
+}
+
+ApiReply StanddBackend::health() {
+  const bool imu_ok = samples_ && samples_->last_sample_t_ns() != 0 &&
+                      monotonic_now_ns() - samples_->last_sample_t_ns() < 2'000'000'000;
+  return ApiReply::json(200, {{"status", "ok"},
+                              {"version", software_version()},
+                              {"station", config_.daemon.station},
+                              {"table_connected", table_.connected},
+                              {"imu_streaming", imu_ok},
+                              {"busy", busy()}});
+}
+
+ApiReply StanddBackend::stand() {
+  nlohmann::json axes = nlohmann::json::object();
+  for (size_t i = 0; i < config_.table.axes.size(); ++i) {
+    nlohmann::json a = {{"min_deg", config_.table.axes[i].min_deg},
+                        {"max_deg", config_.table.axes[i].max_deg}};
+    if (i < table_.state.axes.size()) {
+      const auto& s = table_.state.axes[i];
+      a["encoder_deg"] = s.encoder_deg;
+      a["in_position"] = s.in_position;
+      a["fault"] = s.fault;
+      a["interlock_ok"] = s.interlock_ok;
+    }
+    axes[config_.table.axes[i].name] = a;
+  }
+  nlohmann::json imu = nlohmann::json::object();
+  if (imu_) {
+    const auto st = imu_->stats();
+    imu = {{"source", imu_->describe()}, {"rate_hz", st.rate_hz}, {"frames", st.frames},
+           {"samples", st.samples},      {"errors", st.errors},   {"lost", st.lost}};
+  }
+  if (samples_) {
+    const int64_t last = samples_->last_sample_t_ns();
+    imu["last_sample_age_s"] =
+        last ? nlohmann::json(static_cast<double>(monotonic_now_ns() - last) * 1e-9) : nullptr;
+    if (auto e = samples_->last_error()) imu["last_error"] = *e;
+  }
+  return ApiReply::json(200, {{"station", config_.daemon.station},
+                              {"table",
+                               {{"connected", table_.connected},
+                                {"error", table_.error},
+                                {"modbus_errors", table_.modbus_errors},
+                                {"axes", axes}}},
+                              {"imu", imu}});
+}
+
+ApiReply StanddBackend::start(View& v, SessionJob job) {
+  v.control = std::make_shared<SessionControl>();
+  if (!worker_ || !worker_->submit(std::move(job), v.control))
+    return ApiReply::error(409, "the stand is busy");
+  return ApiReply::json(v.row.step == 0 ? 201 : 202, view_json(v));
+}
+
+ApiReply StanddBackend::create_session(const nlohmann::json& body) {
+  if (!body.is_object()) return ApiReply::error(400, "body: expected a JSON object");
+  if (!body.contains("plan")) return ApiReply::error(400, "plan: required");
+  for (const char* key : {"dut", "label"})
+    if (body.contains(key) && !body[key].is_string())
+      return ApiReply::error(400, std::string(key) + ": expected a string");
+  for (const auto& [k, val] : body.items())
+    if (k != "plan" && k != "dut" && k != "label")
+      return ApiReply::error(400, k + ": unknown key");
+  if (busy()) return ApiReply::error(409, "a session is already running");
+  Admission a = admit_plan(body["plan"], config_, chain_);
+  if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
+
+  View v;
+  v.row.id = new_session_id();
+  v.row.state = SessionState::queued;
+  v.row.steps = static_cast<int>(a.plan->program.steps.size());
+  v.row.plan_name = a.plan->name;
+  v.row.dut = body.value("dut", "");
+  v.row.label = body.value("label", "");
+  v.row.created_utc = v.row.started_utc = utc_now_iso();
+  auto dir = SessionDir::create(config_.daemon.state_dir, v.row.id, a.plan->plan_toml);
+  if (!dir) return ApiReply::error(503, dir.error().message);
+  if (!save(v)) return ApiReply::error(503, "cannot write the session index");
+  v.eta_s = estimate_remaining_s(a.plan->program, 0, {}, config_.table);
+
+  SessionJob job{v.row.id, v.row.dut, v.row.label, config_.daemon.station, config_sha256_,
+                 v.row.started_utc, std::move(a.plan->program), {}, std::move(*dir)};
+  View& stored = sessions_[v.row.id] = std::move(v);
+  ++sessions_created_;
+  ApiReply reply = start(stored, std::move(job));
+  if (reply.status >= 400) {
+    stored.row.state = SessionState::failed;
+    stored.row.error = "the stand was busy";
+    (void)save(stored);
+  }
+  return reply;
+}
+
+ApiReply StanddBackend::list_sessions() {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& [id, v] : sessions_) list.push_back(view_json(v));
+  return ApiReply::json(200, {{"sessions", list}});
+}
+
+ApiReply StanddBackend::get_session(const std::string& id) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) return ApiReply::error(404, "no session " + id);
+  return ApiReply::json(200, view_json(it->second));
+}
+
+ApiReply StanddBackend::session_action(const std::string& id, std::string_view action) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) return ApiReply::error(404, "no session " + id);
+  View& v = it->second;
+  if (action == "abort") {
+    if (is_terminal(v.row.state) || !v.control)
+      return ApiReply::error(409, "session " + id + " is " + std::string(to_string(v.row.state)));
+    v.control->abort = true;
+    return ApiReply::json(202, view_json(v));
+  }
+  if (action == "confirm") {
+    if (v.row.state != SessionState::waiting || !v.control)
+      return ApiReply::error(409, "session " + id + " is not waiting for a confirm");
+    ++v.control->confirms;
+    return ApiReply::json(200, view_json(v));
+  }
+  if (action == "resume") {
+    if (v.row.state != SessionState::interrupted)
+      return ApiReply::error(409, "only an interrupted session can be resumed; " + id + " is " +
+                                      std::string(to_string(v.row.state)));
+    if (busy()) return ApiReply::error(409, "a session is already running");
+    SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, id));
+    auto text = dir.read("plan.toml");
+    if (!text) return ApiReply::error(500, text.error().message);
+    Admission a = admit_plan_text(*text, dir.path() + "/plan.toml", config_, chain_);
+    if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
+    auto positions = dir.read_positions();
+    if (!positions) return ApiReply::error(500, positions.error().message);
+    v.row.state = SessionState::queued;
+    v.row.step = static_cast<int>(positions->size());
+    v.row.error.clear();
+    (void)save(v);
+    SessionJob job{id, v.row.dut, v.row.label, config_.daemon.station, config_sha256_,
+                   v.row.started_utc, std::move(a.plan->program), std::move(*positions),
+                   std::move(dir)};
+    emit(id, "state", view_json(v));
+    ApiReply reply = start(v, std::move(job));
+    if (reply.status >= 400) {
+      v.row.state = SessionState::interrupted;
+      (void)save(v);
+    }
+    return reply.status >= 400 ? reply : ApiReply::json(202, view_json(v));
+  }
+  return ApiReply::error(404, "no action " + std::string(action));
+}
+
+ApiReply StanddBackend::result(const std::string& id) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) return ApiReply::error(404, "no session " + id);
+  SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, id));
+  if (it->second.row.state != SessionState::done || !dir.exists("result.json"))
+    return ApiReply::error(409, "session " + id + " has no result (state " +
+                                    std::string(to_string(it->second.row.state)) + ")");
+  auto text = dir.read("result.json");
+  if (!text) return ApiReply::error(500, text.error().message);
+  auto doc = nlohmann::json::parse(*text, nullptr, false);
+  if (auto rec = dir.read("record.json"); rec) {
+    auto r = nlohmann::json::parse(*rec, nullptr, false);
+    if (r.is_object() && doc.is_object()) doc["record"] = r;
+  }
+  return ApiReply::json(200, doc);
+}
+
+ApiReply StanddBackend::positions_csv(const std::string& id) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) return ApiReply::error(404, "no session " + id);
+  SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, id));
+  if (!dir.exists("positions.csv"))
+    return ApiReply::error(409, "session " + id + " has no finished step yet");
+  auto text = dir.read("positions.csv");
+  if (!text) return ApiReply::error(500, text.error().message);
+  return {200, "text/csv", *text};
+}
+
+ApiReply StanddBackend::metrics() {
+  std::ostringstream m;
+  std::map<std::string, int> by_state;
+  for (const auto& [id, v] : sessions_) ++by_state[std::string(to_string(v.row.state))];
+  m << "# HELP standd_sessions Sessions in the index by state.\n# TYPE standd_sessions gauge\n";
+  for (const char* s : {"queued", "homing", "moving", "settling", "acquiring", "waiting",
+                        "solving", "done", "failed", "aborted", "interrupted"})
+    m << "standd_sessions{state=\"" << s << "\"} " << by_state[s] << "\n";
+  m << "# HELP standd_sessions_created_total Sessions created since start.\n"
+       "# TYPE standd_sessions_created_total counter\nstandd_sessions_created_total "
+    << sessions_created_ << "\n";
+  m << "# HELP standd_steps_total Steps finished since start.\n# TYPE standd_steps_total "
+       "counter\nstandd_steps_total "
+    << steps_total_ << "\n";
+  if (imu_) {
+    const auto st = imu_->stats();
+    m << "# HELP standd_imu_frames_total IMU frames decoded.\n# TYPE standd_imu_frames_total "
+         "counter\nstandd_imu_frames_total "
+      << st.frames << "\n# HELP standd_imu_samples_total IMU samples completed.\n# TYPE "
+                      "standd_imu_samples_total counter\nstandd_imu_samples_total "
+      << st.samples << "\n# HELP standd_imu_decode_errors_total Malformed frames.\n# TYPE "
+                       "standd_imu_decode_errors_total counter\nstandd_imu_decode_errors_total "
+      << st.errors << "\n# HELP standd_imu_lost_total Samples missing by counter.\n# TYPE "
+                      "standd_imu_lost_total counter\nstandd_imu_lost_total "
+      << st.lost << "\n# HELP standd_imu_rate_hz IMU sample rate.\n# TYPE standd_imu_rate_hz "
+                    "gauge\nstandd_imu_rate_hz "
+      << st.rate_hz << "\n";
+  }
+  m << "# HELP standd_modbus_errors_total Table transport errors.\n# TYPE "
+       "standd_modbus_errors_total counter\nstandd_modbus_errors_total "
+    << table_.modbus_errors << "\n";
+  m << "# HELP standd_table_connected 1 while the table link is up.\n# TYPE "
+       "standd_table_connected gauge\nstandd_table_connected "
+    << (table_.connected ? 1 : 0) << "\n";
+  m << "# HELP standd_moves_total Table moves completed.\n# TYPE standd_moves_total "
+       "counter\nstandd_moves_total "
+    << table_.moves << "\n# HELP standd_move_seconds_total Time spent moving.\n# TYPE "
+                       "standd_move_seconds_total counter\nstandd_move_seconds_total "
+    << table_.move_seconds_total << "\n# HELP standd_last_move_seconds Duration of the last "
+                                    "move.\n# TYPE standd_last_move_seconds gauge\n"
+                                    "standd_last_move_seconds "
+    << table_.last_move_s << "\n";
+  return {200, "text/plain; version=0.0.4", m.str()};
+}
+
+std::shared_ptr<void> StanddBackend::subscribe_events(const std::string& id, EventSink sink,
+                                                      ApiReply& error) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) {
+    error = ApiReply::error(404, "no session " + id);
+    return nullptr;
+  }
+  auto sub = std::make_shared<Subscriber>(Subscriber{id, std::move(sink), true});
+  subscribers_.push_back(sub);
+  // The first events go out on the next turn of the loop, after the caller holds the handle.
+  std::weak_ptr<Subscriber> weak = sub;
+  std::weak_ptr<bool> alive = alive_;
+  boost::asio::post(io_, [this, weak, alive, id] {
+    auto s = weak.lock();
+    if (!s || alive.expired() || !s->alive) return;
+    auto v = sessions_.find(id);
+    if (v == sessions_.end()) return;
+    const auto data = view_json(v->second);
+    if (!s->sink("state", data)) {
+      s->alive = false;
+      return;
+    }
+    if (is_terminal(v->second.row.state) && !s->sink("end", data)) s->alive = false;
+  });
+  // The handle: dropping it marks the subscriber dead; emit() removes it.
+  return std::shared_ptr<void>(new int(0), [weak](int* p) {
+    delete p;
+    if (auto s = weak.lock()) s->alive = false;
+  });
+}
+
+}  // namespace calstand::daemon

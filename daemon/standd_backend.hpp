@@ -1,0 +1,99 @@
+#pragma once
+// StanddBackend: the ApiBackend of standd (api_backend.hpp). Lives on the io_context thread:
+// it owns the session index (SessionStore), the view of every session, the SSE subscribers,
+// and the last table snapshot; it hands sessions to the TableWorker and receives their
+// updates as posted SessionUpdate values (on_update, on the io_context thread).
+//
+// Status codes beyond SPEC §7 (docs/api.md has the full table): 404 unknown session or plan,
+// 409 for an action the session's state does not allow (abort of a finished session, confirm
+// when not waiting, resume of a session that is not interrupted, result before done),
+// 503 when the index cannot be written.
+// At startup recover() turns every session the index shows non-terminal into `interrupted`
+// (or into its recorded outcome when record.json made it to disk), with `step` re-read from
+// positions.csv.
+
+#include <boost/asio/io_context.hpp>
+#include <functional>
+#include <list>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "calibration/stand_chain.hpp"
+#include "config/stand_config.hpp"
+#include "daemon/api_backend.hpp"
+#include "daemon/sample_buffer.hpp"
+#include "daemon/session_control.hpp"
+#include "daemon/session_store.hpp"
+#include "daemon/table_worker.hpp"
+#include "drivers/imu_source.hpp"
+
+namespace calstand::daemon {
+
+class StanddBackend final : public ApiBackend {
+ public:
+  StanddBackend(boost::asio::io_context& io, const config::StandConfig& config,
+                const calibration::StandChain& chain, SessionStore& store,
+                std::string config_sha256);
+
+  // Wiring, before the first request.
+  void attach(TableWorker* worker, const drivers::ImuSource* imu, const SampleBuffer* samples);
+  void recover();
+
+  // Posted from the table thread.
+  void on_update(const SessionUpdate& u);
+  void on_table(const TableSnapshot& s) { table_ = s; }
+
+  // For sd_notify STATUS= and READY=.
+  std::function<void(const std::string&)> on_status;
+  bool table_connected() const { return table_.connected; }
+  bool busy() const;
+
+  ApiReply health() override;
+  ApiReply stand() override;
+  ApiReply create_session(const nlohmann::json& body) override;
+  ApiReply list_sessions() override;
+  ApiReply get_session(const std::string& id) override;
+  ApiReply session_action(const std::string& id, std::string_view action) override;
+  ApiReply result(const std::string& id) override;
+  ApiReply positions_csv(const std::string& id) override;
+  ApiReply metrics() override;
+  std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
+                                         ApiReply& error) override;
+
+ private:
+  struct View {
+    SessionRow row;
+    double eta_s = 0.0;
+    std::string prompt;
+    std::shared_ptr<SessionControl> control;
+  };
+  struct Subscriber {
+    std::string id;
+    EventSink sink;
+    bool alive = true;
+  };
+  nlohmann::json view_json(const View& v) const;
+  ApiReply start(View& v, SessionJob job);
+  void emit(const std::string& id, const std::string& event, const nlohmann::json& data);
+  Result<void> save(const View& v);
+
+  boost::asio::io_context& io_;
+  const config::StandConfig& config_;
+  const calibration::StandChain& chain_;
+  SessionStore& store_;
+  std::string config_sha256_;
+  TableWorker* worker_ = nullptr;
+  const drivers::ImuSource* imu_ = nullptr;
+  const SampleBuffer* samples_ = nullptr;
+  std::map<std::string, View> sessions_;
+  std::list<std::shared_ptr<Subscriber>> subscribers_;
+  std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
+  TableSnapshot table_;
+  uint64_t steps_total_ = 0;
+  uint64_t sessions_created_ = 0;
+};
+
+std::string new_session_id();
+
+}  // namespace calstand::daemon

@@ -1,0 +1,148 @@
+#include "daemon/table_worker.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+#include "daemon/clock.hpp"
+
+namespace calstand::daemon {
+
+namespace {
+constexpr int64_t kReconnectPeriod_ns = 1'000'000'000;
+constexpr int64_t kIdleReadPeriod_ns = 250'000'000;
+}  // namespace
+
+TableWorker::TableWorker(const config::StandConfig& config, const calibration::StandChain& chain,
+                         std::unique_ptr<drivers::TableDriver> driver, SampleBuffer& samples,
+                         OnUpdate on_update, OnTable on_table, RunnerOptions options)
+    : config_(config),
+      chain_(chain),
+      driver_(std::move(driver)),
+      samples_(samples),
+      on_update_(std::move(on_update)),
+      on_table_(std::move(on_table)),
+      options_(options) {}
+
+TableWorker::~TableWorker() {
+  request_shutdown();
+  join();
+}
+
+void TableWorker::start() { thread_ = std::thread([this] { loop(); }); }
+
+bool TableWorker::submit(SessionJob job, std::shared_ptr<SessionControl> control) {
+  std::lock_guard lock(mutex_);
+  if (busy_ || pending_ || stop_) return false;
+  pending_ = std::move(job);
+  pending_control_ = std::move(control);
+  cv_.notify_all();
+  return true;
+}
+
+void TableWorker::request_shutdown() {
+  std::lock_guard lock(mutex_);
+  stop_ = true;
+  if (running_control_) running_control_->interrupt = true;
+  if (pending_control_) pending_control_->interrupt = true;
+  cv_.notify_all();
+}
+
+void TableWorker::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+void TableWorker::idle_tick(int64_t now) {
+  if (!driver_->connected()) {
+    if (now - last_connect_try_ns_ < kReconnectPeriod_ns) return;
+    last_connect_try_ns_ = now;
+    if (auto ok = driver_->connect(); !ok) {
+      if (snapshot_.error != ok.error().message)
+        spdlog::warn("table {}: {}", driver_->describe(), ok.error().message);
+      snapshot_.connected = false;
+      snapshot_.error = ok.error().message;
+      snapshot_.modbus_errors = driver_->error_count();
+      on_table_(snapshot_);
+      return;
+    }
+    spdlog::info("table {}: connected", driver_->describe());
+    read_errors_ = 0;
+  }
+  if (auto hb = driver_->service_heartbeat(now); !hb)
+    spdlog::warn("table heartbeat: {}", hb.error().message);
+  if (now - last_read_ns_ < kIdleReadPeriod_ns) return;
+  last_read_ns_ = now;
+  auto state = driver_->read_state();
+  snapshot_.modbus_errors = driver_->error_count();
+  if (state) {
+    read_errors_ = 0;
+    snapshot_.connected = true;
+    snapshot_.error.clear();
+    snapshot_.state = *state;
+  } else if (++read_errors_ >= options_.max_consecutive_read_errors) {
+    spdlog::error("table {}: link lost: {}", driver_->describe(), state.error().message);
+    driver_->disconnect();
+    snapshot_.connected = false;
+    snapshot_.error = state.error().message;
+  }
+  on_table_(snapshot_);
+}
+
+void TableWorker::loop() {
+  while (!stop_) {
+    std::optional<SessionJob> job;
+    std::shared_ptr<SessionControl> control;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait_for(lock, std::chrono::milliseconds(std::max(10, config_.table.poll_interval_ms)),
+                   [this] { return stop_ || pending_.has_value(); });
+      if (stop_) break;
+      if (pending_) {
+        job = std::move(pending_);
+        pending_.reset();
+        control = std::move(pending_control_);
+        running_control_ = control;
+        busy_ = true;
+      }
+    }
+    if (job) {
+      SessionRunner session(
+          config_, chain_, *driver_, samples_, *control, on_update_,
+          [this](const TableSnapshot& s) {
+            snapshot_ = s;
+            on_table_(s);
+          },
+          options_);
+      session.run(std::move(*job));
+      std::lock_guard lock(mutex_);
+      running_control_.reset();
+      busy_ = false;
+      continue;
+    }
+    idle_tick(monotonic_now_ns());
+  }
+  // A pending job never started: report it interrupted so the index stays truthful.
+  std::optional<SessionJob> left;
+  {
+    std::lock_guard lock(mutex_);
+    left = std::move(pending_);
+    pending_.reset();
+  }
+  if (left) {
+    SessionUpdate u;
+    u.id = left->id;
+    u.state = SessionState::interrupted;
+    u.step = static_cast<int>(left->finished.size());
+    u.steps = static_cast<int>(left->program.steps.size());
+    u.error = "standd stopped before the session started";
+    on_update_(u);
+  }
+  if (driver_->connected()) {
+    if (auto ok = driver_->stop_all(); !ok)
+      spdlog::error("table stop at shutdown: {}", ok.error().message);
+    driver_->disconnect();
+  }
+  finished_ = true;
+}
+
+}  // namespace calstand::daemon
