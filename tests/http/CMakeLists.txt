@@ -1,3 +1,6 @@
 # Tests of the HTTP API layer (daemon/http) and of standctl (daemon/standctl).
 calstand_test(test_http_units SOURCES test_http_units.cpp DEPS calstand_http)
 calstand_test(test_http_server SOURCES test_http_server.cpp DEPS calstand_http calstand_standctl)
+calstand_test(test_standctl SOURCES test_standctl.cpp DEPS calstand_http calstand_standctl)
+# test_standctl runs the standctl executable.
+add_dependencies(test_standctl standctl)
