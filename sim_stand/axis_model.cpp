@@ -9,6 +9,8 @@ namespace calstand::sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Quick-stop deceleration of a faulted drive, in multiples of max_accel_dps2.
+constexpr double kQuickStopFactor = 4.0;
 
 double approach(double v, double target, double max_step) {
   if (v < target) return std::min(target, v + max_step);
@@ -116,7 +118,8 @@ void AxisModel::step(double dt_s) {
       pos_deg_ += vel_dps_ * dt_s;
       break;
     case Mode::braking:
-      vel_dps_ = approach(vel_dps_, 0.0, a * dt_s);
+      // A faulted drive brakes with its quick-stop ramp, a stop command with the normal one.
+      vel_dps_ = approach(vel_dps_, 0.0, (fault_ ? kQuickStopFactor : 1.0) * a * dt_s);
       pos_deg_ += vel_dps_ * dt_s;
       if (vel_dps_ == 0.0) {
         goal_deg_ = pos_deg_;

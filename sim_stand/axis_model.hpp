@@ -14,7 +14,8 @@
 // axis (limits spanning ≥ 360°) reports it wrapped to [−180°, 180°) and moves to the
 // equivalent of a target nearest to where it is.
 // A fault (raised by the heartbeat watch, a limit violation or the configured fault
-// injection) brakes the axis like stop and latches the fault bit until the next stop command.
+// injection) brakes the axis with the drive's quick-stop ramp (4 × max_accel_dps2) and
+// latches the fault bit until the next stop command.
 // Angles in degrees, rates in deg/s, time in seconds.
 
 #include <cstdint>

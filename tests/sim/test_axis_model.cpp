@@ -172,6 +172,11 @@ TEST(AxisModel, InjectedFaultHalfWayThroughTheNthMove) {
   ASSERT_TRUE(a.command_move(0.0));
   while (!a.fault()) a.step(kDt);
   EXPECT_NEAR(a.true_angle_deg(), 50.0, 1.0);  // half-way (within one step of travel)
+  // Quick stop at 4a from the cruise rate 100°/s (√(2·200·50) = 141 is above it):
+  // 100² / (2·800) = 6.25° more.
+  run_until_in_position(a, 5.0);
+  while (a.mode() != AxisModel::Mode::hold) a.step(kDt);
+  EXPECT_NEAR(a.true_angle_deg(), 50.0 - 6.25, 0.2);
   EXPECT_FALSE(a.in_position());
   EXPECT_FALSE(a.command_move(10.0));  // a faulted drive refuses motion
   a.command_stop();                    // … until stop resets it
