@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cstdint>
@@ -304,6 +305,17 @@ MappedNpy& MappedNpy::operator=(MappedNpy&& other) noexcept {
 }
 
 MappedNpy::~MappedNpy() { release(); }
+
+void MappedNpy::release_rows(std::size_t first_row, std::size_t end_row) const {
+  if (map_ == nullptr || end_row <= first_row) return;
+  const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+  const std::size_t row_bytes = cols() * sizeof(double);
+  auto begin = reinterpret_cast<std::uintptr_t>(data_) + first_row * row_bytes;
+  auto end = reinterpret_cast<std::uintptr_t>(data_) + std::min(end_row, rows()) * row_bytes;
+  begin = (begin + page - 1) / page * page;  // only whole pages inside the range
+  end = end / page * page;
+  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
+}
 
 void MappedNpy::release() noexcept {
   if (map_ != nullptr) ::munmap(map_, map_bytes_);

@@ -62,6 +62,12 @@ class MappedNpy {
   std::size_t cols() const { return shape_.size() < 2 ? 1 : shape_[1]; }
   const double* data() const { return data_; }
 
+  // Tells the kernel that rows [first_row, end_row) will not be read again soon: their pages
+  // leave this process's resident set (they stay in the page cache and fault back in if read).
+  // A single sequential pass over a file larger than RAM headroom then never holds more than
+  // the part in flight. A no-op for the copied (unaligned) case.
+  void release_rows(std::size_t first_row, std::size_t end_row) const;
+
  private:
   void release() noexcept;
   std::vector<std::size_t> shape_;

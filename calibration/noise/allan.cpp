@@ -1,7 +1,13 @@
 // Overlapping Allan variance from cumulative sums; see allan.hpp for the estimator and numerics.
 #include "calibration/noise/allan.hpp"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include <algorithm>
+#include <cstdint>
+#include <memory>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -16,36 +22,58 @@ namespace {
 // θ_{k+2m} block of one octave is the θ_{k+m'} block of the next, still cached.
 constexpr std::size_t kBlock = 2048;
 
+// Rows whose mean is the offset removed before summing (see allan.hpp).
+constexpr std::size_t kOffsetRows = 1u << 16;
+
 std::size_t max_m_for(std::size_t n, const AllanOptions& options) {
   std::size_t cap = n / 4;
   if (options.max_m != 0) cap = std::min(cap, options.max_m);
   return cap;
 }
 
-// Σ_{k=k0}^{k1−1} (θ[k+2m] − 2θ[k+m] + θ[k])², four independent accumulators so that the adds
-// of consecutive k overlap in the pipeline (no -ffast-math needed to reassociate).
+// Σ_{k=k0}^{k1−1} (θ[k+2m] − 2θ[k+m] + θ[k])², eight independent accumulators so that the
+// adds of consecutive k overlap in the pipeline and map onto SIMD lanes (no -ffast-math
+// needed to reassociate). This loop is nearly all of `standcal allan`'s time, so it is built
+// for AVX2/FMA and AVX-512 as well and picked at load time (GCC target_clones, an ifunc);
+// the clones sum the same terms in the same order up to FMA contraction, ~1 ulp a term.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
 double block_sum(const double* theta, std::size_t m, std::size_t k0, std::size_t k1) {
   const double* a = theta + k0;
   const double* b = theta + k0 + m;
   const double* c = theta + k0 + 2 * m;
   const std::size_t n = k1 - k0;
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   std::size_t k = 0;
-  for (; k + 4 <= n; k += 4) {
-    const double d0 = c[k] - 2.0 * b[k] + a[k];
-    const double d1 = c[k + 1] - 2.0 * b[k + 1] + a[k + 1];
-    const double d2 = c[k + 2] - 2.0 * b[k + 2] + a[k + 2];
-    const double d3 = c[k + 3] - 2.0 * b[k + 3] + a[k + 3];
-    s0 += d0 * d0;
-    s1 += d1 * d1;
-    s2 += d2 * d2;
-    s3 += d3 * d3;
+  for (; k + 8 <= n; k += 8) {
+    for (std::size_t j = 0; j < 8; ++j) {
+      const double d = c[k + j] - 2.0 * b[k + j] + a[k + j];
+      acc[j] += d * d;
+    }
   }
   for (; k < n; ++k) {
     const double d = c[k] - 2.0 * b[k] + a[k];
-    s0 += d * d;
+    acc[0] += d * d;
   }
-  return (s0 + s1) + (s2 + s3);
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+}
+
+// An uninitialised array for the cumulative sums. 10⁷ rows are 80 MB a channel; with 4 KB
+// pages that is 20 000 page faults a channel, a third of `standcal allan`'s time. Where the
+// kernel offers transparent huge pages on request (Linux, THP "madvise"), ask for them before
+// the first write — a hint only: results do not depend on it and nothing is read or written.
+std::unique_ptr<double[]> phase_buffer(std::size_t n) {
+  std::unique_ptr<double[]> p(new double[n]);  // default-initialised: pages not touched yet
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = 2u << 20;
+  const auto begin = reinterpret_cast<std::uintptr_t>(p.get());
+  const std::uintptr_t end = begin + n * sizeof(double);
+  const std::uintptr_t a = (begin + kHuge - 1) / kHuge * kHuge;
+  const std::uintptr_t b = end / kHuge * kHuge;
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+#endif
+  return p;
 }
 
 void check_rate(double rate_hz) {
@@ -103,61 +131,95 @@ std::vector<std::size_t> allan_m_grid(std::size_t n_samples, const AllanOptions&
 
 AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, double rate_hz,
                             const AllanOptions& options) {
+  std::vector<AllanCurve> curves = overlapping_adev_columns(y, n, stride, {0}, rate_hz, options);
+  return std::move(curves.front());
+}
+
+std::vector<AllanCurve> overlapping_adev_columns(
+    const double* table, std::size_t rows, std::size_t row_stride,
+    const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options,
+    const std::function<void(std::size_t, bool)>& on_rows_done) {
   check_rate(rate_hz);
-  AllanCurve curve;
-  curve.rate_hz = rate_hz;
-  curve.samples = n;
-  const std::vector<std::size_t> grid = allan_m_grid(n, options);
-  if (grid.empty()) return curve;
-
-  // Pass 1: the mean, in long double (removing it is exact for σ², see the header).
-  long double mean_acc = 0.0L;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v = y[i * stride];
-    if (!std::isfinite(v))
-      throw std::invalid_argument("Allan variance: sample " + std::to_string(i) +
-                                  " is not finite");
-    mean_acc += v;
+  const std::size_t C = columns.size();
+  std::vector<AllanCurve> curves(C);
+  for (AllanCurve& c : curves) {
+    c.rate_hz = rate_hz;
+    c.samples = rows;
   }
-  const double mean = static_cast<double>(mean_acc / static_cast<long double>(n));
+  if (C == 0) return curves;
+  const std::vector<std::size_t> grid = allan_m_grid(rows, options);
+  const std::size_t G =
+      options.columns_per_pass == 0 ? C : std::min(C, options.columns_per_pass);
+  // The cumulative-sum buffers are allocated once and reused by every group of columns:
+  // fresh memory costs page faults and kernel zeroing, more than the sums themselves.
+  std::vector<std::unique_ptr<double[]>> theta(G);
+  if (!grid.empty())
+    for (auto& t : theta) t = phase_buffer(rows + 1);
+  const double tau0 = 1.0 / rate_hz;
 
-  // Pass 2: θ_k = Σ_{i<k} (y_i − mean) in sample units (τ0 is applied at the end).
-  std::vector<double> theta(n + 1);
-  long double s = 0.0L;
-  theta[0] = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    s += y[i * stride] - mean;
-    theta[i + 1] = static_cast<double>(s);
-  }
+  for (std::size_t g0 = 0; g0 < C; g0 += G) {
+    const std::size_t g1 = std::min(C, g0 + G);
+    const std::size_t n_g = g1 - g0;
+    const bool last_pass = g1 == C;
+    // Sequential read of the table: offsets from the first kOffsetRows rows, then
+    // θ_k = Σ_{i<k} (y_i − offset) in sample units (τ0 is applied at the end), long double
+    // running sums stored as double. Columns interleave, so their dependency chains overlap.
+    std::vector<long double> offset(n_g, 0.0L), s(n_g, 0.0L);
+    const std::size_t head = std::min(rows, kOffsetRows);
+    for (std::size_t i = 0; i < head; ++i)
+      for (std::size_t c = 0; c < n_g; ++c) offset[c] += table[i * row_stride + columns[g0 + c]];
+    std::vector<double> off(n_g);
+    for (std::size_t c = 0; c < n_g; ++c)
+      off[c] = head ? static_cast<double>(offset[c] / static_cast<long double>(head)) : 0.0;
+    constexpr std::size_t kChunk = 1u << 16;
+    for (std::size_t r0 = 0; r0 < rows; r0 += kChunk) {
+      const std::size_t r1 = std::min(rows, r0 + kChunk);
+      for (std::size_t i = r0; i < r1; ++i) {
+        const double* row = table + i * row_stride;
+        for (std::size_t c = 0; c < n_g; ++c) {
+          const double v = row[columns[g0 + c]];
+          if (!std::isfinite(v)) throw NonFiniteSample(i, columns[g0 + c]);
+          s[c] += v - off[c];
+          if (!grid.empty()) theta[c][i + 1] = static_cast<double>(s[c]);
+        }
+      }
+      if (on_rows_done) on_rows_done(r1, last_pass);
+    }
+    if (grid.empty()) continue;
 
-  // Pass 3: blocked over k, all m per block (see kBlock).
-  std::vector<long double> sum_sq(grid.size(), 0.0L);
-  const std::size_t k_end_all = n + 1 - 2 * grid.front();  // terms of the smallest m
-  for (std::size_t k0 = 0; k0 < k_end_all; k0 += kBlock) {
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-      const std::size_t m = grid[i];
-      const std::size_t k_end = n + 1 - 2 * m;  // k = 0 … N − 2m
-      if (k0 >= k_end) break;                    // larger m end even earlier
-      sum_sq[i] += block_sum(theta.data(), m, k0, std::min(k0 + kBlock, k_end));
+    for (std::size_t c = 0; c < n_g; ++c) {
+      // Blocked over k, all m per block (see kBlock).
+      double* th = theta[c].get();
+      th[0] = 0.0;
+      std::vector<long double> sum_sq(grid.size(), 0.0L);
+      const std::size_t k_end_all = rows + 1 - 2 * grid.front();
+      for (std::size_t k0 = 0; k0 < k_end_all; k0 += kBlock) {
+        for (std::size_t i = 0; i < grid.size(); ++i) {
+          const std::size_t m = grid[i];
+          const std::size_t k_end = rows + 1 - 2 * m;  // k = 0 … N − 2m
+          if (k0 >= k_end) break;                       // larger m end even earlier
+          sum_sq[i] += block_sum(th, m, k0, std::min(k0 + kBlock, k_end));
+        }
+      }
+      AllanCurve& curve = curves[g0 + c];
+      curve.points.reserve(grid.size());
+      for (std::size_t i = 0; i < grid.size(); ++i) {
+        AllanPoint p;
+        p.m = grid[i];
+        p.tau_s = static_cast<double>(p.m) * tau0;
+        p.terms = rows + 1 - 2 * p.m;
+        // σ² = τ0² ΣΔ²S² / (2 m² τ0² terms) = ΣΔ²S² / (2 m² terms): τ0 cancels, units of y².
+        const long double md = static_cast<long double>(p.m);
+        p.avar =
+            static_cast<double>(sum_sq[i] / (2.0L * md * md * static_cast<long double>(p.terms)));
+        p.adev = std::sqrt(p.avar);
+        curve.points.push_back(p);
+      }
+      set_confidence(curve, std::vector<NoiseType>(curve.points.size(), NoiseType::white_fm),
+                     options.confidence);
     }
   }
-
-  const double tau0 = 1.0 / rate_hz;
-  curve.points.reserve(grid.size());
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    AllanPoint p;
-    p.m = grid[i];
-    p.tau_s = static_cast<double>(p.m) * tau0;
-    p.terms = n + 1 - 2 * p.m;
-    // σ² = τ0² ΣΔ²S² / (2 m² τ0² terms) = ΣΔ²S² / (2 m² terms): τ0 cancels, units of y².
-    const long double md = static_cast<long double>(p.m);
-    p.avar = static_cast<double>(sum_sq[i] / (2.0L * md * md * static_cast<long double>(p.terms)));
-    p.adev = std::sqrt(p.avar);
-    curve.points.push_back(p);
-  }
-  set_confidence(curve, std::vector<NoiseType>(curve.points.size(), NoiseType::white_fm),
-                 options.confidence);
-  return curve;
+  return curves;
 }
 
 double edf_overlapping(NoiseType noise, std::size_t n_samples, std::size_t m) {

@@ -14,9 +14,10 @@
 // gives the classic octave grid m = 1, 2, 4, …; on that grid θ_{k+2m} of one τ is θ_{k+m'} of
 // the next, which the blocked loop exploits (see allan.cpp).
 //
-// Numerics: the sample mean is removed before summing (σ² is exactly invariant to a constant
-// offset, since the second difference kills a linear θ), the running sum is carried in long
-// double and stored as double. Each stored θ_k then carries a rounding error ≤ ε|θ_k|, and the
+// Numerics: an offset — the mean of the first 2^16 samples — is removed before summing (σ² is
+// exactly invariant to a constant offset, since the second difference kills a linear θ; the
+// first samples' mean is within noise of the full mean and costs no extra pass), the running
+// sum is carried in long double and stored as double. Each stored θ_k then carries a rounding error ≤ ε|θ_k|, and the
 // relative error of a second difference is ~ε·|θ|/|Δ²θ| ~ ε·√(N/m) ≈ 1e-16·3e3 for a white
 // 10⁷-sample record — far below statistics. Without the mean removal an accelerometer reading
 // 9.8 m/s² would make |θ| ~ 10⁷·g·τ0 and lose ~7 digits to cancellation. Squares are summed in
@@ -32,6 +33,9 @@
 // and recomputes the bounds (set_confidence()).
 
 #include <cstddef>
+#include <functional>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace calstand::noise {
@@ -46,6 +50,7 @@ struct AllanOptions {
   int points_per_octave = 1;      // 1: m = 1, 2, 4, …; 4: quarter-octave grid (≈4× the work)
   std::size_t max_m = 0;          // 0: up to N/4; else also capped at N/4
   double confidence = 0.682689492137086;  // two-sided probability of [adev_lower, adev_upper]
+  std::size_t columns_per_pass = 0;  // overlapping_adev_columns: columns summed per pass, 0 = all
 };
 
 struct AllanPoint {
@@ -69,11 +74,31 @@ struct AllanCurve {
 // The m values of the τ grid for n samples (see the header comment).
 std::vector<std::size_t> allan_m_grid(std::size_t n_samples, const AllanOptions& options = {});
 
+// A NaN or infinity in the input: where it is, so that a tool can name the file's row/column.
+struct NonFiniteSample : std::invalid_argument {
+  NonFiniteSample(std::size_t row_, std::size_t column_)
+      : std::invalid_argument("row " + std::to_string(row_) + ": sample is not finite"),
+        row(row_), column(column_) {}
+  std::size_t row, column;
+};
+
 // Overlapping ADEV of y[0], y[stride], …, y[(n−1)·stride] (stride lets a caller pass one
 // column of an (N, 7) row-major array in place). Throws std::invalid_argument when
-// rate_hz ≤ 0 or a sample is not finite (callers with user input check first and locate it).
+// rate_hz ≤ 0, NonFiniteSample when a sample is not finite.
 AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, double rate_hz,
                             const AllanOptions& options = {});
+
+// The same for several columns of one row-major table (rows × row_stride doubles): the
+// raw-samples file, t plus six channels. Columns are taken options.columns_per_pass at a
+// time (0: all at once), each group in one sequential pass over the table; memory is one
+// cumulative-sum array (8 bytes a row) per column of a group, reused by the next group.
+// During every pass on_rows_done(r, last_pass) is called once rows [0, r) have been read;
+// with last_pass true they will not be read again, so a caller holding the table in a memory
+// map can drop those pages (MappedNpy::release_rows).
+std::vector<AllanCurve> overlapping_adev_columns(
+    const double* table, std::size_t rows, std::size_t row_stride,
+    const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options = {},
+    const std::function<void(std::size_t, bool)>& on_rows_done = {});
 
 // Equivalent degrees of freedom of the overlapping Allan variance at averaging factor m for
 // n rate samples (n + 1 phase points), NIST SP 1065 Table 5. Always ≥ 1e-3 (never 0).

@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
+#include <algorithm>
 
 #include "calibration/noise/allan.hpp"
 #include "calibration/noise/noise_fit.hpp"
@@ -59,26 +61,36 @@ Samples load(const std::string& path) {
   return s;
 }
 
-// Rate from the time column; t must increase. Gaps (a step over 1.5 nominal periods) are
-// counted and reported: the Allan variance assumes equally spaced samples.
-double rate_from_t(const Samples& s, const std::string& path, std::size_t& gaps) {
+// Rate from the first and last t; the rows in between are checked as they stream past
+// (TimeCheck), in the same pass that builds the Allan sums.
+double rate_from_t(const Samples& s, const std::string& path) {
   const double t0 = s.data[0];
   const double t1 = s.data[(s.rows - 1) * 7];
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 > t0))
     throw LocatedError(path, 0, "t", "the time column does not increase from the first row to the last");
-  const double dt = (t1 - t0) / static_cast<double>(s.rows - 1);
-  gaps = 0;
-  double prev = t0;
-  for (std::size_t i = 1; i < s.rows; ++i) {
-    const double t = s.data[i * 7];
-    if (!(t > prev))
-      throw LocatedError(path, 0, "t", "row " + std::to_string(i) + ": time does not increase (" +
-                                           std::to_string(t) + " after " + std::to_string(prev) + ")");
-    if (t - prev > 1.5 * dt) ++gaps;
-    prev = t;
-  }
-  return 1.0 / dt;
+  return static_cast<double>(s.rows - 1) / (t1 - t0);
 }
+
+// t must increase; gaps (a step over 1.5 nominal periods) are counted and reported: the
+// Allan variance assumes equally spaced samples.
+struct TimeCheck {
+  const Samples* s;
+  const std::string* path;
+  double dt;
+  std::size_t checked = 1;  // rows [0, checked) done
+  std::size_t gaps = 0;
+  void upto(std::size_t end) {
+    for (std::size_t i = checked; i < end; ++i) {
+      const double prev = s->data[(i - 1) * 7], t = s->data[i * 7];
+      if (!(t > prev))
+        throw LocatedError(*path, 0, "t",
+                           "row " + std::to_string(i) + ": time does not increase (" +
+                               std::to_string(t) + " after " + std::to_string(prev) + ")");
+      if (t - prev > 1.5 * dt) ++gaps;
+    }
+    checked = std::max(checked, end);
+  }
+};
 
 constexpr const char* kChannels[6] = {"acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"};
 
@@ -176,6 +188,7 @@ void add_allan_command(CLI::App& app, int& exit_code) {
     std::string samples, json_out, kalibr_out;
     double rate_hz = 0.0;
     int points_per_octave = 1;
+    std::size_t columns_per_pass = 2;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("samples", args->samples, "raw samples, NPY (N,7) or CSV")->required();
@@ -186,21 +199,40 @@ void add_allan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--points-per-octave", args->points_per_octave,
                   "τ grid density: 1 gives m = 1, 2, 4, …")
       ->check(CLI::Range(1, 16));
+  cmd->add_option("--columns-per-pass", args->columns_per_pass,
+                  "channels summed per pass over the file (memory 8 bytes/sample each)")
+      ->check(CLI::Range(1, 6));
   cmd->callback([args, &exit_code] {
     const Samples s = load(args->samples);
-    std::size_t gaps = 0;
-    double rate_hz = rate_from_t(s, args->samples, gaps);
-    if (args->rate_hz > 0.0) rate_hz = args->rate_hz;
+    const double rate_from_file = rate_from_t(s, args->samples);
+    const double rate_hz = args->rate_hz > 0.0 ? args->rate_hz : rate_from_file;
     noise::AllanOptions options;
     options.points_per_octave = args->points_per_octave;
+    options.columns_per_pass = args->columns_per_pass;
 
+    // Passes over the file, columns_per_pass channels each (default 2: sums of 2×8 bytes a
+    // sample beside the mapped file stay under the 2× input budget); rows already summed in
+    // the last pass leave the resident set.
+    TimeCheck tcheck{&s, &args->samples, 1.0 / rate_from_file};
+    std::vector<noise::AllanCurve> curves;
+    std::size_t released = 0;
+    try {
+      curves = noise::overlapping_adev_columns(
+          s.data, s.rows, 7, {1, 2, 3, 4, 5, 6}, rate_hz, options, [&](std::size_t done, bool last_pass) {
+            tcheck.upto(done);
+            if (!last_pass) return;
+            // Keep the last row: the next chunk's time check reads it.
+            const std::size_t upto = done > 1 ? done - 1 : 0;
+            if (s.npy && upto > released) s.npy->release_rows(released, upto);
+            released = std::max(released, upto);
+          });
+    } catch (const noise::NonFiniteSample& e) {
+      throw LocatedError(args->samples, 0, kChannels[e.column - 1], e.what());
+    }
+    const std::size_t gaps = tcheck.gaps;
     ChannelResult results[6];
     for (int c = 0; c < 6; ++c) {
-      try {
-        results[c].curve = noise::overlapping_adev(s.data + 1 + c, s.rows, 7, rate_hz, options);
-      } catch (const std::invalid_argument& e) {
-        throw LocatedError(args->samples, 0, kChannels[c], e.what());
-      }
+      results[c].curve = std::move(curves[static_cast<std::size_t>(c)]);
       results[c].fit = noise::fit_noise_model(results[c].curve);
     }
 
