@@ -410,36 +410,12 @@ def dcm_from_stand(cfg, angles_deg):
     return A
 
 
-def case_slcan_truth():
-    import can  # python-can's slcan interface, reading from the pty like a real adapter
-
-    # python-can's slcan reads one byte per call: at 1 kHz (≈100 kB/s) it falls behind on a
-    # busy machine, so this case runs the stream at 200 Hz (the C++ drivers take 1 kHz+).
-    cfg_path = make_config({"imu_rate_hz": "200.0"})
-    t = truth(cfg_path)
-    with Sim(cfg_path) as sim:
-        signals = sim.cfg["imu"]["signal"]
-        bus = can.Bus(interface="slcan", channel=sim.imu_path, bitrate=sim.cfg["imu"]["can_bitrate"],
-                      sleep_after_open=0.2)
-        samples, current, counters = [], {}, []
-        t_end = time.monotonic() + 8.0
-        while time.monotonic() < t_end and len(samples) < 1000:
-            msg = bus.recv(1.0)
-            if msg is None:
-                continue
-            for sig in signals:
-                if sig["frame"] == msg.arbitration_id:
-                    current[sig["quantity"]] = signal_value(msg.data, sig)
-            if msg.arbitration_id == sim.cfg["imu"]["sample_frame"]:
-                if len(current) == len(signals):
-                    samples.append(dict(current))
-                    counters.append(int(current["counter"]))
-                current = {}
-        bus.shutdown()
+def check_against_truth(sim, t, samples, counters, counter_modulus):
+    """Decoded samples at rest after power-up against the truth model, computed here."""
     n = len(samples)
     assert n >= 800, "only %d samples" % n
-    # Counter: consecutive, wrapping at 16 bits (no loss configured).
-    gaps = [(b - a) % 65536 for a, b in zip(counters, counters[1:])]
+    # Counter: consecutive, wrapping at its width (no loss configured).
+    gaps = [(b - a) % counter_modulus for a, b in zip(counters, counters[1:])]
     assert all(g == 1 for g in gaps), "counter gaps: %s" % sorted(set(gaps))
     assert all(abs(s["temperature"] - 24.5) < 0.006 for s in samples)
     acc = np.array([[s["acc_x"], s["acc_y"], s["acc_z"]] for s in samples])
@@ -466,7 +442,117 @@ def case_slcan_truth():
         # Sample σ ≈ the white σ (quantization adds q²/12): 4/√(2n) relative, plus 2 %.
         rel = np.sqrt(white ** 2 + noise["quantization"] ** 2 / 12) / sd - 1
         assert np.all(np.abs(rel) <= 4 / np.sqrt(2 * n) + 0.02), (name, sd, white)
+    return n
+
+
+def case_slcan_truth():
+    import can  # python-can's slcan interface, reading from the pty like a real adapter
+
+    # python-can's slcan reads one byte per call: at 1 kHz (≈100 kB/s) it falls behind on a
+    # busy machine, so this case runs the stream at 200 Hz (the C++ drivers take 1 kHz+).
+    cfg_path = make_config({"imu_rate_hz": "200.0"})
+    t = truth(cfg_path)
+    with Sim(cfg_path) as sim:
+        signals = sim.cfg["imu"]["signal"]
+        bus = can.Bus(interface="slcan", channel=sim.imu_path, bitrate=sim.cfg["imu"]["can_bitrate"],
+                      sleep_after_open=0.2)
+        samples, current, counters = [], {}, []
+        t_end = time.monotonic() + 8.0
+        while time.monotonic() < t_end and len(samples) < 1000:
+            msg = bus.recv(1.0)
+            if msg is None:
+                continue
+            for sig in signals:
+                if sig["frame"] == msg.arbitration_id:
+                    current[sig["quantity"]] = signal_value(msg.data, sig)
+            if msg.arbitration_id == sim.cfg["imu"]["sample_frame"]:
+                if len(current) == len(signals):
+                    samples.append(dict(current))
+                    counters.append(int(current["counter"]))
+                current = {}
+        bus.shutdown()
+    n = check_against_truth(sim, t, samples, counters, 65536)
     print("slcan_truth: %d samples match the truth model" % n)
+
+
+SERIAL_IMU = """[imu]
+transport = "serial"
+device = "/tmp/calstand-sim/imu-serial"
+baud = 921600
+
+[imu.serial_frame]
+sync = "AA55"
+length = 32
+checksum = "crc16-ccitt-false"
+byte_order = "little"
+field = [
+  {quantity = "acc_x", offset = 2, type = "int32", scale = 1.0e-6},
+  {quantity = "acc_y", offset = 6, type = "int32", scale = 1.0e-6},
+  {quantity = "acc_z", offset = 10, type = "int32", scale = 1.0e-6},
+  {quantity = "gyro_x", offset = 14, type = "int32", scale = 1.0e-7},
+  {quantity = "gyro_y", offset = 18, type = "int32", scale = 1.0e-7},
+  {quantity = "gyro_z", offset = 22, type = "int32", scale = 1.0e-7},
+  {quantity = "counter", offset = 26, type = "uint16", scale = 1.0},
+  {quantity = "temperature", offset = 28, type = "int16", scale = 0.01},
+]
+
+[imu.noise]
+"""
+
+
+def replace_imu_section(text_new):
+    with open(os.path.join(ARGS.source, "config", "sim.toml"), encoding="utf-8") as f:
+        text = f.read()
+    start, end = text.index("[imu]\n"), text.index("[imu.noise]\n") + len("[imu.noise]\n")
+    return [(text[start:end], text_new)]
+
+
+def crc16_ccitt_false(data):
+    crc = 0xFFFF
+    for b in data:
+        crc ^= b << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
+def case_serial_truth():
+    cfg_path = make_config(text_edits=replace_imu_section(SERIAL_IMU))
+    t = truth(cfg_path)
+    with Sim(cfg_path) as sim:
+        assert sim.ready["imu"].startswith("serial:/dev/pts/"), sim.ready
+        raw = capture(sim.imu_path, 2.5, send=None)
+        fields = sim.cfg["imu"]["serial_frame"]["field"]
+        fmt = {"int32": "<i", "uint16": "<H", "int16": "<h"}
+        samples, counters, i = [], [], raw.find(b"\xaa\x55")
+        while 0 <= i and i + 32 <= len(raw):
+            frame = raw[i:i + 32]
+            if frame[:2] == b"\xaa\x55" and \
+                    crc16_ccitt_false(frame[2:30]) == struct.unpack("<H", frame[30:32])[0]:
+                s = {f["quantity"]: struct.unpack_from(fmt[f["type"]], frame, f["offset"])[0] *
+                     f["scale"] for f in fields}
+                samples.append(s)
+                counters.append(int(s["counter"]))
+                i += 32
+            else:
+                i = raw.find(b"\xaa\x55", i + 1)
+        # Only the very first bytes (the reader attached mid-frame) may fail to parse.
+        assert len(samples) * 32 >= len(raw) - 64, (len(samples), len(raw))
+        n = check_against_truth(sim, t, samples, counters, 65536)
+    print("serial_truth: %d frames match the truth model" % n)
+
+
+def case_socketcan_unavailable():
+    cfg = make_config(text_edits=[(
+        'transport = "slcan"        # "slcan" (serial CAN adapter), "socketcan" (interface = "can0"), "serial"\n'
+        'device = "/tmp/calstand-sim/imu-slcan"',
+        'transport = "socketcan"\ninterface = "can0"')])
+    p = subprocess.run([ARGS.sim, "--config", cfg, "--port", "0", "--no-links"],
+                       capture_output=True, text=True, timeout=10)
+    # This kernel (a container) has no AF_CAN, or no can0: either way a clear message, status 1.
+    assert p.returncode == 1, (p.returncode, p.stdout, p.stderr)
+    assert "SocketCAN is not available" in p.stderr or "CAN interface can0" in p.stderr, p.stderr
+    assert p.stdout == "", "no ready line when an endpoint failed"
 
 
 def split_samples(raw, sample_frame_hex, counter_of):
