@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "calibration/observations.hpp"
 #include "calibration/scalar_regressors.hpp"
 
 namespace calstand::plans {
@@ -47,6 +48,8 @@ PlanCheck check_plan(const Plan& plan, const std::vector<NominalStep>& steps,
   std::vector<Row> acc, gyro;
   int statics_left_out = 0;
   double gyro_ref = 0.0;
+  bool has_rate_steps = false;
+  for (const NominalStep& n : steps) has_rate_steps = has_rate_steps || n.kind == StepKind::rate_step;
   for (const NominalStep& n : steps) {
     const double root_t = std::sqrt(n.dwell_s);
     if (n.kind == StepKind::rate_step) {
@@ -58,7 +61,7 @@ PlanCheck check_plan(const Plan& plan, const std::vector<NominalStep>& steps,
     }
     acc.push_back({n.A * Eigen::Vector3d(0, 0, g), noise.acc_mps2_per_rthz / root_t});
     const double sigma = noise.gyro_radps_per_rthz / root_t;
-    if (sigma <= kEarthRateResolution * calibration::kEarthRate_radps) {
+    if (!has_rate_steps || sigma <= calibration::kResolvedFraction * calibration::kEarthRate_radps) {
       const Eigen::Vector3d x = n.A * omega_enu;
       gyro.push_back({x, sigma});
       gyro_ref = std::max(gyro_ref, x.norm());
@@ -74,7 +77,7 @@ PlanCheck check_plan(const Plan& plan, const std::vector<NominalStep>& steps,
   if (statics_left_out > 0)
     out.gyroscope.note = std::to_string(statics_left_out) +
                          " static step(s) left out: the gyroscope's expected noise of the mean "
-                         "exceeds a tenth of Earth rate there";
+                         "exceeds 5 % of Earth rate there";
   if (acc.empty()) out.accelerometer.note = "no static or prompt steps";
   if (gyro.empty() && out.gyroscope.note.empty()) out.gyroscope.note = "no rate steps";
   return out;

@@ -5,9 +5,11 @@
 //
 // Rows. Accelerometer: every static and prompt step, reference f = A·[0, 0, g].
 // Gyroscope: every rate step, reference = table rate + Earth-rate component along the spin
-// axis (calibration::rate_step_reference_body_radps); static and prompt steps only where the
-// gyroscope can resolve Earth rate, i.e. the expected σ of the step's mean is at most
-// kEarthRateResolution · Ω (a MEMS gyro cannot, a navigation-grade one can).
+// axis (calibration::rate_step_reference_body_radps); static and prompt steps (Earth rate)
+// by the calibration core's rule (calibration/observations.hpp): all of them when the plan
+// has no rate steps, else only where the expected σ of the step's mean is at most
+// calibration::kResolvedFraction · Ω (a MEMS gyro cannot resolve Earth rate, a
+// navigation-grade one can).
 //
 // Weighting and units. The scalar observation z = ½(|y|²/|x|² − 1) has σ_z = σ_mean/|x| for
 // isotropic white noise, σ_mean = density/√T (T = dwell or the revolutions' duration). With
@@ -28,8 +30,6 @@
 #include "plans/plan.hpp"
 
 namespace calstand::plans {
-
-inline constexpr double kEarthRateResolution = 0.1;
 
 // Defaults of a good MEMS IMU (docs/plans.md), used when [imu.noise] is absent.
 struct NoiseDensities {

@@ -1,16 +1,229 @@
-// Placeholder until its issue lands: registers the subcommand so the tool links.
-#include <iostream>
+// standcal sensitivity --plan PLAN.toml --config standd.toml [--truth params.json]
+//   [--max-arcsec N] [--step-arcsec N] [--axis NAME|all] [--csv OUT] [--svg OUT]
+// The paper's Fig. 1–2 study (plans/sensitivity_study.hpp): relative error of each linear
+// scalar estimate against the stand-angle error Δ, with commanded and with encoder angles.
+// CSV (SPEC §4) on --csv or stdout; --svg renders the 9 lines per triad with gnuplot.
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "common/located_error.hpp"
+#include "config/load_config.hpp"
+#include "config/make_stand_chain.hpp"
+#include "config/read_text_file.hpp"
+#include "plans/sensitivity_study.hpp"
+#include "plans/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
 
 namespace calstand::standcal {
 
+namespace {
+
+const char* triad_name(calibration::Triad t) {
+  return t == calibration::Triad::accelerometer ? "accelerometer" : "gyroscope";
+}
+
+// A result.json-shaped truth: {"accelerometer": {"bias": [3], "scale_error": [3],
+// "nonorthogonality": {"xy", "xz", "yz"}, optional "misalignment": [[3],[3],[3]]}, "gyroscope": …}.
+// Without "misalignment" M is taken symmetric (δ_jk = δ_kj = p_jk/2): the scalar method sees
+// only the pairs. A triad left out keeps the paper's values.
+void read_truth_triad(const nlohmann::json& j, const std::string& path, const std::string& triad,
+                      plans::TriadTruth& t) {
+  auto fail = [&](const std::string& key, const std::string& what) {
+    throw LocatedError(path, 0, triad + "." + key, what);
+  };
+  auto vec3 = [&](const nlohmann::json& v, const std::string& key) {
+    if (!v.is_array() || v.size() != 3) fail(key, "expected an array of 3 numbers");
+    Eigen::Vector3d out;
+    for (int i = 0; i < 3; ++i) {
+      if (!v[i].is_number()) fail(key, "expected numbers");
+      out(i) = v[i].get<double>();
+    }
+    return out;
+  };
+  if (!j.is_object()) fail("", "expected an object");
+  if (j.contains("bias")) t.bias = vec3(j["bias"], "bias");
+  if (j.contains("misalignment")) {
+    const auto& m = j["misalignment"];
+    if (!m.is_array() || m.size() != 3) fail("misalignment", "expected 3 rows of 3 numbers");
+    for (int r = 0; r < 3; ++r) t.M.row(r) = vec3(m[r], "misalignment").transpose();
+    return;
+  }
+  if (j.contains("scale_error")) t.M.diagonal() = vec3(j["scale_error"], "scale_error");
+  if (j.contains("nonorthogonality")) {
+    const auto& n = j["nonorthogonality"];
+    const std::pair<const char*, std::pair<int, int>> pairs[] = {
+        {"xy", {0, 1}}, {"xz", {0, 2}}, {"yz", {1, 2}}};
+    for (const auto& [name, rc] : pairs) {
+      if (!n.contains(name) || !n[name].is_number())
+        fail(std::string("nonorthogonality.") + name, "expected a number");
+      t.M(rc.first, rc.second) = t.M(rc.second, rc.first) = n[name].get<double>() / 2.0;
+    }
+  }
+}
+
+plans::ImuTruth read_truth(const std::string& path, plans::ImuTruth truth) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(config::read_text_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw LocatedError(path, 0, "", std::string("not JSON: ") + e.what());
+  }
+  for (const char* triad : {"accelerometer", "gyroscope"}) {
+    if (!j.contains(triad)) continue;
+    read_truth_triad(j[triad], path, triad,
+                     std::string(triad) == "accelerometer" ? truth.accelerometer : truth.gyroscope);
+  }
+  return truth;
+}
+
+void write_csv(std::ostream& out, const std::vector<plans::SensitivityPoint>& points) {
+  out << "delta_arcsec,triad,parameter,relative_error_commanded,relative_error_encoder\n";
+  char line[256];
+  for (const auto& p : points) {
+    if (!p.estimated) continue;
+    std::snprintf(line, sizeof line, "%.10g,%s,%s,%.10e,%.10e\n", p.delta_arcsec,
+                  triad_name(p.triad), calibration::kParameterNames[p.parameter],
+                  p.relative_error_commanded, p.relative_error_encoder);
+    out << line;
+  }
+}
+
+// gnuplot reads a temporary data file (blocks per triad and parameter) and writes the SVG.
+void write_svg(const std::string& svg_path, const std::vector<plans::SensitivityPoint>& points,
+               const std::string& title) {
+  char data_path[] = "/tmp/standcal-sensitivity-XXXXXX";
+  const int fd = mkstemp(data_path);
+  if (fd < 0) throw std::runtime_error("cannot create a temporary file for gnuplot");
+  close(fd);
+  {
+    std::ofstream data(data_path);
+    // index = triad*9 + parameter; columns: Δ, |rel commanded|, |rel encoder|
+    for (int triad = 0; triad < 2; ++triad) {
+      for (int k = 0; k < 9; ++k) {
+        data << "# " << (triad ? "gyroscope " : "accelerometer ") << calibration::kParameterNames[k] << "\n";
+        for (const auto& p : points)
+          if (static_cast<int>(p.triad) == triad && p.parameter == k && p.estimated)
+            data << p.delta_arcsec << " " << std::abs(p.relative_error_commanded) << " "
+                 << std::abs(p.relative_error_encoder) << "\n";
+        data << "\n\n";
+      }
+    }
+  }
+  std::string script =
+      "set terminal svg size 1200,520 dynamic enhanced font 'sans,11'\n"
+      "set output '" + svg_path + "'\n"
+      "set datafile missing 'nan'\n"
+      "set multiplot layout 1,2 title '" + title + "'\n"
+      "set logscale y\nset format y '10^{%T}'\nset grid\n"
+      "set xlabel 'stand angle error Δ, arcsec'\nset ylabel '|relative error|'\n"
+      "set key outside right top font ',9'\n";
+  for (int triad = 0; triad < 2; ++triad) {
+    script += std::string("set title '") + (triad ? "gyroscope" : "accelerometer") +
+              " (solid: commanded angles, dashed: encoder angles)'\nplot ";
+    for (int k = 0; k < 9; ++k) {
+      const int index = triad * 9 + k;
+      script += "'" + std::string(data_path) + "' index " + std::to_string(index) +
+                " using 1:2 with linespoints lc " + std::to_string(k + 1) + " pt 7 ps 0.4 title '" +
+                std::to_string(k + 1) + " " + calibration::kParameterNames[k] + "', ";
+      script += "'" + std::string(data_path) + "' index " + std::to_string(index) +
+                " using 1:3 with lines dt 2 lc " + std::to_string(k + 1) + " notitle";
+      script += k < 8 ? ", " : "\n";
+    }
+  }
+  script += "unset multiplot\n";
+  FILE* gp = popen("gnuplot 2>&1", "w");
+  int status = -1;
+  if (gp) {
+    std::fputs(script.c_str(), gp);
+    status = pclose(gp);
+  }
+  std::remove(data_path);
+  if (!gp || !WIFEXITED(status) || WEXITSTATUS(status) == 127)
+    throw std::runtime_error("--svg needs gnuplot on the PATH (Debian: apt-get install gnuplot-nox)");
+  if (WEXITSTATUS(status) != 0) throw std::runtime_error("gnuplot failed to write " + svg_path);
+}
+
+}  // namespace
+
 void add_sensitivity_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("sensitivity", "not built yet");
-  cmd->allow_extras();
-  cmd->callback([&exit_code] {
-    std::cerr << "standcal sensitivity: not built yet\n";
-    exit_code = 2;
+  struct Args {
+    std::string plan, config, truth, axis = "all", csv, svg;
+    double max_arcsec = 60.0, step_arcsec = 5.0;
+  };
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand(
+      "sensitivity", "estimate error against stand-angle error, commanded vs encoder angles");
+  cmd->add_option("--plan", args->plan, "plan file (TOML)")->required();
+  cmd->add_option("--config", args->config, "standd.toml of the stand")->required();
+  cmd->add_option("--truth", args->truth,
+                  "IMU truth in result.json's keys (default: the paper's input values)");
+  cmd->add_option("--max-arcsec", args->max_arcsec, "largest Δ (default 60)");
+  cmd->add_option("--step-arcsec", args->step_arcsec, "Δ step (default 5)");
+  cmd->add_option("--axis", args->axis, "the axis whose angle is off, or all (default, the paper's)");
+  cmd->add_option("--csv", args->csv, "CSV output file (default: stdout)");
+  cmd->add_option("--svg", args->svg, "plot of the 9 lines per triad (needs gnuplot)");
+  cmd->callback([args, &exit_code] {
+    if (!(args->step_arcsec > 0) || !(args->max_arcsec >= 0) ||
+        args->max_arcsec / args->step_arcsec > 100000) {
+      std::cerr << "standcal sensitivity: need --step-arcsec > 0, --max-arcsec >= 0 and at most "
+                   "100000 steps\n";
+      exit_code = 2;
+      return;
+    }
+    const config::StandConfig stand = config::load_stand_config(args->config);
+    const calibration::StandChain chain = config::make_stand_chain(stand);
+    const plans::Plan plan = plans::parse_plan(config::read_text_file(args->plan), args->plan);
+    const auto problems = plans::validate_plan_against_stand(plan, stand);
+    if (!problems.empty()) {
+      for (const auto& p : problems) std::cerr << "standcal: " << p.what() << "\n";
+      exit_code = 1;
+      return;
+    }
+    plans::SensitivityOptions options;
+    options.site = stand.site;
+    if (args->axis != "all") {
+      options.axis = chain.axis_index(args->axis);
+      if (options.axis < 0) {
+        std::cerr << "standcal sensitivity: --axis " << args->axis << ": the stand has no such axis\n";
+        exit_code = 2;
+        return;
+      }
+    }
+    for (int i = 0; i * args->step_arcsec <= args->max_arcsec * (1 + 1e-12); ++i)
+      options.deltas_arcsec.push_back(i * args->step_arcsec);
+
+    plans::ImuTruth truth = plans::paper_truth(calibration::site_gravity_mps2(stand.site),
+                                               plans::plan_reference_rate_radps(plan, chain, stand.site));
+    if (!args->truth.empty()) truth = read_truth(args->truth, truth);
+
+    const auto points = plans::run_sensitivity(plan, chain, truth, options);
+    for (const auto triad : {calibration::Triad::accelerometer, calibration::Triad::gyroscope}) {
+      std::string left_out;
+      for (const auto& p : points)
+        if (p.delta_arcsec == 0.0 && p.triad == triad && !p.estimated)
+          left_out += std::string(left_out.empty() ? "" : ", ") + calibration::kParameterNames[p.parameter];
+      if (!left_out.empty())
+        std::cerr << "standcal sensitivity: " << triad_name(triad)
+                  << ": not estimated by this plan (or zero in the truth), left out: " << left_out << "\n";
+    }
+    if (args->csv.empty()) {
+      write_csv(std::cout, points);
+    } else {
+      std::ofstream out(args->csv);
+      if (!out) throw LocatedError(args->csv, 0, "", "cannot write the file");
+      write_csv(out, points);
+    }
+    if (!args->svg.empty())
+      write_svg(args->svg, points,
+                "plan " + plan.name + ", Δ on " + (args->axis == "all" ? "every axis" : args->axis));
+    exit_code = 0;
   });
 }
 
