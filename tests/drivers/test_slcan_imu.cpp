@@ -137,7 +137,7 @@ TEST(SlcanImu, DecodesAStreamWithGarbageTruncationAndLoss) {
   run_until(io, [] { return false; }, std::chrono::seconds(0));
   io.run_for(std::chrono::milliseconds(50));
   // The host commands, in order: close, 500 kbit/s, open.
-  EXPECT_EQ(pty.read_some(9, std::chrono::seconds(5)), "C\rS6\rO\r");
+  EXPECT_EQ(pty.read_some(7, std::chrono::seconds(5)), "C\rS6\rO\r");
 
   std::string stream = "V1013\r";  // a version reply nobody asked for: an unknown line
   std::vector<int> expected;
