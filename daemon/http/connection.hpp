@@ -23,6 +23,7 @@
 
 #include "daemon/http/auth.hpp"
 #include "daemon/http/limits.hpp"
+#include "daemon/http/printable.hpp"
 #include "daemon/http/router.hpp"
 #include "daemon/http/sse.hpp"
 
@@ -134,14 +135,22 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     keep_alive_ = req.keep_alive();
     const std::string_view target = req.target();
     const std::string_view path = target.substr(0, target.find_first_of("?#"));
-    method_ = std::string(req.method_string());
-    target_ = std::string(target.substr(0, 256));
+    method_ = printable(req.method_string(), 32);
+    target_ = printable(target, 256);
     if (!ctx_->auth.allows(path, req[bhttp::field::authorization])) {
       spdlog::warn("http: {} {} {}: missing or wrong bearer token", peer_, method_, target_);
       return send(daemon::ApiReply::error(401, "authentication required: Authorization: Bearer <token>"),
                   {{"WWW-Authenticate", "Bearer realm=\"standd\""}});
     }
-    RouteResult r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body()});
+    // The router turns backend exceptions into 500 itself; this catch is the last line that
+    // keeps any other exception (a bad_alloc, a bug) from unwinding out of io_context::run.
+    RouteResult r;
+    try {
+      r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body()});
+    } catch (const std::exception& e) {
+      spdlog::error("http: {} {} {}: {}", peer_, method_, target_, e.what());
+      r = RouteResult{daemon::ApiReply::error(500, "internal error"), {}, std::nullopt};
+    }
     if (r.events_for) return start_events(*r.events_for);
     send(std::move(r.reply), std::move(r.headers));
   }

@@ -1,5 +1,7 @@
 #include "daemon/http/json_body.hpp"
 
+#include "daemon/http/printable.hpp"
+
 namespace calstand::http {
 
 nlohmann::json JsonBodyError::to_json() const {
@@ -58,7 +60,7 @@ std::variant<nlohmann::json, JsonBodyError> parse_json_object(std::string_view b
     if (const auto p = what.find("] "); what.starts_with("[json.exception") && p != std::string::npos) {
       what = what.substr(p + 2);
     }
-    return JsonBodyError{"request body: malformed JSON at byte " + std::to_string(e.byte) + ": " + what,
+    return JsonBodyError{"request body: malformed JSON at byte " + std::to_string(e.byte) + ": " + printable(what, 300),
                          e.byte, std::nullopt};
   }
   if (!j.is_object()) {

@@ -6,6 +6,7 @@
 #include <exception>
 
 #include "daemon/http/json_body.hpp"
+#include "daemon/http/printable.hpp"
 
 namespace calstand::http {
 
@@ -38,12 +39,12 @@ std::vector<std::string_view> split_path(std::string_view path) {
 RouteResult reply(ApiReply r) { return RouteResult{std::move(r), {}, std::nullopt}; }
 
 RouteResult not_found(std::string_view path) {
-  return reply(ApiReply::error(404, "no route " + std::string(path)));
+  return reply(ApiReply::error(404, "no route " + printable(path)));
 }
 
 RouteResult method_not_allowed(std::string_view method, std::string_view path, std::string allow) {
   RouteResult r = reply(ApiReply::error(
-      405, "method " + std::string(method) + " not allowed on " + std::string(path) + " (allowed: " + allow + ")"));
+      405, "method " + printable(method, 32) + " not allowed on " + printable(path) + " (allowed: " + allow + ")"));
   r.headers.emplace_back("Allow", std::move(allow));
   return r;
 }
@@ -100,7 +101,7 @@ RouteResult Router::route(const RouteRequest& request) {
   }
   if (parts.size() > 4) return not_found(path);
   if (!valid_session_id(parts[2])) {
-    return reply(ApiReply::error(400, "invalid session id '" + std::string(parts[2]).substr(0, 64) +
+    return reply(ApiReply::error(400, "invalid session id '" + printable(parts[2], 64) +
                                           "' (1..128 of A-Z a-z 0-9 . _ -)"));
   }
   const std::string id(parts[2]);

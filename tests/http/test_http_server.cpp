@@ -203,6 +203,21 @@ TEST_P(OnBothSockets, GarbageGets400AndNoCall) {
     ASSERT_NE(body_at, std::string::npos);
     EXPECT_TRUE(nlohmann::json::parse(reply.substr(body_at + 4)).contains("error"));
   }
+  // Bytes that are not UTF-8 in the target and in a JSON body: echoed in the error, which
+  // must still be valid JSON (nlohmann's dump throws on invalid UTF-8; that must not escape).
+  std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  const std::string bad_body = "{\"plan\": \"\xff\xfe";
+  for (const auto& request :
+       {"GET /v1/\xff\xfe HTTP/1.1\r\nHost: x\r\n" + auth + "Connection: close\r\n\r\n",
+        "POST /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth + "Content-Length: " + std::to_string(bad_body.size()) +
+            "\r\nConnection: close\r\n\r\n" + bad_body}) {
+    const auto reply = raw_exchange(s.endpoint(), request);
+    const int status = status_of(reply);
+    EXPECT_TRUE(status == 400 || status == 404) << reply;
+    const auto body_at = reply.find("\r\n\r\n");
+    ASSERT_NE(body_at, std::string::npos) << reply;
+    EXPECT_TRUE(nlohmann::json::parse(reply.substr(body_at + 4)).contains("error"));
+  }
   EXPECT_TRUE(s.backend().calls().empty());
   // …and the server still serves.
   EXPECT_EQ(curl(s, "/v1/health").status, 200);

@@ -252,7 +252,13 @@ INSTANTIATE_TEST_SUITE_P(
                       RouteCase{"POST", "/v1/sessions", "{\"plan\":", 400, ""},
                       RouteCase{"POST", "/v1/sessions", "[]", 400, ""},
                       RouteCase{"POST", "/v1/sessions", R"({"plan": 3})", 400, ""},
-                      RouteCase{"POST", "/v1/sessions", R"({"plan": "q", "label": []})", 400, ""}));
+                      RouteCase{"POST", "/v1/sessions", R"({"plan": "q", "label": []})", 400, ""},
+                      // bytes that are not UTF-8, echoed into error messages, must still give JSON
+                      RouteCase{"GET", "/v1/\xff\xfe", "", 404, ""},
+                      RouteCase{"GET", "/v1/sessions/\xc3\x28", "", 400, ""},
+                      RouteCase{"\xff", "/v1/health", "", 405, ""},
+                      RouteCase{"POST", "/v1/sessions", "{\"plan\": \xff\xfe", 400, ""},
+                      RouteCase{"POST", "/v1/sessions", "{\"plan\": \"\xff\"", 400, ""}));
 
 TEST(Router, EventsRouteAsksForAStream) {
   boost::asio::io_context io;
