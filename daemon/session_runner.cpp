@@ -45,8 +45,9 @@ Moments moments(const std::vector<drivers::ImuSample>& s, size_t begin, size_t e
 }
 
 // The two halves of the window agree within 5σ of their mean difference (plus a floor for
-// quantised outputs whose sample sd can be 0): the IMU no longer sees the table ring.
-bool halves_agree(const Moments& a, const Moments& b) {
+// quantised outputs whose sample sd can be 0): the IMU no longer sees the table ring. On a
+// rate step only the gyroscope is judged: the specific force turns with the table.
+bool halves_agree(const Moments& a, const Moments& b, bool check_acc) {
   constexpr double kAccFloor_mps2 = 2e-3, kGyroFloor_radps = 2e-4;
   for (int k = 0; k < 3; ++k) {
     const double acc_tol =
@@ -55,7 +56,7 @@ bool halves_agree(const Moments& a, const Moments& b) {
     const double gyro_tol = 5.0 * std::sqrt(a.gyro_sd[k] * a.gyro_sd[k] / a.n +
                                             b.gyro_sd[k] * b.gyro_sd[k] / b.n) +
                             kGyroFloor_radps;
-    if (std::abs(a.acc_mean[k] - b.acc_mean[k]) > acc_tol) return false;
+    if (check_acc && std::abs(a.acc_mean[k] - b.acc_mean[k]) > acc_tol) return false;
     if (std::abs(a.gyro_mean[k] - b.gyro_mean[k]) > gyro_tol) return false;
   }
   return true;
@@ -300,7 +301,7 @@ SessionRunner::MaybeHalt SessionRunner::settle(double settle_s, bool encoders_st
     if (now >= min_end && still) {
       const auto w = samples_.window_since(now - static_cast<int64_t>(options_.imu_window_s * 1e9));
       if (w.size() >= 20 && halves_agree(moments(w, 0, w.size() / 2),
-                                         moments(w, w.size() / 2, w.size())))
+                                         moments(w, w.size() / 2, w.size()), encoders_still))
         return std::nullopt;
     }
     if (now > deadline)

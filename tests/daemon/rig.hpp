@@ -1,0 +1,148 @@
+#pragma once
+// A standd without sockets for the engine tests: the reference stand of
+// config/standd.example.toml (outer axis East, inner skewed 20°) over a FakeTableDriver and a
+// FakeImuSource, the real StanddBackend and TableWorker, and the io_context run by the test's
+// thread. Truth is set by the test; the fake computes the IMU output from its own kinematics.
+
+#include <gtest/gtest.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+
+#include "config/load_config.hpp"
+#include "config/make_stand_chain.hpp"
+#include "daemon/sample_buffer.hpp"
+#include "daemon/session_store.hpp"
+#include "daemon/standd_backend.hpp"
+#include "daemon/table_worker.hpp"
+#include "drivers/fake_imu_source.hpp"
+#include "drivers/fake_table_driver.hpp"
+
+namespace calstand::daemon::testing {
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+inline config::StandConfig test_config(const std::string& state_dir) {
+  auto cfg = config::load_stand_config(std::string(CALSTAND_SOURCE_DIR) + "/config/standd.example.toml");
+  cfg.daemon.state_dir = state_dir;
+  cfg.daemon.plans_dirs = {state_dir + "/plans"};
+  cfg.table.poll_interval_ms = 10;
+  cfg.table.move_timeout_s = 10.0;
+  for (auto& a : cfg.table.axes) a.max_rate_dps = 720.0;  // fast fake: tests stay short
+  return cfg;
+}
+
+// Truth of the tests: symmetric M (so the polar factor P is I + M and the scalar method's
+// e_j = M_jj, p_jk = 2 M_jk are exactly the truth), biases of a MEMS IMU.
+inline drivers::FakeStandTruth default_truth() {
+  drivers::FakeStandTruth t;
+  t.acc.M << 2e-3, 4e-4, -3e-4, 4e-4, -1.5e-3, 2e-4, -3e-4, 2e-4, 1e-3;
+  t.acc.B << 0.03, -0.02, 0.05;
+  t.acc.noise_sd = 0.003;
+  t.gyro.M << 3e-3, 5e-4, 2e-4, 5e-4, -2e-3, -4e-4, 2e-4, -4e-4, 1.5e-3;
+  t.gyro.B << 2e-3, -1e-3, 1.5e-3;
+  t.gyro.noise_sd = 3e-4;
+  t.seed = 20261212;
+  return t;
+}
+
+class Rig {
+ public:
+  explicit Rig(drivers::FakeTableFaults faults = {}, drivers::FakeImuOptions imu_options = {},
+               drivers::FakeStandTruth truth = default_truth(), std::string state_dir = {})
+      : state_dir_(state_dir.empty() ? make_temp_dir() : std::move(state_dir)),
+        cfg_(test_config(state_dir_)),
+        chain_(config::make_stand_chain(cfg_)),
+        stand_(std::make_shared<drivers::FakeStand>(cfg_, truth)),
+        imu_(stand_, imu_options) {
+    std::filesystem::create_directories(state_dir_ + "/plans");
+    std::filesystem::create_directories(state_dir_ + "/sessions");
+    auto table = std::make_unique<drivers::FakeTableDriver>(cfg_.table, stand_, faults);
+    table_ = table.get();
+    store_.emplace(SessionStore::open(state_dir_ + "/standd.db").value());
+    backend_ = std::make_unique<StanddBackend>(io_, cfg_, chain_, *store_, "test-config-hash");
+    backend_->recover();
+    worker_ = std::make_unique<TableWorker>(
+        cfg_, chain_, std::move(table), samples_,
+        [this](const SessionUpdate& u) { boost::asio::post(io_, [this, u] { backend_->on_update(u); }); },
+        [this](const TableSnapshot& s) { boost::asio::post(io_, [this, s] { backend_->on_table(s); }); });
+    backend_->attach(worker_.get(), &imu_, &samples_);
+    EXPECT_TRUE(imu_.start(io_, [this](const drivers::ImuSample& s) { samples_.push(s); },
+                           [this](const Error& e) { samples_.report_error(e.message); })
+                    .ok());
+    worker_->start();
+  }
+  ~Rig() { shutdown(); }
+
+  // SIGTERM's path: interrupt the session, stop the table, drain the worker's last posts.
+  void shutdown() {
+    if (!worker_) return;
+    worker_->request_shutdown();
+    while (!worker_->finished()) io_.run_for(std::chrono::milliseconds(10));
+    worker_->join();
+    io_.run_for(std::chrono::milliseconds(20));
+    imu_.stop();
+    worker_.reset();
+  }
+
+  static std::string make_temp_dir() {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "standd-test-XXXXXX").string();
+    return mkdtemp(tmpl.data());
+  }
+
+  void write_plan(const std::string& name, const std::string& text) {
+    std::ofstream(state_dir_ + "/plans/" + name + ".toml") << text;
+  }
+
+  nlohmann::json session(const std::string& id) {
+    return nlohmann::json::parse(backend_->get_session(id).body);
+  }
+
+  // Runs the io_context until pred(session JSON) holds or timeout_s passes; returns the JSON.
+  nlohmann::json run_until(const std::string& id, const std::function<bool(const nlohmann::json&)>& pred,
+                           double timeout_s = 60.0) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    auto j = session(id);
+    while (!pred(j) && std::chrono::steady_clock::now() < end) {
+      io_.run_for(std::chrono::milliseconds(20));
+      j = session(id);
+    }
+    return j;
+  }
+  nlohmann::json run_to_end(const std::string& id, double timeout_s = 90.0) {
+    return run_until(id, [](const nlohmann::json& j) {
+      const std::string s = j["state"];
+      return s == "done" || s == "failed" || s == "aborted" || s == "interrupted";
+    }, timeout_s);
+  }
+
+  std::string create(const nlohmann::json& body) {
+    const ApiReply r = backend_->create_session(body);
+    EXPECT_EQ(r.status, 201) << r.body;
+    return r.status == 201 ? nlohmann::json::parse(r.body)["id"].get<std::string>() : "";
+  }
+
+  std::string session_path(const std::string& id) const { return state_dir_ + "/sessions/" + id; }
+
+  const std::string state_dir_;
+  config::StandConfig cfg_;
+  calibration::StandChain chain_;
+  std::shared_ptr<drivers::FakeStand> stand_;
+  drivers::FakeTableDriver* table_ = nullptr;
+  boost::asio::io_context io_;
+  SampleBuffer samples_;
+  drivers::FakeImuSource imu_;
+  std::optional<SessionStore> store_;
+  std::unique_ptr<StanddBackend> backend_;
+  std::unique_ptr<TableWorker> worker_;
+};
+
+}  // namespace calstand::daemon::testing
