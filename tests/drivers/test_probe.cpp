@@ -7,9 +7,12 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <boost/asio/io_context.hpp>
+#include <cmath>
 #include <thread>
 
 #include "config/load_config.hpp"
+#include "drivers/make_drivers.hpp"
 #include "drivers/modbus_table.hpp"
 #include "pty_helpers.hpp"
 
@@ -144,6 +147,16 @@ TEST(Probe, ReportsAnglesBitsAndASampleFromForeignPeers) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     ASSERT_TRUE(t.connected()) << "pymodbus server did not come up";
+  }
+  {
+    // And for python-can to be writing, so that the probe's one-second window sees samples.
+    auto imu = make_imu_source(cfg.imu);
+    boost::asio::io_context io;
+    bool got = false;
+    ASSERT_TRUE(imu->start(io, [&](const ImuSample&) { got = true; }, [](const Error&) {}).ok());
+    for (int i = 0; i < 300 && !got; ++i) io.run_for(std::chrono::milliseconds(100));
+    imu->stop();
+    ASSERT_TRUE(got) << "the python-can writer did not start";
   }
 
   auto doc = probe_stand(cfg, 1.0);
