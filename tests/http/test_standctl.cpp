@@ -183,14 +183,14 @@ TEST_P(StandctlOnBoth, CalibrateWaitExitsOneWhenTheSessionFails) {
 TEST_P(StandctlOnBoth, SessionsShowAndActions) {
   TestServer s(GetParam());
   s.backend().set_reply("list_sessions",
-                        daemon::ApiReply::json(200, json::array({session_view("s-0001", "done", 6, 6, "pass"),
-                                                                 session_view("s-0002", "moving", 2, 6)})));
+                        daemon::ApiReply::json(200, {{"sessions", json::array({session_view("s-0001", "done", 6, 6, "pass"),
+                                                                               session_view("s-0002", "moving", 2, 6)})}}));
   auto r = standctl(s, api(s, {"sessions"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("ID"), std::string::npos);
   EXPECT_NE(r.out.find("s-0002  moving  2/6"), std::string::npos) << r.out;
   r = standctl(s, api(s, {"sessions", "--json"}));
-  EXPECT_EQ(json::parse(r.out).size(), 2u);
+  EXPECT_EQ(json::parse(r.out)["sessions"].size(), 2u);
   r = standctl(s, api(s, {"show", "s-0002"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("state"), std::string::npos);
