@@ -325,10 +325,11 @@ SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s,
       return h;
     }
     encoder_reads.push_back(encoder_deg_);
-    if (monotonic_now_ns() >= end) break;
-    const auto left_ms = (end - monotonic_now_ns()) / 1'000'000;
-    std::this_thread::sleep_for(std::chrono::milliseconds(
-        std::clamp<int64_t>(left_ms, 0, std::max(1, config_.table.poll_interval_ms))));
+    const int64_t now = monotonic_now_ns();
+    if (now >= end) break;
+    // Sleep a poll interval, or to the end of the dwell (then one last read): never spin.
+    const int64_t poll_ns = int64_t{std::max(1, config_.table.poll_interval_ms)} * 1'000'000;
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min(poll_ns, end - now)));
   }
   t1 = end;
   // Samples are stamped on arrival; wait a few ms so those stamped before t1 are in.
