@@ -308,6 +308,34 @@ TEST_P(OnBothSockets, EventStreamKeepaliveAndClientLeaving) {
   EXPECT_TRUE(s.backend().wait_subscribers(0));
 }
 
+TEST_P(OnBothSockets, EventStreamReaderThatNeverReadsIsDropped) {
+  http::HttpLimits limits = test_limits();
+  limits.max_sse_queue_bytes = 256 * 1024;
+  TestServer s(GetParam(), std::string("t0ken-123"), limits);
+  namespace net = boost::asio;
+  net::io_context io;
+  auto a = http::parse_listen_address(s.endpoint());
+  std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  const std::string request = "GET /v1/sessions/s-9/events HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n";
+  net::ip::tcp::socket ts(io);
+  net::local::stream_protocol::socket us(io);
+  if (a->kind == http::ListenAddress::Kind::tcp) {
+    ts.connect({net::ip::make_address(a->host), a->port});
+    net::write(ts, net::buffer(request));
+  } else {
+    us.connect(net::local::stream_protocol::endpoint(a->path));
+    net::write(us, net::buffer(request));
+  }
+  ASSERT_TRUE(s.backend().wait_subscribers(1));
+  // 64 MiB of events to a client that reads none: more than any socket buffer holds, so the
+  // server's queue fills and it must drop the client rather than grow without bound.
+  const std::string blob(64 * 1024, 'x');
+  for (int i = 0; i < 1024; ++i) s.backend().emit("s-9", "step", {{"step", i}, {"blob", blob}});
+  EXPECT_TRUE(s.backend().wait_subscribers(0, std::chrono::seconds(30)))
+      << "a client that never reads kept its subscription";
+  EXPECT_EQ(curl(s, "/v1/health").status, 200);
+}
+
 TEST_P(OnBothSockets, EventStreamOfUnknownSessionIs404) {
   TestServer s(GetParam());
   const auto r = curl(s, "/v1/sessions/nope/events", bearer(s));

@@ -42,6 +42,16 @@ Run standctl(const TestServer& s, const std::vector<std::string>& args, const st
   return r;
 }
 
+// Runs a whole shell command line (for wrappers like `script`), output captured.
+Run standctl_via(const TestServer& s, const std::string& command) {
+  const auto out = s.dir() / "wrapped.out";
+  const int status = std::system((command + " >" + shell_quote(out.string()) + " 2>&1 </dev/null").c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_file(out);
+  return r;
+}
+
 std::vector<std::string> api(const TestServer& s, std::vector<std::string> rest) {
   std::vector<std::string> args{"--api", s.endpoint()};
   if (s.token()) {
@@ -154,6 +164,25 @@ TEST_P(StandctlOnBoth, CalibrateWaitFollowsTheEventsToTheEnd) {
     at = found + l.size();
   }
   EXPECT_EQ(r.out.find('\r'), std::string::npos) << "a progress bar on a non-terminal";
+}
+
+TEST_P(StandctlOnBoth, CalibrateWaitDrawsABarOnATerminal) {
+  TestServer s(GetParam());
+  s.backend().set_reply("create_session", daemon::ApiReply::json(201, session_view("s-0003", "queued", 0, 4)));
+  s.backend().set_reply("get_session", daemon::ApiReply::json(200, session_view("s-0003", "done", 4, 4, "pass")));
+  std::thread feeder([&] {
+    if (!s.backend().wait_subscribers(1)) return;
+    s.backend().emit("s-0003", "step", session_view("s-0003", "settling", 2, 4));
+    s.backend().emit("s-0003", "end", session_view("s-0003", "done", 4, 4, "pass"));
+  });
+  // util-linux `script` gives standctl a pseudo-terminal as stdout.
+  std::string inner = shell_quote(kStandctl);
+  for (const auto& a : api(s, {"calibrate", "--plan", "quick", "--wait"})) inner += " " + shell_quote(a);
+  const auto r = standctl_via(s, "script -qec " + shell_quote(inner) + " /dev/null");
+  feeder.join();
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\r\x1b[K[###############---------------]  2/4  settling  ETA 12s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[##############################]  4/4  done"), std::string::npos) << r.out;
 }
 
 TEST_P(StandctlOnBoth, CalibrateWaitExitsOneWhenTheSessionFails) {
