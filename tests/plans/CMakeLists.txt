@@ -1,3 +1,5 @@
 calstand_test(test_plan_parse SOURCES test_plan_parse.cpp DEPS calstand_plans calstand_config)
 calstand_test(test_builtin_plans SOURCES test_builtin_plans.cpp DEPS calstand_plans calstand_config)
 add_dependencies(test_builtin_plans standcal)  # runs `standcal plan-check`
+calstand_test(test_sensitivity SOURCES test_sensitivity.cpp DEPS calstand_plans calstand_config)
+add_dependencies(test_sensitivity standcal)  # runs `standcal sensitivity`

@@ -120,18 +120,18 @@ void write_svg(const std::string& svg_path, const std::vector<plans::Sensitivity
       "set terminal svg size 1200,520 dynamic enhanced font 'sans,11'\n"
       "set output '" + svg_path + "'\n"
       "set datafile missing 'nan'\n"
-      "set multiplot layout 1,2 title '" + title + "'\n"
+      "set multiplot layout 1,2 title '" + title + "' noenhanced\n"
       "set logscale y\nset format y '10^{%T}'\nset grid\n"
       "set xlabel 'stand angle error Δ, arcsec'\nset ylabel '|relative error|'\n"
       "set key outside right top font ',9'\n";
   for (int triad = 0; triad < 2; ++triad) {
     script += std::string("set title '") + (triad ? "gyroscope" : "accelerometer") +
-              " (solid: commanded angles, dashed: encoder angles)'\nplot ";
+              " (solid: commanded angles, dashed: encoder angles)' noenhanced\nplot ";
     for (int k = 0; k < 9; ++k) {
       const int index = triad * 9 + k;
       script += "'" + std::string(data_path) + "' index " + std::to_string(index) +
                 " using 1:2 with linespoints lc " + std::to_string(k + 1) + " pt 7 ps 0.4 title '" +
-                std::to_string(k + 1) + " " + calibration::kParameterNames[k] + "', ";
+                std::to_string(k + 1) + " " + calibration::kParameterNames[k] + "' noenhanced, ";
       script += "'" + std::string(data_path) + "' index " + std::to_string(index) +
                 " using 1:3 with lines dt 2 lc " + std::to_string(k + 1) + " notitle";
       script += k < 8 ? ", " : "\n";
