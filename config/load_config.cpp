@@ -1,10 +1,13 @@
 #include "config/load_config.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 
 #include "config/read_text_file.hpp"
+#include "protocol/dbc.hpp"
 #include "config/toml_reader.hpp"
 
 namespace calstand::config {
@@ -441,6 +444,7 @@ void read_imu(TomlTable& root, ImuConfig& imu) {
   imu.can_bitrate = static_cast<int>(t->integer_in("can_bitrate", 10000, 1000000).value_or(1000000));
   if (auto d = t->string("dbc")) {
     if (d->empty()) t->fail("dbc", "must not be empty");
+    if (imu.transport == ImuTransport::serial) t->fail("dbc", "only CAN transports use a DBC file");
     imu.dbc = *d;
   }
   const bool is_can = imu.transport != ImuTransport::serial;
@@ -456,17 +460,23 @@ void read_imu(TomlTable& root, ImuConfig& imu) {
     imu.serial_frame = read_serial_frame(*sf);
   }
   if (is_can) {
-    if (!imu.signals.empty()) require_six(*t, "signal", quantities, "[[imu.signal]]");
-    else if (imu.dbc.empty())
-      t->fail("signal", "a CAN IMU needs [[imu.signal]] entries or a dbc file");
+    // With a DBC file the signals are its own, overridden per quantity by [[imu.signal]]
+    // (drivers/make_drivers.cpp); load_stand_config checks the union once it has the file.
+    const bool dbc = !imu.dbc.empty();
+    if (!dbc) {
+      if (imu.signals.empty()) t->fail("signal", "a CAN IMU needs [[imu.signal]] entries or a dbc file");
+      require_six(*t, "signal", quantities, "[[imu.signal]]");
+    }
     if (auto id = t->integer("sample_frame")) {
       if (*id < 0 || *id > 0x1FFFFFFF) t->fail("sample_frame", "is not a CAN id");
       imu.sample_frame = static_cast<uint32_t>(*id);
-      if (!imu.signals.empty()) {
+      if (!dbc) {
         bool found = false;
         for (const auto& f : frames) found = found || f.first == imu.sample_frame;
         if (!found) t->fail("sample_frame", "no [[imu.signal]] uses this frame");
       }
+    } else if (dbc) {
+      // decided by load_stand_config from the DBC's frames
     } else if (frames.size() == 1) {
       imu.sample_frame = frames.begin()->first;
     } else {
@@ -511,8 +521,52 @@ StandConfig parse_stand_config(std::string_view toml_text, const std::string& so
   return c;
 }
 
+namespace {
+
+// The union of the DBC's signals and [[imu.signal]] (the latter win per quantity) must carry
+// the six quantities, and sample_frame must be one of its frames.
+void check_dbc(StandConfig& c, const std::string& text) {
+  ImuConfig& imu = c.imu;
+  const toml::table doc = parse_toml(text, c.source_path);
+  const toml::node* dbc_node = doc.at_path("imu.dbc").node();
+  const int line = dbc_node ? line_of(*dbc_node) : 0;
+  const std::filesystem::path config_dir = std::filesystem::path(c.source_path).parent_path();
+  if (std::filesystem::path(imu.dbc).is_relative() && !config_dir.empty())
+    imu.dbc = (config_dir / imu.dbc).lexically_normal().string();
+  std::vector<protocol::CanSignalSpec> merged = protocol::dbc_signals(
+      protocol::parse_dbc(read_text_file(imu.dbc), imu.dbc), imu.dbc);
+  for (const auto& s : imu.signals) {
+    std::erase_if(merged, [&](const protocol::CanSignalSpec& d) { return d.quantity == s.quantity; });
+    merged.push_back(s);
+  }
+  static const protocol::Quantity kSix[] = {protocol::Quantity::acc_x, protocol::Quantity::acc_y,
+                                            protocol::Quantity::acc_z, protocol::Quantity::gyro_x,
+                                            protocol::Quantity::gyro_y, protocol::Quantity::gyro_z};
+  static const char* kNames[] = {"acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"};
+  for (int i = 0; i < 6; ++i) {
+    const bool found = std::any_of(merged.begin(), merged.end(),
+                                   [&](const protocol::CanSignalSpec& s) { return s.quantity == kSix[i]; });
+    if (!found)
+      throw LocatedError(c.source_path, line, "imu.dbc",
+                         std::string("neither ") + imu.dbc + " nor [[imu.signal]] gives " + kNames[i] +
+                             " (name the DBC signal after the quantity, or add an [[imu.signal]])");
+  }
+  std::set<uint32_t> frames;
+  for (const auto& s : merged) frames.insert(s.frame_id);
+  if (imu.sample_frame == 0 && frames.size() == 1) imu.sample_frame = *frames.begin();
+  if (!frames.count(imu.sample_frame))
+    throw LocatedError(c.source_path, line, "imu.sample_frame",
+                       "is required and must be one of the signals' frames (the frame that "
+                       "completes a sample)");
+}
+
+}  // namespace
+
 StandConfig load_stand_config(const std::string& path) {
-  return parse_stand_config(read_text_file(path), path);
+  const std::string text = read_text_file(path);
+  StandConfig c = parse_stand_config(text, path);
+  if (!c.imu.dbc.empty() && c.imu.transport != ImuTransport::serial) check_dbc(c, text);
+  return c;
 }
 
 }  // namespace calstand::config

@@ -202,3 +202,52 @@ TEST(LoadConfig, UnreadableFileIsALocatedError) {
     EXPECT_NE(std::string(e.what()).find("cannot read"), std::string::npos);
   }
 }
+
+TEST(LoadConfig, DbcSignalsAreMergedAndChecked) {
+  // A DBC with five of the six quantities; [[imu.signal]] supplies gyro_z. The relative dbc
+  // path is resolved against the config file's directory.
+  const std::string dir = std::string(CALSTAND_BINARY_DIR) + "/tests/config";
+  std::ofstream(dir + "/imu_test.dbc")
+      << "VERSION \"\"\n\nBO_ 257 IMU_A: 8 IMU\n"
+         " SG_ acc_x : 0|32@1- (1e-06,0) [-200|200] \"m/s2\" Vector__XXX\n"
+         " SG_ acc_y : 32|32@1- (1e-06,0) [-200|200] \"m/s2\" Vector__XXX\n"
+         "BO_ 258 IMU_B: 8 IMU\n"
+         " SG_ acc_z : 0|32@1- (1e-06,0) [-200|200] \"m/s2\" Vector__XXX\n"
+         " SG_ gyro_x : 32|32@1- (1e-07,0) [-200|200] \"rad/s\" Vector__XXX\n"
+         "BO_ 259 IMU_C: 8 IMU\n"
+         " SG_ gyro_y : 0|32@1- (1e-07,0) [-200|200] \"rad/s\" Vector__XXX\n";
+  const std::string head = R"([site]
+latitude_deg = 10
+[table]
+transport = "modbus-tcp"
+[[table.axis]]
+name = "yaw"
+axis = [0, 0, 1]
+target = {register = 0, type = "int32"}
+encoder = {register = 0, type = "int32"}
+command = {register = 4}
+status = {register = 2, in_position_bit = 0, fault_bit = 1}
+[imu]
+transport = "slcan"
+device = "/dev/ttyACM0"
+dbc = "imu_test.dbc"
+sample_frame = 0x103
+)";
+  const std::string gyro_z =
+      "[[imu.signal]]\nquantity = \"gyro_z\"\nframe = 0x103\nstart_bit = 32\nlength = 32\n"
+      "scale = 1e-7\n";
+  std::ofstream(dir + "/dbc_ok.toml") << head << gyro_z;
+  const auto c = calstand::config::load_stand_config(dir + "/dbc_ok.toml");
+  EXPECT_EQ(c.imu.dbc, dir + "/imu_test.dbc");
+  EXPECT_EQ(c.imu.sample_frame, 0x103u);
+
+  std::ofstream(dir + "/dbc_missing.toml") << head;  // no gyro_z anywhere
+  try {
+    calstand::config::load_stand_config(dir + "/dbc_missing.toml");
+    FAIL();
+  } catch (const LocatedError& e) {
+    EXPECT_EQ(e.line(), 15);
+    EXPECT_EQ(e.key(), "imu.dbc");
+    EXPECT_NE(std::string(e.what()).find("gyro_z"), std::string::npos) << e.what();
+  }
+}
