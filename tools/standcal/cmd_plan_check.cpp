@@ -9,6 +9,7 @@
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
+#include "plans/noise_from_config.hpp"
 #include "plans/plan_observability.hpp"
 #include "plans/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
@@ -85,11 +86,7 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
       exit_code = 1;
       return;
     }
-    plans::NoiseDensities noise;
-    if (stand.imu.noise) {
-      noise.acc_mps2_per_rthz = stand.imu.noise->acc_density_mps2_per_rthz;
-      noise.gyro_radps_per_rthz = stand.imu.noise->gyro_density_radps_per_rthz;
-    }
+    plans::NoiseDensities noise = plans::noise_densities(stand);
     if (args->acc_noise) noise.acc_mps2_per_rthz = *args->acc_noise;
     if (args->gyro_noise) noise.gyro_radps_per_rthz = *args->gyro_noise;
     if (!(noise.acc_mps2_per_rthz > 0) || !(noise.gyro_radps_per_rthz > 0)) {
@@ -99,6 +96,8 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
     }
     const auto check =
         plans::check_plan(plan, config::make_stand_chain(stand), stand.site, noise);
+    double duration_s = 0.0;  // at the table, without moves and operators
+    for (const auto& step : plan.steps) duration_s += plans::step_duration_s(plan, step);
     if (args->json) {
       nlohmann::json j = {
           {"plan", plan.name},
@@ -106,11 +105,12 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
           {"gyroscope", triad_json(check.gyroscope, check.calibrate_gyroscope)},
           {"noise", {{"acc_density", noise.acc_mps2_per_rthz},
                      {"gyro_density", noise.gyro_radps_per_rthz}}},
+          {"duration_s", duration_s},
           {"ok", check.ok()}};
       std::cout << j.dump(2) << "\n";
     } else {
-      std::printf("plan \"%s\": %zu steps on %s\n", plan.name.c_str(), plan.steps.size(),
-                  args->config.c_str());
+      std::printf("plan \"%s\": %zu steps on %s, %.0f s of settling and acquisition\n",
+                  plan.name.c_str(), plan.steps.size(), args->config.c_str(), duration_s);
       print_triad("accelerometer", check.accelerometer, check.calibrate_accelerometer, "m/s²");
       print_triad("gyroscope", check.gyroscope, check.calibrate_gyroscope, "rad/s");
       std::printf("%s\n", check.ok() ? "ok: every calibrated triad is fully observable"
