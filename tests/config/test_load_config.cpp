@@ -251,3 +251,41 @@ sample_frame = 0x103
     EXPECT_NE(std::string(e.what()).find("gyro_z"), std::string::npos) << e.what();
   }
 }
+
+TEST(LoadConfig, EveryMutationOfTheExampleIsParsedOrLocated) {
+  // Delete each line in turn, and replace each value by a string, a table and a huge number:
+  // the parser must either accept the result or throw a LocatedError with a line — never
+  // another exception (a crash for standd's startup).
+  const std::string text = example_text();
+  std::vector<std::string> lines;
+  std::stringstream in(text);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  int located = 0, accepted = 0;
+  auto attempt = [&](const std::vector<std::string>& ls, const std::string& what) {
+    std::string t;
+    for (const auto& l : ls) t += l + "\n";
+    try {
+      parse_stand_config(t, "m.toml");
+      ++accepted;
+    } catch (const LocatedError& e) {
+      ++located;
+      EXPECT_GT(e.line(), 0) << what << ": " << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << what << ": not a LocatedError: " << e.what();
+    }
+  };
+  for (size_t i = 0; i < lines.size(); ++i) {
+    auto ls = lines;
+    ls.erase(ls.begin() + static_cast<long>(i));
+    attempt(ls, "without line " + std::to_string(i + 1));
+    const auto eq = lines[i].find(" = ");
+    if (eq == std::string::npos || lines[i][0] == '#') continue;
+    for (const char* v : {"\"x\"", "{}", "99999999999999999", "-1", "[1, \"a\"]", "nan"}) {
+      ls = lines;
+      ls[i] = lines[i].substr(0, eq) + " = " + v;
+      attempt(ls, "line " + std::to_string(i + 1) + " = " + v);
+    }
+  }
+  EXPECT_GT(located, 100);  // most mutations are caught
+  EXPECT_GT(accepted, 10);  // comments, blank lines and optional keys may go
+}

@@ -3,6 +3,8 @@
 // names the step and the axis.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "common/located_error.hpp"
 #include "config/load_config.hpp"
 #include "config/read_text_file.hpp"
@@ -177,4 +179,32 @@ TEST(PlanValidate, ProblemsNameStepAxisAndLimit) {
       "v.toml:10: step[4].rate_dps.outer: axis \"outer\" has no rate register",
   };
   EXPECT_EQ(got, want);
+}
+
+TEST(PlanParse, EveryMutationOfAShippedPlanIsParsedOrLocated) {
+  const std::string path = std::string(CALSTAND_SOURCE_DIR) + "/plans/demo.toml";
+  const std::string text = calstand::config::read_text_file(path);
+  std::vector<std::string> lines;
+  std::stringstream in(text);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  const auto stand = example_stand();
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const auto eq = lines[i].find(" = ");
+    if (eq == std::string::npos || lines[i][0] == '#') continue;
+    for (const char* v : {"\"x\"", "{}", "{nope = 1}", "-1", "0", "1e300", "[1]"}) {
+      auto ls = lines;
+      ls[i] = lines[i].substr(0, eq) + " = " + v;
+      std::string t;
+      for (const auto& l : ls) t += l + "\n";
+      try {
+        const auto p = parse_plan(t, "m.toml");
+        for (const auto& e : calstand::plans::validate_plan_against_stand(p, stand))
+          EXPECT_GT(e.line(), 0) << e.what();
+      } catch (const LocatedError& e) {
+        EXPECT_GT(e.line(), 0) << e.what();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "line " << i + 1 << " = " << v << ": not a LocatedError: " << e.what();
+      }
+    }
+  }
 }
