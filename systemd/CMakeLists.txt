@@ -1,1 +1,23 @@
-# systemd units: owned by the daemon issue.
+# systemd units (owned by the daemon issue): the service, its user and its directories,
+# installed where Debian's systemd looks for packaged units; the example config goes to
+# /etc/standd only as an example (an existing standd.toml is never overwritten by install).
+install(FILES standd.service DESTINATION lib/systemd/system)
+install(FILES standd.sysusers DESTINATION lib/sysusers.d RENAME standd.conf)
+install(FILES standd.tmpfiles DESTINATION lib/tmpfiles.d RENAME standd.conf)
+install(FILES ${PROJECT_SOURCE_DIR}/config/standd.example.toml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/calstand)
+install(FILES ${PROJECT_SOURCE_DIR}/config/standd.example.toml
+        DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/standd RENAME standd.toml.example)
+if(EXISTS ${PROJECT_SOURCE_DIR}/docs/operations.md)
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/operations.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/calstand)
+endif()
+
+# `systemd-analyze verify` on the unit, where the tool exists. The unit names /usr/sbin/standd,
+# which a build tree does not have: the test verifies a copy whose ExecStart points at the
+# built binary.
+find_program(SYSTEMD_ANALYZE systemd-analyze)
+if(SYSTEMD_ANALYZE)
+  add_test(NAME systemd_unit_verify
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${SYSTEMD_ANALYZE}
+            ${CMAKE_CURRENT_SOURCE_DIR}/standd.service $<TARGET_FILE:standd>)
+endif()

@@ -1,3 +1,19 @@
 # standd's engine against in-process fakes (no sockets), and the real binaries end to end.
 calstand_test(test_daemon_engine SOURCES test_session_engine.cpp DEPS calstand_daemon calstand_plans)
 calstand_test(test_daemon_storage SOURCES test_storage.cpp DEPS calstand_daemon)
+
+# The real standd against the real sim_stand (Modbus TCP / RTU on a pty, SLCAN on a pty),
+# driven with curl: one ctest per case of e2e_standd.py.
+if(TARGET standd AND TARGET sim_stand)
+  set(_e2e_cases session_tcp session_rtu session_demo_both_triads kill9_resume
+    sigterm_stops_table fault_axis fault_never_in_position fault_modbus_timeout
+    fault_modbus_exception fault_drop_connection fault_can_loss fault_can_corrupt
+    fault_imu_stall notify_watchdog bad_config probe)
+  foreach(_case ${_e2e_cases})
+    add_test(NAME standd_e2e_${_case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_standd.py
+              --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+              --source ${PROJECT_SOURCE_DIR} ${_case})
+    set_tests_properties(standd_e2e_${_case} PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
+  endforeach()
+endif()
