@@ -47,12 +47,14 @@ char corrupt_hex_char(char c) { return c == 'G' ? 'Z' : 'G'; }
 
 }  // namespace
 
-ImuStream::ImuStream(const config::ImuConfig& imu, const SimConfig& sim)
+ImuStream::ImuStream(const config::ImuConfig& imu, const SimConfig& sim,
+                     std::vector<protocol::CanSignalSpec> signals)
     : imu_(imu),
       rate_hz_(sim.imu_rate_hz),
       timestamps_(sim.slcan_timestamps),
       loss_percent_(sim.faults.can_loss_percent),
       corrupt_percent_(sim.faults.can_corrupt_percent),
+      signals_(std::move(signals)),
       fault_rng_(make_stream(sim.seed, StreamId::can_faults)) {
   if (imu.transport == config::ImuTransport::serial) {
     if (!imu.serial_frame) throw std::invalid_argument("imu.serial_frame: required for serial");
@@ -60,8 +62,9 @@ ImuStream::ImuStream(const config::ImuConfig& imu, const SimConfig& sim)
     if (!ok) throw std::invalid_argument("imu.serial_frame: " + ok.error().message);
     return;
   }
-  if (imu.signals.empty()) throw std::invalid_argument("imu.signal: no signals to emit");
-  for (const protocol::CanSignalSpec& sig : imu.signals) {
+  if (signals_.empty()) throw std::invalid_argument("imu.signal: no signals to emit");
+  for (size_t k = 0; k < signals_.size(); ++k) {
+    const protocol::CanSignalSpec& sig = signals_[k];
     Result<void> ok = protocol::validate_signal(sig);
     if (!ok) throw std::invalid_argument("imu.signal: " + ok.error().message);
     FrameLayout* f = nullptr;
@@ -69,7 +72,7 @@ ImuStream::ImuStream(const config::ImuConfig& imu, const SimConfig& sim)
       if (existing.id == sig.frame_id && existing.extended == sig.extended) f = &existing;
     }
     if (!f) f = &frames_.emplace_back(FrameLayout{sig.frame_id, sig.extended, {}});
-    f->signals.push_back(&sig);
+    f->signals.push_back(k);
   }
   // The sample frame goes last.
   for (size_t i = 0; i + 1 < frames_.size(); ++i) {
@@ -105,10 +108,11 @@ std::vector<protocol::CanFrame> ImuStream::can_frames(const ImuSample& s) const 
     protocol::CanFrame frame;
     frame.id = f.id;
     frame.extended = f.extended;
-    for (const protocol::CanSignalSpec* sig : f.signals) {
-      protocol::insert_signal(frame, *sig,
-                              quantity_value(s, sig->quantity, sig->length, sig->is_signed,
-                                             sig->scale, sig->offset));
+    for (size_t k : f.signals) {
+      const protocol::CanSignalSpec& sig = signals_[k];
+      protocol::insert_signal(
+          frame, sig,
+          quantity_value(s, sig.quantity, sig.length, sig.is_signed, sig.scale, sig.offset));
     }
     out.push_back(frame);
   }

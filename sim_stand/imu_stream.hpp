@@ -37,8 +37,13 @@ struct StreamCounters {
 class ImuStream {
  public:
   // Throws std::invalid_argument if the [imu] section cannot be emitted (no signals, no
-  // serial_frame for serial, a signal that does not validate).
-  ImuStream(const config::ImuConfig& imu, const SimConfig& sim);
+  // serial_frame for serial, a signal that does not validate). The CAN signal map is
+  // `signals` (the merged DBC + [[imu.signal]] map, drivers::resolve_can_signals), or the
+  // config's [[imu.signal]] list when the overload without it is used.
+  ImuStream(const config::ImuConfig& imu, const SimConfig& sim,
+            std::vector<protocol::CanSignalSpec> signals);
+  ImuStream(const config::ImuConfig& imu, const SimConfig& sim)
+      : ImuStream(imu, sim, imu.signals) {}
 
   // The CAN frames of one sample, in sending order, faults not applied.
   std::vector<protocol::CanFrame> can_frames(const ImuSample& s) const;
@@ -55,7 +60,7 @@ class ImuStream {
   struct FrameLayout {
     uint32_t id;
     bool extended;
-    std::vector<const protocol::CanSignalSpec*> signals;
+    std::vector<size_t> signals;  // indices into signals_
   };
   double quantity_value(const ImuSample& s, protocol::Quantity q, int counter_bits,
                         bool counter_signed, double scale, double offset) const;
@@ -66,6 +71,7 @@ class ImuStream {
   double rate_hz_;
   bool timestamps_;
   double loss_percent_, corrupt_percent_;
+  std::vector<protocol::CanSignalSpec> signals_;
   std::vector<FrameLayout> frames_;
   std::mt19937_64 fault_rng_;
   StreamCounters counters_;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "calibration/reference.hpp"
+#include "drivers/make_drivers.hpp"
 #include "sim_stand/imu_model.hpp"
 #include "sim_stand/imu_stream.hpp"
 #include "sim_stand/modbus_server.hpp"
@@ -41,6 +42,12 @@ int64_t monotonic_ns() {
 std::string link_target(const std::string& device, bool links) {
   if (!links || device.empty() || device.rfind("usb:", 0) == 0) return "";
   return device;
+}
+
+// The CAN signal map exactly as standd's drivers merge it (DBC file, then [[imu.signal]]).
+std::vector<protocol::CanSignalSpec> can_signals(const config::ImuConfig& imu) {
+  if (imu.transport == config::ImuTransport::serial) return {};
+  return drivers::resolve_can_signals(imu);
 }
 
 // The adapter side of SLCAN's host commands: enough for python-can, slcand and standd.
@@ -92,7 +99,7 @@ class Simulator {
         bank_(stand.table, table_),
         imu_(sim, calibration::site_gravity_mps2(stand.site),
              calibration::earth_rate_enu_radps(stand.site.latitude_deg)),
-        stream_(stand.imu, sim),
+        stream_(stand.imu, sim, can_signals(stand.imu)),
         slcan_(!sim.slcan_wait_open) {}
 
   ~Simulator() {
