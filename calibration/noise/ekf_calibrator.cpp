@@ -61,14 +61,6 @@ Eigen::Matrix3d AccelerometerEkf::P_matrix(const Eigen::VectorXd& x) const {
   return P;
 }
 
-void AccelerometerEkf::propagate(double t_mid_s) {
-  if (steps_ == 0) {
-    t_last_mid_s_ = t_mid_s;
-    return;
-  }
-  propagate_interval(t_mid_s);
-}
-
 void AccelerometerEkf::propagate_interval(double t_mid_s) {
   const double dt = std::max(0.0, t_mid_s - t_last_mid_s_);
   t_last_mid_s_ = std::max(t_last_mid_s_, t_mid_s);
@@ -119,12 +111,15 @@ void AccelerometerEkf::add_step(const std::vector<Eigen::Vector3d>& acc_samples,
 }
 
 void AccelerometerEkf::add_mean(const Eigen::Vector3d& mean, const Eigen::Matrix3d& mean_cov,
-                                double ref_norm, double t_mid_s, double /*dwell_s*/) {
+                                double ref_norm, double t_mid_s, double dwell_s) {
   if (!mean.allFinite() || !mean_cov.allFinite() || !(ref_norm > 0.0))
     throw std::invalid_argument("AccelerometerEkf::add_mean: non-finite mean or reference");
-  StepData d{mean, mean_cov, ref_norm, t_mid_s, Eigen::VectorXd()};
-  // The new step, linearised (iteratively) about the filter's own prediction.
-  propagate(t_mid_s);
+  StepData d{mean, mean_cov, ref_norm, t_mid_s, std::max(0.0, dwell_s), Eigen::VectorXd()};
+  // The new step, linearised (iteratively) about the filter's own prediction. The bias
+  // states are 0 at the start of the first step (B is the bias then) and are carried to
+  // each step's middle.
+  if (steps_ == 0) t_last_mid_s_ = t_mid_s - 0.5 * d.dwell_s;
+  propagate_interval(t_mid_s);
   update(d, std::nullopt);
   d.x_post = x_;
   history_.push_back(std::move(d));
@@ -136,10 +131,10 @@ void AccelerometerEkf::add_mean(const Eigen::Vector3d& mean, const Eigen::Matrix
       const Eigen::VectorXd theta_ref = x_.head<9>();
       x_ = x0_;
       P_ = P0_;
-      t_last_mid_s_ = history_.front().t_mid_s;
+      t_last_mid_s_ = history_.front().t_mid_s - 0.5 * history_.front().dwell_s;
       for (std::size_t i = 0; i < history_.size(); ++i) {
         StepData& h = history_[i];
-        if (i > 0) propagate_interval(h.t_mid_s);
+        propagate_interval(h.t_mid_s);
         Eigen::VectorXd lin = h.x_post;
         lin.head<9>() = theta_ref;
         update(h, lin);

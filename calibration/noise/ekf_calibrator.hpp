@@ -10,13 +10,16 @@
 //       calibration::kParameterNames; S_jj = e_j, S_jk = p_jk/2), constant;
 //   b_rw: rate random walk per axis (present when a K > 0 is given), Φ = 1, Qd = K²Δt;
 //   b_gm: first-order Gauss–Markov per axis for the bias instability (B > 0 with its τ),
-//         see shaping_filter.hpp. b(t) = b_rw + b_gm starts at 0: B is the bias at the start.
+//         see shaping_filter.hpp. b_rw is 0 at the first step's start: B is the bias then.
 // Measurement per finished static step: the step mean ȳ of its n samples, and the implicit
 // scalar equation r(x, ȳ) = |P⁻¹(ȳ − B − b)| − g = 0, linearised in x; the noise of ȳ enters
 // through ∂r/∂ȳ: R_r = wᵀ R_ȳ w, w = P⁻¹u, u = P⁻¹(ȳ − B − b)/|…|. R_ȳ per axis is the
 // shaping filters' mean_variance(T, n) (white N²/T, quantization 2Q²/T², random-walk wander
 // about the mid-step value K²T/12); an axis without a white term uses the sample scatter/n.
 // Between steps the states are propagated from one step's middle to the next one's.
+// Not modelled: the mean's within-dwell wander (K²T/12) is correlated with the increments
+// to the neighbouring mid-points (±K²T/8); ignoring it leaves the bias sigma ~10–20 %
+// optimistic under a strong random walk (docs/noise-and-ekf.md).
 // Each update is iterated (Gauss–Newton on the step, `iterations` times). That alone leaves
 // the end point off batch least squares by up to ~1–2σ here: early steps stay linearised
 // about early, poor estimates (an error ~ΔB²/g per step with ΔB the bias still unknown).
@@ -100,11 +103,11 @@ class AccelerometerEkf {
     Eigen::Matrix3d cov;
     double ref_norm;
     double t_mid_s;
+    double dwell_s;
     Eigen::VectorXd x_post;  // state after this step's update (latest pass)
   };
   Eigen::Matrix3d P_matrix(const Eigen::VectorXd& x) const;
-  void propagate(double t_mid_s);
-  void propagate_interval(double t_mid_s);
+  void propagate_interval(double t_mid_s);  // from t_last_mid_s_ to t_mid_s
   // Measurement update with step d, linearised about lin (or iterated from the prediction).
   void update(const StepData& d, const std::optional<Eigen::VectorXd>& lin);
 

@@ -5,7 +5,7 @@
 // study "steps": x = steps used so far (24-step sessions, 10 s dwells);
 // study "dwell": x = dwell time of every step (24 steps), final values.
 // rms_err is over R seeded sessions (truth known), sigma the mean reported 1σ.
-// Usage: ekf_convergence OUT.csv [sessions=20]
+// Usage: ekf_convergence OUT.csv [sessions=20] [K m/s³/√Hz = 5e-5]
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -59,7 +59,7 @@ void row(std::ofstream& out, const char* study, double x, int j, const Acc& e, c
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: ekf_convergence OUT.csv [sessions]\n");
+    std::fprintf(stderr, "usage: ekf_convergence OUT.csv [sessions] [K]\n");
     return 2;
   }
   const int R = argc > 2 ? std::atoi(argv[2]) : 20;
@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   sim::SessionSpec base;
   base.white = 1e-3;        // m/s²/√Hz, a tactical-grade MEMS accelerometer
   base.random_walk = 5e-5;  // m/s³/√Hz: ~1e-3 m/s² of bias wander over a 6-minute session
+  if (argc > 3) base.random_walk = std::atof(argv[3]);
 
   // Study 1: against the number of steps.
   std::vector<Acc> e(25), p(25), b(25);

@@ -25,7 +25,7 @@ set datafile missing "nan"
 set logscale y
 set grid
 set key top right font ",9"
-set multiplot layout 2,2 title "EKF calibrator vs batch least squares, 20 simulated sessions (N = 1e-3 m/s²/√Hz, K = 5e-5 m/s³/√Hz)"
+set multiplot layout 2,2 title "EKF calibrator vs batch least squares, simulated sessions (N = 1e-3 m/s²/√Hz, K = 5e-5 m/s³/√Hz)"
 set xlabel "steps"
 set title "bias.x (m/s²)"
 plot "$tmp/b.csv" u 2:5 w l lw 2 lc rgb "#1f77b4" t "EKF σ", \
