@@ -9,3 +9,4 @@ calstand_test(test_ekf SOURCES test_ekf.cpp DEPS calstand_noise)
 #   build-*/tests/noise/ekf_convergence out.csv && tests/noise/plot_ekf_convergence.sh out.csv docs/ekf-convergence.svg
 add_executable(ekf_convergence ekf_convergence.cpp)
 target_link_libraries(ekf_convergence PRIVATE calstand_noise)
+calstand_test(test_samples_csv SOURCES test_samples_csv.cpp DEPS calstand_formats)

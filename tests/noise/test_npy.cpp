@@ -164,3 +164,30 @@ TEST(Npy, TruncatedAndGarbageInputAreLocatedErrors) {
   EXPECT_THROW(decode_npy_f64(huge, "t.npy"), LocatedError);
   EXPECT_THROW(MappedNpy((temp_dir() / "does_not_exist.npy").string()), LocatedError);
 }
+
+TEST(Npy, RandomlyCorruptedHeadersGiveLocatedErrorsNeverCrashes) {
+  // 20 000 seeded mutations of a valid file's first 128 bytes (byte values, truncation):
+  // each must decode or throw LocatedError — anything else (another exception, a crash,
+  // an over-read under ASan) fails. A decoded result must be self-consistent.
+  const std::vector<double> v(21, 0.5);
+  const std::string good = encode_npy_f64(v.data(), 7, 3);
+  std::mt19937_64 rng(12);
+  int decoded = 0, rejected = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::string b = good;
+    const int flips = 1 + static_cast<int>(rng() % 4);
+    for (int f = 0; f < flips; ++f) b[rng() % 128] = static_cast<char>(rng() % 256);
+    if (rng() % 8 == 0) b.resize(rng() % b.size());
+    try {
+      const NpyArray a = decode_npy_f64(b, "fuzz.npy");
+      std::size_t count = 1;
+      for (std::size_t d : a.shape) count *= d;
+      ASSERT_EQ(a.data.size(), count);
+      ++decoded;
+    } catch (const LocatedError&) {
+      ++rejected;
+    }
+  }
+  EXPECT_GT(rejected, 10000);  // most corruptions hit the magic or the dict
+  EXPECT_GT(decoded, 0);       // padding bytes are free to change
+}
