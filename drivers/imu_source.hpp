@@ -4,7 +4,8 @@
 //
 // Lifecycle: start() opens the device and begins reading on the io_context; samples and
 // errors are delivered by the callbacks on that io_context's thread; stop() closes the device
-// and no callback runs after it returns. Timestamps are int64 nanoseconds on CLOCK_MONOTONIC,
+// and no callback runs after it returns. stop() (or destroy) a source before the io_context it
+// was started on: its descriptor belongs to that context. Timestamps are int64 nanoseconds on CLOCK_MONOTONIC,
 // taken when the bytes that complete the sample arrive (kernel timestamps on SocketCAN).
 
 #include <Eigen/Core>

@@ -35,13 +35,13 @@ Result<nlohmann::json> probe_table(const config::TableConfig& config) {
 }
 
 Result<nlohmann::json> probe_imu(const config::ImuConfig& config, double listen_s) {
+  boost::asio::io_context io;  // outlives the source: its descriptor belongs to this context
   std::unique_ptr<ImuSource> imu;
   try {
     imu = make_imu_source(config);
   } catch (const std::exception& e) {
     return Error{std::string("IMU: ") + e.what()};
   }
-  boost::asio::io_context io;
   std::optional<ImuSample> last;
   std::optional<Error> failure;
   auto ok = imu->start(

@@ -150,8 +150,8 @@ TEST(Probe, ReportsAnglesBitsAndASampleFromForeignPeers) {
   }
   {
     // And for python-can to be writing, so that the probe's one-second window sees samples.
-    auto imu = make_imu_source(cfg.imu);
     boost::asio::io_context io;
+    auto imu = make_imu_source(cfg.imu);
     bool got = false;
     ASSERT_TRUE(imu->start(io, [&](const ImuSample&) { got = true; }, [](const Error&) {}).ok());
     for (int i = 0; i < 300 && !got; ++i) io.run_for(std::chrono::milliseconds(100));

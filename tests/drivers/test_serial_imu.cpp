@@ -82,8 +82,8 @@ void run_until(boost::asio::io_context& io, Pred pred) {
 TEST(SerialImu, DecodesFramesThroughCorruptionAndGarbage) {
   testing::OpenPty pty;
   ASSERT_TRUE(pty.ok());
-  SerialImu imu(imu_config(pty.slave_path()));
   boost::asio::io_context io;
+  SerialImu imu(imu_config(pty.slave_path()));
   std::vector<ImuSample> samples;
   ASSERT_TRUE(imu.start(io, [&](const ImuSample& s) { samples.push_back(s); }, [](const Error&) {}).ok());
 

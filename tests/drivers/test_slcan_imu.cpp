@@ -126,8 +126,8 @@ void expect_sample_is(const ImuSample& s, int k) {
 TEST(SlcanImu, DecodesAStreamWithGarbageTruncationAndLoss) {
   testing::OpenPty pty;
   ASSERT_TRUE(pty.ok());
-  SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   boost::asio::io_context io;
+  SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   std::vector<ImuSample> samples;
   std::vector<std::string> errors;
   const int64_t t_before = monotonic_ns();
@@ -179,8 +179,8 @@ TEST(SlcanImu, DecodesAStreamWithGarbageTruncationAndLoss) {
 TEST(SlcanImu, ReportsALostLineAndStopsQuietly) {
   testing::OpenPty pty;
   ASSERT_TRUE(pty.ok());
-  SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   boost::asio::io_context io;
+  SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   int samples = 0;
   std::vector<std::string> errors;
   ASSERT_TRUE(imu.start(io, [&](const ImuSample&) { ++samples; },
@@ -200,8 +200,8 @@ TEST(SlcanImu, ReportsALostLineAndStopsQuietly) {
 TEST(SlcanImu, NoCallbackAfterStopInsideAHandler) {
   testing::OpenPty pty;
   ASSERT_TRUE(pty.ok());
-  SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   boost::asio::io_context io;
+  SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   int samples = 0;
   ASSERT_TRUE(imu.start(io,
                         [&](const ImuSample&) {
@@ -224,8 +224,8 @@ TEST(SlcanImu, RejectsAMapWithoutTheSixAxes) {
 }
 
 TEST(SlcanImu, StartFailsClearlyOnAMissingDeviceOrBitrate) {
-  SlcanImu imu(imu_config("/nonexistent/tty"), signal_map());
   boost::asio::io_context io;
+  SlcanImu imu(imu_config("/nonexistent/tty"), signal_map());
   auto r = imu.start(io, [](const ImuSample&) {}, [](const Error&) {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("/nonexistent/tty"), std::string::npos) << r.error().message;
@@ -243,8 +243,8 @@ TEST(SlcanImu, StartFailsClearlyOnAMissingDeviceOrBitrate) {
 TEST(SlcanImu, ReadsFramesWrittenByPythonCan) {
   testing::SocatPair pair("slcan");
   ASSERT_TRUE(pair.ready());
-  SlcanImu imu(imu_config(pair.b()), signal_map());
   boost::asio::io_context io;
+  SlcanImu imu(imu_config(pair.b()), signal_map());
   std::vector<ImuSample> samples;
   ASSERT_TRUE(imu.start(io, [&](const ImuSample& s) { samples.push_back(s); }, [](const Error&) {}).ok());
   constexpr int kSamples = 300;
