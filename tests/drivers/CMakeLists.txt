@@ -5,3 +5,6 @@ calstand_test(test_socketcan SOURCES test_socketcan.cpp DEPS calstand_drivers)
 calstand_test(test_probe SOURCES test_probe.cpp DEPS calstand_drivers calstand_config)
 calstand_test(test_hardware_examples SOURCES test_hardware_examples.cpp DEPS calstand_drivers calstand_config)
 calstand_test(test_serial_port SOURCES test_serial_port.cpp DEPS calstand_drivers)
+# Not a test: measures SlcanImu's CPU share while acquiring (docs/performance.md).
+add_executable(measure_slcan_acquisition measure_slcan_acquisition.cpp)
+target_link_libraries(measure_slcan_acquisition PRIVATE calstand_drivers)
