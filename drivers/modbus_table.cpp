@@ -177,6 +177,16 @@ Result<void> ModbusTable::check_axis(int axis) const {
   return success();
 }
 
+Result<uint16_t> ModbusTable::read_status(int axis) {
+  const config::TableAxis& a = config_.axes[static_cast<size_t>(axis)];
+  RegisterSpec status = a.status.reg;  // a bit field: the raw word, whatever scale says
+  status.type = protocol::RegisterType::uint16;
+  status.scale = 1.0;
+  auto st = read_value(status);
+  if (!st) return Error{a.name + " status: " + st.error().message};
+  return static_cast<uint16_t>(*st);
+}
+
 Result<AxisState> ModbusTable::read_axis(int axis) {
   if (auto ok = check_axis(axis); !ok) return ok.error();
   const config::TableAxis& a = config_.axes[static_cast<size_t>(axis)];
@@ -184,17 +194,25 @@ Result<AxisState> ModbusTable::read_axis(int axis) {
   auto enc = read_value(a.encoder);
   if (!enc) return Error{a.name + " encoder: " + enc.error().message};
   s.encoder_deg = *enc;
-  RegisterSpec status = a.status.reg;  // a bit field: the raw word, whatever scale says
-  status.type = protocol::RegisterType::uint16;
-  status.scale = 1.0;
-  auto st = read_value(status);
-  if (!st) return Error{a.name + " status: " + st.error().message};
-  s.status_raw = static_cast<uint16_t>(*st);
+  auto st = read_status(axis);
+  if (!st) return st.error();
+  s.status_raw = *st;
   s.in_position = protocol::register_bit(s.status_raw, a.status.in_position_bit);
   s.fault = protocol::register_bit(s.status_raw, a.status.fault_bit);
   s.interlock_ok = !a.status.interlock_ok_bit ||
                    protocol::register_bit(s.status_raw, *a.status.interlock_ok_bit);
   return s;
+}
+
+Result<void> ModbusTable::check_interlock(int axis, const char* what) {
+  const config::TableAxis& a = config_.axes[static_cast<size_t>(axis)];
+  if (!a.status.interlock_ok_bit) return success();
+  auto st = read_status(axis);
+  if (!st) return st.error();
+  if (!protocol::register_bit(*st, *a.status.interlock_ok_bit)) {
+    return Error{a.name + ": interlock open, " + what + " refused"};
+  }
+  return success();
 }
 
 Result<TableState> ModbusTable::read_state() {
@@ -210,11 +228,11 @@ Result<TableState> ModbusTable::read_state() {
 Result<void> ModbusTable::move_to(int axis, double angle_deg) {
   if (auto ok = check_axis(axis); !ok) return ok;
   const config::TableAxis& a = config_.axes[static_cast<size_t>(axis)];
-  if (a.status.interlock_ok_bit) {
-    auto s = read_axis(axis);
-    if (!s) return s.error();
-    if (!s->interlock_ok) return Error{a.name + ": interlock open, move refused"};
+  // A target the register cannot hold is refused before anything goes out.
+  if (auto w = protocol::encode_register_value(angle_deg, a.target); !w) {
+    return Error{a.name + " target: " + w.error().message};
   }
+  if (auto ok = check_interlock(axis, "move"); !ok) return ok;
   if (auto ok = write_value(a.target, angle_deg); !ok) return Error{a.name + " target: " + ok.error().message};
   if (auto ok = write_value(a.command.reg, a.command.move); !ok) {
     return Error{a.name + " command: " + ok.error().message};
@@ -226,11 +244,10 @@ Result<void> ModbusTable::start_rate(int axis, double rate_dps) {
   if (auto ok = check_axis(axis); !ok) return ok;
   const config::TableAxis& a = config_.axes[static_cast<size_t>(axis)];
   if (!a.rate) return Error{a.name + ": no rate register configured, rate mode unavailable"};
-  if (a.status.interlock_ok_bit) {
-    auto s = read_axis(axis);
-    if (!s) return s.error();
-    if (!s->interlock_ok) return Error{a.name + ": interlock open, rate step refused"};
+  if (auto w = protocol::encode_register_value(rate_dps, *a.rate); !w) {
+    return Error{a.name + " rate: " + w.error().message};
   }
+  if (auto ok = check_interlock(axis, "rate step"); !ok) return ok;
   if (auto ok = write_value(*a.rate, rate_dps); !ok) return Error{a.name + " rate: " + ok.error().message};
   if (auto ok = write_value(a.command.reg, a.command.rate); !ok) {
     return Error{a.name + " command: " + ok.error().message};

@@ -66,6 +66,8 @@ class ModbusTable final : public TableDriver {
   Result<void> ensure_link();
   void close_link();
   Result<void> check_axis(int axis) const;
+  Result<uint16_t> read_status(int axis);
+  Result<void> check_interlock(int axis, const char* what);
 
   config::TableConfig config_;
   _modbus* ctx_ = nullptr;

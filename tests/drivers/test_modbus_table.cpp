@@ -269,6 +269,40 @@ TEST(ModbusTable, BacksOffWhenTheTableIsUnreachable) {
   EXPECT_FALSE(table.read_state().ok());
 }
 
+TEST(ModbusTable, ReadsAndWritesCoilsDiscreteInputsAndRawValues) {
+  auto server = start_tcp_server();
+  server->with_map([](modbus_mapping_t* m) {
+    m->tab_input_bits[5] = 1;
+    m->tab_input_registers[50] = 0x8000;  // int16 −32768
+  });
+  auto cfg = table_config();
+  cfg.port = server->port();
+  ModbusTable table(cfg);
+  ASSERT_TRUE(table.connect().ok());
+  const RegisterSpec coil = reg(3, RegisterKind::coil, RegisterType::uint16, WordOrder::big, 1.0);
+  const RegisterSpec di = reg(5, RegisterKind::discrete_input, RegisterType::uint16, WordOrder::big, 1.0);
+  ASSERT_TRUE(table.write_value(coil, 1.0).ok());
+  server->with_map([](modbus_mapping_t* m) { EXPECT_EQ(m->tab_bits[3], 1); });
+  auto c = table.read_value(coil);
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(*c, 1.0);
+  auto d = table.read_value(di);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(*d, 1.0);
+  EXPECT_FALSE(table.write_value(di, 1.0).ok());  // read-only
+  auto v = table.read_value(reg(50, RegisterKind::input, RegisterType::int16, WordOrder::big, 0.5));
+  ASSERT_TRUE(v.ok());
+  EXPECT_EQ(*v, -16384.0);
+  // A target the register cannot hold is refused before anything is written.
+  const int before = server->requests;
+  auto big = table.move_to(1, 1e40);  // beyond float32
+  EXPECT_FALSE(big.ok());
+  auto wrap = table.move_to(0, 1e6);  // 1e6° in 20-bit counts overflows int32
+  ASSERT_FALSE(wrap.ok());
+  EXPECT_NE(wrap.error().message.find("int32"), std::string::npos) << wrap.error().message;
+  EXPECT_EQ(server->requests - before, 0);  // refused before any request went out
+}
+
 TEST(ModbusTable, WorksOverRtuOnAPtyPair) {
   testing::SocatPair pty("rtu");
   ASSERT_TRUE(pty.ready()) << "socat did not create the pty pair";
