@@ -36,7 +36,10 @@ AxisModel::AxisModel(AxisParams params, uint64_t seed, int axis_index)
 
 bool AxisModel::command_move(double target_deg) {
   if (fault_) return false;
-  if (!(target_deg >= p_.min_deg && target_deg <= p_.max_deg)) {
+  // A target at a limit arrives through a scaled register (180° as 18000000 · 1e-5 is
+  // 180.00000000000003): limits are checked with a slack far below any register's LSB.
+  constexpr double kLimitSlackDeg = 1e-9;
+  if (!(target_deg >= p_.min_deg - kLimitSlackDeg && target_deg <= p_.max_deg + kLimitSlackDeg)) {
     raise_fault();
     return false;
   }
@@ -59,7 +62,7 @@ bool AxisModel::command_move(double target_deg) {
 
 bool AxisModel::command_rate(double rate_dps) {
   if (fault_) return false;
-  if (!(std::abs(rate_dps) <= p_.max_rate_dps)) {
+  if (!(std::abs(rate_dps) <= p_.max_rate_dps + 1e-9)) {
     raise_fault();
     return false;
   }

@@ -95,6 +95,15 @@ TEST_F(RegisterBankTest, UnknownCommandValueIsRefusedBeforeItLands) {
   EXPECT_EQ(bank_.holding()[outer.command.reg.address], outer.command.stop);
 }
 
+TEST_F(RegisterBankTest, TargetAtTheLimitIsAcceptedThroughTheScaledRegister) {
+  // max_deg = 180 coded at 1e-5°/LSB decodes to 180.00000000000003: still at the limit.
+  const config::TableAxis& outer = stand_.table.axes[0];
+  ASSERT_EQ(write(outer.target, outer.max_deg), 0);
+  ASSERT_EQ(write(outer.command.reg, outer.command.move), 0);
+  EXPECT_FALSE(protocol::register_bit(status(0), outer.status.fault_bit));
+  EXPECT_EQ(table_.axis(0).mode(), AxisModel::Mode::move);
+}
+
 TEST_F(RegisterBankTest, TargetOutsideTheLimitsRaisesTheFaultBit) {
   const config::TableAxis& outer = stand_.table.axes[0];
   ASSERT_EQ(write(outer.target, outer.max_deg + 10), 0);
