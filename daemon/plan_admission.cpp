@@ -9,6 +9,7 @@
 #include "daemon/durable_file.hpp"
 #include "plans/nominal_steps.hpp"
 #include "plans/plan.hpp"
+#include "plans/noise_from_config.hpp"
 #include "plans/plan_observability.hpp"
 #include "plans/validate_plan.hpp"
 
@@ -95,7 +96,7 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
     return a;
   }
 
-  const plans::PlanCheck check = plans::check_plan(plan, nominal, config.site, {});
+  const plans::PlanCheck check = plans::check_plan(plan, nominal, config.site, plans::noise_densities(config));
   if (!check.ok()) {
     std::string msg;
     if (plan.calibrate_accelerometer && !check.accelerometer.fully_observable())

@@ -11,7 +11,7 @@
 // re-reads exactly what was run.
 //
 // Observability (the 422 check) is plans::check_plan on the plan's nominal attitudes with
-// the default noise densities: a triad the plan calibrates must reach rank 9.
+// the noise densities of [imu.noise]: a triad the plan calibrates must reach rank 9.
 
 #include <nlohmann/json.hpp>
 #include <optional>

@@ -12,12 +12,5 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/docs/operations.md)
   install(FILES ${PROJECT_SOURCE_DIR}/docs/operations.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/calstand)
 endif()
 
-# `systemd-analyze verify` on the unit, where the tool exists. The unit names /usr/sbin/standd,
-# which a build tree does not have: the test verifies a copy whose ExecStart points at the
-# built binary.
-find_program(SYSTEMD_ANALYZE systemd-analyze)
-if(SYSTEMD_ANALYZE)
-  add_test(NAME systemd_unit_verify
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_unit.sh ${SYSTEMD_ANALYZE}
-            ${CMAKE_CURRENT_SOURCE_DIR}/standd.service $<TARGET_FILE:standd>)
-endif()
+# The `systemd-analyze verify` test is registered in tests/daemon/CMakeLists.txt (tests must
+# be added after enable_testing()).

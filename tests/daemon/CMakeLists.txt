@@ -17,3 +17,14 @@ if(TARGET standd AND TARGET sim_stand)
     set_tests_properties(standd_e2e_${_case} PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
   endforeach()
 endif()
+
+# `systemd-analyze verify` on the unit, where the tool exists. The unit names /usr/sbin/standd,
+# which a build tree does not have: the script verifies a copy whose ExecStart points at the
+# built binary.
+find_program(SYSTEMD_ANALYZE systemd-analyze)
+if(SYSTEMD_ANALYZE AND TARGET standd)
+  add_test(NAME systemd_unit_verify
+    COMMAND ${PROJECT_SOURCE_DIR}/systemd/verify_unit.sh ${SYSTEMD_ANALYZE}
+            ${PROJECT_SOURCE_DIR}/systemd/standd.service $<TARGET_FILE:standd>)
+  set_tests_properties(systemd_unit_verify PROPERTIES LABELS "daemon")
+endif()

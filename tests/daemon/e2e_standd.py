@@ -427,7 +427,7 @@ def case_bad_config():
     path = write(os.path.join(TMP, "bad.toml"), text)
     r = subprocess.run([ARGS.standd, "--config", path], capture_output=True, text=True, timeout=10)
     assert r.returncode == 1, r
-    line = [l for l in text.splitlines()].index("poll_intervall_ms = 50") + 1
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if l.startswith("poll_intervall_ms"))
     assert re.search(r"%s:%d: .*poll_intervall_ms" % (re.escape(path), line), r.stderr), r.stderr
 
 
@@ -440,7 +440,8 @@ def case_probe():
         assert set(doc["table"]["axes"]) == {"outer", "inner"}, doc
         assert doc["imu"]["rate_hz"] > 500, doc
         g = sum(v * v for v in doc["imu"]["sample"]["acc"]) ** 0.5
-        assert 9.6 < g < 10.0, doc
+        # |f| = g (9.81) through the IMU's few-% scale errors and 0.1 m/s² biases.
+        assert 9.4 < g < 10.3, doc
 
 
 def main():
