@@ -47,6 +47,8 @@ struct TriadEstimate {
   double residual_rms = 0.0;                // in the units of the triad's measurement
   std::vector<double> residuals;            // one per row used, same units
   std::vector<int> outlier_rows;            // position indices whose residual does not fit
+  std::vector<int> row_positions;           // position index of each row used (as residuals)
+  std::vector<double> studentized_residuals;  // per row used: r/(σ·√(1−h)), σ stated or 1
   std::vector<std::string> unobservable;    // names or combinations, e.g. "scale_error.x - nonorthogonality.xy"
   bool sigma_from_residuals = false;        // true when no per-step noise was given
 };

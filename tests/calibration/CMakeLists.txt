@@ -1,2 +1,3 @@
 calstand_test(test_attitude SOURCES test_attitude.cpp DEPS calstand_calibration)
 calstand_test(test_observability SOURCES test_observability.cpp DEPS calstand_calibration)
+calstand_test(test_calibrate SOURCES test_calibrate.cpp DEPS calstand_calibration)

@@ -1,0 +1,81 @@
+#include "calibration/calibrate.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "calibration/linear_scalar.hpp"
+#include "calibration/nonlinear_scalar.hpp"
+#include "calibration/observations.hpp"
+#include "calibration/vector_fit.hpp"
+
+namespace calstand::calibration {
+
+namespace {
+
+TriadEstimate not_identifiable(std::string reason) {
+  TriadEstimate t;
+  t.identifiable = false;
+  t.reason = std::move(reason);
+  return t;
+}
+
+TriadEstimate solve_rows(const std::vector<Observation>& rows, Method method) {
+  switch (method) {
+    case Method::linear: return solve_linear(rows);
+    case Method::nonlinear: return solve_nonlinear(rows);
+    case Method::vector: return solve_vector(rows);
+  }
+  return not_identifiable("unknown method");
+}
+
+// One gross outlier pulls the fit towards itself and makes good rows look bad too. So the
+// rows that do not fit are found one at a time: drop the worst flagged row, refit on the
+// rest, repeat while the refit still flags a row. The estimate reported is the one from all
+// rows (the data as given); outlier_rows lists the dropped ones, for the operator or the
+// daemon to repeat those steps.
+TriadEstimate solve_flagging_outliers(std::vector<Observation> rows, Method method) {
+  TriadEstimate all = solve_rows(rows, method);
+  if (!all.identifiable || all.outlier_rows.empty()) return all;
+  std::vector<int> flagged;
+  TriadEstimate fit = all;
+  while (fit.identifiable && !fit.outlier_rows.empty() && !fit.studentized_residuals.empty()) {
+    std::size_t worst = 0;
+    for (std::size_t i = 1; i < fit.studentized_residuals.size(); ++i)
+      if (std::abs(fit.studentized_residuals[i]) > std::abs(fit.studentized_residuals[worst])) worst = i;
+    flagged.push_back(rows[worst].position_index);
+    rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(worst));
+    fit = solve_rows(rows, method);
+  }
+  all.outlier_rows = flagged;
+  return all;
+}
+
+TriadEstimate solve_triad(const Positions& positions, const SolveOptions& options, Triad triad) {
+  const bool scalar = options.method != Method::vector;
+  TriadRows rows;
+  try {
+    rows = build_observations(positions, options, triad, scalar);
+  } catch (const std::invalid_argument& e) {
+    return not_identifiable(e.what());
+  }
+  if (rows.rows.empty()) return not_identifiable(rows.reason);
+  for (const auto& o : rows.rows)
+    if (o.x.norm() == 0.0) return not_identifiable("a reference vector of zero length");
+  return solve_flagging_outliers(rows.rows, options.method);
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const Positions& positions, const SolveOptions& options) {
+  CalibrationResult r;
+  r.method = options.method;
+  r.angles = options.angles;
+  r.latitude_deg = options.site.latitude_deg;
+  r.latitude_known = options.latitude_known;
+  r.gravity_mps2 = site_gravity_mps2(options.site);
+  r.accelerometer = solve_triad(positions, options, Triad::accelerometer);
+  r.gyroscope = solve_triad(positions, options, Triad::gyroscope);
+  return r;
+}
+
+}  // namespace calstand::calibration

@@ -1,0 +1,80 @@
+#include "calibration/observations.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace calstand::calibration {
+
+namespace {
+
+std::optional<Eigen::Matrix3d> mean_covariance(const std::optional<Eigen::Vector3d>& std_dev, int samples) {
+  if (!std_dev || samples <= 0) return std::nullopt;
+  return Eigen::Matrix3d(std_dev->cwiseAbs2().asDiagonal()) / samples;
+}
+
+}  // namespace
+
+TriadRows build_observations(const Positions& positions, const SolveOptions& options, Triad triad,
+                             bool for_scalar_fit) {
+  TriadRows out;
+  const bool gyro = triad == Triad::gyroscope;
+  if (gyro && !options.latitude_known) {
+    out.reason = "no latitude: the Earth-rate reference needs the site latitude (--latitude)";
+    return out;
+  }
+  const double g = site_gravity_mps2(options.site);
+  const double lat = options.site.latitude_deg;
+  const Eigen::Vector3d up_g(0.0, 0.0, g);
+  const Eigen::Vector3d earth = earth_rate_enu_radps(lat);
+
+  bool any_rate = false;
+  for (const auto& p : positions) any_rate |= p.kind == StepKind::rate_step;
+
+  std::vector<Observation> rows;
+  for (const auto& p : positions) {
+    const Eigen::Matrix3d A_enc = dcm_from_quaternion(p.q_encoder);
+    Eigen::Matrix3d A = A_enc;
+    Eigen::Vector3d rate = p.rate_body_radps;
+    if (options.angles == AttitudeSource::commanded) {
+      if (!p.q_commanded)
+        throw std::invalid_argument("position " + std::to_string(p.index) +
+                                    " has no commanded attitude (qw_cmd…qz_cmd)");
+      A = dcm_from_quaternion(*p.q_commanded);
+      rate = A * A_enc.transpose() * p.rate_body_radps;
+    }
+    Observation o;
+    o.position_index = p.index;
+    o.kind = p.kind;
+    if (!gyro) {
+      if (p.kind == StepKind::rate_step) continue;
+      o.y = p.acc_mean_mps2;
+      o.x = A * up_g;
+      o.cov_y = mean_covariance(p.acc_std_mps2, p.samples);
+    } else {
+      o.y = p.gyro_mean_radps;
+      o.x = p.kind == StepKind::rate_step ? rate_step_reference_body_radps(A, rate, lat) : A * earth;
+      o.cov_y = mean_covariance(p.gyro_std_radps, p.samples);
+      if (for_scalar_fit && p.kind == StepKind::static_step && any_rate) {
+        // Kept only when its noise of the mean resolves Earth rate (see the header).
+        if (!o.cov_y) continue;
+        const double sigma = std::sqrt(o.cov_y->trace() / 3.0);
+        if (sigma > kResolvedFraction * o.x.norm()) continue;
+      }
+    }
+    rows.push_back(o);
+  }
+  if (rows.empty())
+    out.reason = gyro ? "no gyroscope rows: neither rate steps nor static rows that resolve Earth rate"
+                      : "no static rows for the accelerometer";
+  out.rows = std::move(rows);
+  return out;
+}
+
+bool noise_stated(const std::vector<Observation>& rows) {
+  if (rows.empty()) return false;
+  for (const auto& o : rows)
+    if (!o.cov_y || o.cov_y->trace() <= 0.0) return false;
+  return true;
+}
+
+}  // namespace calstand::calibration
