@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "calibration/observations.hpp"
 #include "calibration/scalar_regressors.hpp"
 
 namespace calstand::plans {
@@ -61,7 +60,7 @@ PlanCheck check_plan(const Plan& plan, const std::vector<NominalStep>& steps,
     }
     acc.push_back({n.A * Eigen::Vector3d(0, 0, g), noise.acc_mps2_per_rthz / root_t});
     const double sigma = noise.gyro_radps_per_rthz / root_t;
-    if (!has_rate_steps || sigma <= calibration::kResolvedFraction * calibration::kEarthRate_radps) {
+    if (!has_rate_steps || sigma <= kEarthRateResolvedFraction * calibration::kEarthRate_radps) {
       const Eigen::Vector3d x = n.A * omega_enu;
       gyro.push_back({x, sigma});
       gyro_ref = std::max(gyro_ref, x.norm());

@@ -6,9 +6,9 @@
 // Rows. Accelerometer: every static and prompt step, reference f = A·[0, 0, g].
 // Gyroscope: every rate step, reference = table rate + Earth-rate component along the spin
 // axis (calibration::rate_step_reference_body_radps); static and prompt steps (Earth rate)
-// by the calibration core's rule (calibration/observations.hpp): all of them when the plan
-// has no rate steps, else only where the expected σ of the step's mean is at most
-// calibration::kResolvedFraction · Ω (a MEMS gyro cannot resolve Earth rate, a
+// by the calibration core's rule (calibration/observations.hpp, kResolvedFraction): all of
+// them when the plan has no rate steps, else only where the expected σ of the step's mean is
+// at most kEarthRateResolvedFraction · Ω (a MEMS gyro cannot resolve Earth rate, a
 // navigation-grade one can).
 //
 // Weighting and units. The scalar observation z = ½(|y|²/|x|² − 1) has σ_z = σ_mean/|x| for
@@ -30,6 +30,10 @@
 #include "plans/plan.hpp"
 
 namespace calstand::plans {
+
+// Must equal calibration::kResolvedFraction (calibration/observations.hpp), the core's rule
+// for using gyroscope static rows, so that plan-check predicts what the solver will use.
+inline constexpr double kEarthRateResolvedFraction = 0.05;
 
 // Defaults of a good MEMS IMU (docs/plans.md), used when [imu.noise] is absent.
 struct NoiseDensities {

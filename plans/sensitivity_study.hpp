@@ -1,8 +1,10 @@
 #pragma once
 // The paper's study (Avrutov & Mazepa 2012, Fig. 1–2; SPEC §4 `standcal sensitivity`): how
-// far the linear scalar estimate (eq. 3–4) moves when the stand angles are off by Δ, solved
-// once with the commanded angles (what the paper did) and once with the encoder angles (what
-// calstand does).
+// far the linear scalar estimate (eq. 3–4, solved here exactly as the paper prints it:
+// unweighted least squares, no correction pass) moves when the stand angles are off by Δ,
+// solved once with the commanded angles (what the paper did) and once with the encoder
+// angles (what calstand does). Rows built from commanded angles use them for everything a
+// solver derives from angles: the attitude and, on rate steps, the spin axis.
 //
 // For each Δ the true angles are commanded + Δ on one axis, or on every axis at once (the
 // paper's case); the IMU is a noise-free truth; the relative error of each parameter is

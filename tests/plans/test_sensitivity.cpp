@@ -187,3 +187,43 @@ TEST(Sensitivity, CommandLineWritesTheSpecCsvAndAnSvg) {
                                "/config/standd.example.toml --axis middle > /dev/null 2>&1";
   EXPECT_EQ(WEXITSTATUS(std::system(bad_axis.c_str())), 2);
 }
+
+TEST(Sensitivity, TruthFileInResultJsonKeys) {
+  const std::string bin = std::string(CALSTAND_BINARY_DIR);
+  const std::string dir = bin + "/tests/plans";
+  // Larger errors than the paper's: the linear method's floor grows with them (second order).
+  std::ofstream(dir + "/truth.json") << R"({"accelerometer": {"bias": [0.05, -0.03, 0.02],
+      "scale_error": [0.01, -0.005, 0.002], "nonorthogonality": {"xy": 0.004, "xz": -0.002, "yz": 0.003}},
+      "gyroscope": {"bias": [0.01, 0.02, -0.01],
+      "misalignment": [[0.01, 0.001, 0.002], [0.003, -0.01, 0.001], [-0.001, 0.004, 0.005]]}})";  // p_xz = 0.001: every pair non-zero
+  const std::string base = bin + "/tools/standcal sensitivity --plan " + kSrc +
+                           "/plans/demo.toml --config " + kSrc +
+                           "/config/standd.example.toml --max-arcsec 0 --step-arcsec 1 ";
+  FILE* p = popen((base + "--truth " + dir + "/truth.json").c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char line[512];
+  int rows = 0;
+  double worst_acc = 0;
+  while (std::fgets(line, sizeof line, p)) {
+    double delta, rc, re;
+    char triad[32], param[64];
+    if (std::sscanf(line, "%lf,%31[^,],%63[^,],%lf,%lf", &delta, triad, param, &rc, &re) != 5) continue;
+    ++rows;
+    EXPECT_DOUBLE_EQ(rc, re) << line;  // Δ = 0: commanded and encoder angles coincide
+    if (std::string(triad) == "accelerometer") worst_acc = std::max(worst_acc, std::abs(re));
+  }
+  EXPECT_EQ(pclose(p), 0);
+  EXPECT_EQ(rows, 18);
+  // Percent-level errors give a linear-method floor far above the paper-size case's 6e-4.
+  EXPECT_GT(worst_acc, 1e-3);
+
+  std::ofstream(dir + "/bad_truth.json") << R"({"gyroscope": {"bias": [1, 2]}})";
+  FILE* b = popen((base + "--truth " + dir + "/bad_truth.json 2>&1").c_str(), "r");
+  ASSERT_NE(b, nullptr);
+  std::string out;
+  while (std::fgets(line, sizeof line, b)) out += line;
+  EXPECT_EQ(WEXITSTATUS(pclose(b)), 1);
+  EXPECT_NE(out.find("bad_truth.json: gyroscope.bias: expected an array of 3 numbers"),
+            std::string::npos)
+      << out;
+}
