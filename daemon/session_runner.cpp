@@ -229,6 +229,17 @@ SessionRunner::MaybeHalt SessionRunner::preflight() {
   return std::nullopt;
 }
 
+// A motion command is a write of the target (or rate) and then of the command word: both
+// idempotent, so one rejected request (a Modbus exception, a timeout after the driver's own
+// retries) is tried once more before the session fails.
+Result<void> SessionRunner::command_with_retry(const std::function<Result<void>()>& command) {
+  auto ok = command();
+  if (ok) return ok;
+  spdlog::warn("session {}: command failed ({}), trying once more", job_.id, ok.error().message);
+  sleep_poll();
+  return command();
+}
+
 SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<double>& target_deg) {
   publish(SessionState::moving);
   drivers::TableState state;
@@ -241,7 +252,8 @@ SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<double>& targe
   }
   const int64_t t0 = monotonic_now_ns();
   for (size_t i = 0; i < target_deg.size(); ++i) {
-    if (auto ok = table_.move_to(static_cast<int>(i), target_deg[i]); !ok)
+    if (auto ok = command_with_retry([&] { return table_.move_to(static_cast<int>(i), target_deg[i]); });
+        !ok)
       return Halt{SessionState::failed, "move " + config_.table.axes[i].name + ": " + ok.error().message};
     commanded_deg_[i] = target_deg[i];
   }
@@ -268,7 +280,7 @@ SessionRunner::MaybeHalt SessionRunner::spin(int axis, double rate_dps) {
   const auto& ax = config_.table.axes[axis];
   if (std::abs(rate_dps) > ax.max_rate_dps)
     return Halt{SessionState::failed, "axis " + ax.name + ": rate above max_rate_dps"};
-  if (auto ok = table_.start_rate(axis, rate_dps); !ok)
+  if (auto ok = command_with_retry([&] { return table_.start_rate(axis, rate_dps); }); !ok)
     return Halt{SessionState::failed, "spin " + ax.name + ": " + ok.error().message};
   const int64_t deadline =
       monotonic_now_ns() + static_cast<int64_t>(config_.table.move_timeout_s * 1e9);

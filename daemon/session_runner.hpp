@@ -76,6 +76,7 @@ class SessionRunner {
   MaybeHalt poll(drivers::TableState& state);
   MaybeHalt check_flags();
   void sleep_poll();
+  Result<void> command_with_retry(const std::function<Result<void>()>& command);
   void stop_table(const std::string& why);
   void publish(SessionState state, const std::string& error = {});
   double eta_s(int next_step) const;

@@ -67,6 +67,9 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
         peer_(std::move(peer)),
         keepalive_timer_(stream_.get_executor()) {}
 
+  // Whatever path ended the last handler, the server must not count this connection.
+  ~Connection() override { ctx_->connections.erase(id_); }
+
   void start() { do_read(); }
 
   void close() override {

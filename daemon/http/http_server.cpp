@@ -1,6 +1,7 @@
 #include "daemon/http/http_server.hpp"
 
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -30,13 +31,19 @@ constexpr std::string_view kBusyReply =
     "{\"error\":\"too many connections\"}";
 static_assert(std::string_view("{\"error\":\"too many connections\"}").size() == 32);
 
-std::string peer_name(const tcp::socket& s) {
+std::string peer_name(tcp::socket& s) {
   beast::error_code ec;
   const auto ep = s.remote_endpoint(ec);
   if (ec) return "tcp:?";
   return "tcp:" + ep.address().to_string() + ":" + std::to_string(ep.port());
 }
-std::string peer_name(const unix_stream::socket&) { return "unix"; }
+// The peer's credentials name a Unix-socket client in the log (which user ran standctl).
+std::string peer_name(unix_stream::socket& s) {
+  ucred cred{};
+  socklen_t len = sizeof cred;
+  if (::getsockopt(s.native_handle(), SOL_SOCKET, SO_PEERCRED, &cred, &len) != 0) return "unix";
+  return "unix:pid=" + std::to_string(cred.pid) + ",uid=" + std::to_string(cred.uid);
+}
 
 }  // namespace
 

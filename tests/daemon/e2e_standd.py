@@ -184,12 +184,11 @@ class Standd:
 # ---------------------------------------------------------------- plans and checks
 
 def static_plan(name, dwell_s=1.0, settle_s=0.5, steps=None, extra=""):
-    """The 12 static attitudes of plans/demo.toml (accelerometer only), with outer 179° for
-    180°: sim_stand decodes a 180° target as 180.00000000000003° (raw · 1e-5) and faults it
-    as outside max_deg = 180."""
+    """The 12 static attitudes of plans/demo.toml (accelerometer only); outer 180° sits
+    exactly on max_deg."""
     lines = ['name = "%s"' % name, "settle_s = %g" % settle_s, "dwell_s = %g" % dwell_s,
              'calibrate = ["accelerometer"]', extra]
-    attitudes = [(o, i) for o in (0, 90, 179, -90) for i in (30, 150, -90)]
+    attitudes = [(o, i) for o in (0, 90, 180, -90) for i in (30, 150, -90)]
     for outer, inner in attitudes[:steps]:
         lines += ["[[step]]", "angles_deg = {outer = %g, inner = %g}" % (outer, inner)]
     write(os.path.join(TMP, "plans", name + ".toml"), "\n".join(lines) + "\n")
@@ -340,12 +339,12 @@ def case_sigterm_stops_table():
             st.terminate()
 
 
-def fault_case(overrides, expect, error_part=None, plan_steps=12, move_timeout=None):
+def fault_case(overrides, expect, error_part=None, move_timeout=None):
     if move_timeout:
         overrides = dict(overrides, move_timeout_s=move_timeout)
     with Sim(sim_text(overrides)) as sim:
         with Standd(sim.standd_config()) as st:
-            sid = create(st, static_plan("faulty", steps=plan_steps))
+            sid = create(st, static_plan("faulty", dwell_s=0.5))
             s = st.wait_end(sid)
             assert s["state"] in expect, s
             if error_part and s["state"] == "failed":
@@ -370,23 +369,23 @@ def case_fault_never_in_position():
 
 
 def case_fault_modbus_timeout():
-    fault_case({"modbus_timeout_percent": "3.0"}, ["done", "failed"], None, plan_steps=4)
+    fault_case({"modbus_timeout_percent": "3.0"}, ["done", "failed"], None)
 
 
 def case_fault_modbus_exception():
-    fault_case({"modbus_exception_percent": "3.0"}, ["done", "failed"], None, plan_steps=4)
+    fault_case({"modbus_exception_percent": "3.0"}, ["done", "failed"], None)
 
 
 def case_fault_drop_connection():
-    fault_case({"drop_connection_after_requests": "400"}, ["done", "failed"], "link", plan_steps=6)
+    fault_case({"drop_connection_after_requests": "400"}, ["done", "failed"], "link")
 
 
 def case_fault_can_loss():
-    fault_case({"can_loss_percent": "5.0"}, ["done"], None, plan_steps=4)
+    fault_case({"can_loss_percent": "5.0"}, ["done"], None)
 
 
 def case_fault_can_corrupt():
-    fault_case({"can_corrupt_percent": "5.0"}, ["done"], None, plan_steps=4)
+    fault_case({"can_corrupt_percent": "5.0"}, ["done"], None)
 
 
 def case_fault_imu_stall():
