@@ -24,6 +24,7 @@
 #include "sim_stand/modbus_server.hpp"
 #include "sim_stand/pty.hpp"
 #include "sim_stand/register_bank.hpp"
+#include "sim_stand/sim_core.hpp"
 #include "sim_stand/socketcan_writer.hpp"
 #include "sim_stand/table_model.hpp"
 
@@ -95,11 +96,7 @@ class Simulator {
       : stand_(stand),
         sim_(sim),
         opt_(opt),
-        table_(stand, sim),
-        bank_(stand.table, table_),
-        imu_(sim, calibration::site_gravity_mps2(stand.site),
-             calibration::earth_rate_enu_radps(stand.site.latitude_deg)),
-        stream_(stand.imu, sim, can_signals(stand.imu)),
+        core_(stand, sim, can_signals(stand.imu)),
         slcan_(!sim.slcan_wait_open) {}
 
   ~Simulator() {
@@ -121,7 +118,7 @@ class Simulator {
     const config::TableConfig& t = stand_.table;
     if (t.transport == config::TableTransport::modbus_tcp) {
       const int port = opt_.port.value_or(t.port);
-      auto s = ModbusServer::tcp("127.0.0.1", port, bank_, sim_.faults, sim_.seed);
+      auto s = ModbusServer::tcp("127.0.0.1", port, core_.bank(), sim_.faults, sim_.seed);
       if (!s) return s.error();
       modbus_ = std::move(s.value());
     } else {
@@ -129,7 +126,7 @@ class Simulator {
       if (!p) return Error{"table pty: " + p.error().message};
       table_pty_.emplace(std::move(p.value()));
       auto s = ModbusServer::rtu(table_pty_->master_fd(), table_pty_->slave_path(), t.baud,
-                                 t.parity, t.unit_id, bank_, sim_.faults, sim_.seed);
+                                 t.parity, t.unit_id, core_.bank(), sim_.faults, sim_.seed);
       if (!s) return s.error();
       modbus_ = std::move(s.value());
     }
@@ -222,30 +219,22 @@ class Simulator {
     const double elapsed_s = static_cast<double>(now - t0_ns_) * 1e-9;
     if (opt_.duration_s > 0 && elapsed_s >= opt_.duration_s) stop_ = true;
     const auto due = static_cast<uint64_t>(std::floor(elapsed_s * sim_.imu_rate_hz));
-    const double dt = 1.0 / sim_.imu_rate_hz;
-    while (imu_.samples() < due) {
-      const ImuSample s = imu_.next(table_.true_dcm(), table_.table_rate_body_radps());
-      const double t = static_cast<double>(s.index) * dt;
+    while (core_.imu().samples() < due) {
+      const ImuSample s = core_.advance();
+      const double t = core_.time_of(s);
       emit(s, t);
-      table_.step(dt);
       modbus_->tick(t);
     }
     flush();
   }
 
-  bool stalled(double t) const {
-    const Faults& f = sim_.faults;
-    if (f.imu_stall_after_s <= 0 || t < f.imu_stall_after_s) return false;
-    return f.imu_stall_for_s <= 0 || t < f.imu_stall_after_s + f.imu_stall_for_s;
-  }
-
   void emit(const ImuSample& s, double t) {
-    if (stalled(t)) {
+    if (core_.stalled(t)) {
       ++stalled_samples_;
       return;
     }
     if (can_) {
-      can_->send(stream_.socketcan_frames(s));
+      can_->send(core_.stream().socketcan_frames(s));
       return;
     }
     const bool slcan = stand_.imu.transport == config::ImuTransport::slcan;
@@ -255,9 +244,9 @@ class Simulator {
       return;
     }
     if (slcan) {
-      stream_.append_slcan(s, out_);
+      core_.stream().append_slcan(s, out_);
     } else {
-      stream_.append_serial(s, out_);
+      core_.stream().append_serial(s, out_);
     }
   }
 
@@ -279,13 +268,13 @@ class Simulator {
 
   void report() const {
     const ModbusCounters& m = modbus_->counters();
-    const StreamCounters& c = stream_.counters();
+    const StreamCounters& c = core_.stream().counters();
     std::fprintf(stderr,
                  "sim_stand: stopped after %.3f s: %llu samples, %llu frames sent, %llu lost, "
                  "%llu corrupted, %llu stalled, %llu overrun; modbus %llu requests, %llu "
                  "replies, %llu swallowed, %llu exceptions, %llu refused, %llu connections, "
                  "%llu dropped\n",
-                 table_.time_s(), static_cast<unsigned long long>(imu_.samples()),
+                 core_.table().time_s(), static_cast<unsigned long long>(core_.imu().samples()),
                  static_cast<unsigned long long>(c.frames),
                  static_cast<unsigned long long>(c.lost),
                  static_cast<unsigned long long>(c.corrupted),
@@ -303,10 +292,7 @@ class Simulator {
   const config::StandConfig& stand_;
   const SimConfig& sim_;
   RunOptions opt_;
-  TableModel table_;
-  RegisterBank bank_;
-  ImuModel imu_;
-  ImuStream stream_;
+  SimCore core_;
   SlcanCommands slcan_;
   std::unique_ptr<ModbusServer> modbus_;
   std::optional<Pty> table_pty_, imu_pty_;

@@ -2,7 +2,7 @@
 # tests that run the real binary against mbpoll, python-can and a byte capture of the pty.
 calstand_test(test_sim
   SOURCES test_sim_config.cpp test_axis_model.cpp test_imu_model.cpp test_imu_stream.cpp
-          test_register_bank.cpp test_truth.cpp
+          test_register_bank.cpp test_truth.cpp test_sim_core.cpp
   DEPS calstand_sim)
 
 # Acceptance through the real protocols: mbpoll (TCP and RTU on the pty), python-can's slcan
