@@ -18,6 +18,24 @@ if(TARGET standd AND TARGET sim_stand)
   endforeach()
 endif()
 
+# Issue 6 acceptance: standd against a stand that is not sim_stand (a pymodbus table and a
+# python-can SLCAN IMU over a socat pty, written from SPEC in the script), the demo plan with
+# 1 s dwells: about 90 s. Python does the stand's work, so ASan adds little but time: plain
+# build only (no_sanitize; the sanitizer pass still runs the e2e sessions above).
+if(TARGET standd)
+  add_test(NAME standd_foreign_stand
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/foreign_stand.py
+            --standd $<TARGET_FILE:standd> --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties(standd_foreign_stand PROPERTIES TIMEOUT 300
+    LABELS "daemon;e2e;no_sanitize")
+endif()
+
+# scripts/demo's pass/fail (scripts/demo_report.py) on fabricated results inside and outside
+# 4 sigma; the demo itself takes minutes and is not a ctest.
+add_test(NAME demo_report
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_report.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(demo_report PROPERTIES TIMEOUT 60 LABELS "daemon")
+
 # `systemd-analyze verify` on the unit, where the tool exists. The unit names /usr/sbin/standd,
 # which a build tree does not have: the script verifies a copy whose ExecStart points at the
 # built binary.
