@@ -73,14 +73,21 @@ class Row {
     return *x;
   }
 
+  // An integer, also written as a whole floating-point number ("1000.0", "1e3").
   std::optional<int> integer(const std::string& name) const {
     const auto v = cell(name);
     if (!v) return std::nullopt;
     int x = 0;
     const auto [ptr, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
-    if (ec != std::errc() || ptr != v->data() + v->size())
+    if (ec == std::errc() && ptr == v->data() + v->size()) return x;
+    double d = 0.0;
+    std::string_view s = *v;
+    if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+    const auto [dptr, dec] = std::from_chars(s.data(), s.data() + s.size(), d);
+    if (dec != std::errc() || dptr != s.data() + s.size() || !std::isfinite(d) || d != std::floor(d) ||
+        std::abs(d) > 2147483647.0)
       fail(name, "'" + std::string(*v) + "' is not an integer");
-    return x;
+    return static_cast<int>(d);
   }
 
   // A group of columns (a quaternion, a vector) that must be complete or empty as a whole.
@@ -140,7 +147,8 @@ std::string number_text(double x) {
 
 }  // namespace
 
-Positions parse_positions_csv(std::string_view text, const std::string& filename) {
+Positions parse_positions_csv(std::string_view text, const std::string& filename,
+                               const PositionsCsvOptions& options) {
   Positions out;
   std::map<std::string, std::size_t> columns;
   std::vector<std::string> header;
@@ -148,6 +156,7 @@ Positions parse_positions_csv(std::string_view text, const std::string& filename
   bool have_header = false;
   int line_no = 0;
   std::size_t pos = 0;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;  // UTF-8 byte-order mark
   while (pos < text.size()) {
     std::size_t eol = text.find('\n', pos);
     if (eol == std::string_view::npos) eol = text.size();
@@ -177,6 +186,9 @@ Positions parse_positions_csv(std::string_view text, const std::string& filename
       if (!has_quat && !has_euler)
         throw LocatedError(filename, line_no, "qw",
                            "missing: the attitude needs qw,qx,qy,qz or alpha_deg,beta_deg,gamma_deg");
+      if (options.require_commanded_attitude && !columns.count("qw_cmd"))
+        throw LocatedError(filename, line_no, "qw_cmd",
+                           "missing: the commanded attitude needs qw_cmd,qx_cmd,qy_cmd,qz_cmd");
       for (const char* c : kAcc)
         if (!columns.count(c)) throw LocatedError(filename, line_no, c, "missing required column");
       for (const char* c : kGyro)
@@ -218,6 +230,7 @@ Positions parse_positions_csv(std::string_view text, const std::string& filename
       row.fail(columns.count("qw") ? "qw" : "alpha_deg", "empty cell: the row has no attitude");
     }
     if (const auto q = row.group(kQuatCmd)) p.q_commanded = unit_quaternion(row, *q, "qw_cmd");
+    else if (options.require_commanded_attitude) row.fail("qw_cmd", "empty cell: the row has no commanded attitude");
 
     if (const auto r = row.group(kRate)) p.rate_body_radps = vec(*r);
     if (p.kind == calibration::StepKind::rate_step) {

@@ -16,7 +16,9 @@
 //     column it is an error; a quadruple/triple must be complete or empty as a whole;
 //   - a quaternion must have unit norm within 1e-3 and is normalised; the sign is free;
 //   - without `kind` every row is static; without `index` rows are numbered 0, 1, …;
-//   - Euler–Krylov angles are the paper's α, β, γ (SPEC §2), in degrees.
+//   - Euler–Krylov angles are the paper's α, β, γ (SPEC §2), in degrees;
+//   - `index` and `samples` may be written as whole floating-point numbers ("1000.0", "1e3");
+//   - a UTF-8 byte-order mark before the header is skipped.
 // Every error is a calstand::LocatedError "FILE:LINE: column: what"; no partial result.
 
 #include <string>
@@ -27,7 +29,14 @@
 
 namespace calstand::formats {
 
-calibration::Positions parse_positions_csv(std::string_view text, const std::string& filename);
+struct PositionsCsvOptions {
+  // `standcal solve --attitude commanded`: the header must have qw_cmd…qz_cmd and every row
+  // must fill them (else a LocatedError naming the line and the column).
+  bool require_commanded_attitude = false;
+};
+
+calibration::Positions parse_positions_csv(std::string_view text, const std::string& filename,
+                                           const PositionsCsvOptions& options = {});
 
 // Writes every column above (the quaternion form of the attitude), with cmd_/enc_ columns
 // for axis_names in that order; values that a position lacks are left empty. Doubles are
