@@ -17,8 +17,10 @@ constexpr int kMaxIterations = 50;
 constexpr int kMaxHalvings = 30;
 constexpr double kStepTolerance = 1e-15;  // on the scaled (dimensionless) parameters
 
-// Residuals and Jacobian at θ_s (scaled parameters), weighted.
-ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s, double r0, bool stated) {
+// Residuals and Jacobian at θ_s (scaled parameters), weighted. The Jacobian is projected by
+// `keep` (I − N₀N₀ᵀ, N₀ the null space of the attitude-based design, see below).
+ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s, double r0, bool stated,
+                   const Matrix9d& keep = Matrix9d::Identity()) {
   const int n = static_cast<int>(rows.size());
   ScalarFit f;
   f.r0 = r0;
@@ -50,7 +52,24 @@ ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s
     f.r_w(i) = -r / sigma;  // measured − model, as in the linear fit: δ solves J δ ≈ r_w
     f.r_abs(i) = -r;
   }
+  f.J_w = f.J_w * keep;
   return f;
+}
+
+// What the positions cannot resolve is decided by the attitude (the references' directions),
+// not by the estimate: the Jacobian at P = I, B = 0 with z = x (the linear fit's design up to
+// row scaling). At the estimate the compensated z_i carry the pairs' own tilt (~|p|), which
+// would mix the pair directions of a 6-position set into the scale errors and turn a clean
+// null space into a blurred one. Its null space N₀ is held fixed: the Jacobian is projected
+// onto N₀'s complement, so Gauss–Newton never moves along N₀ and the report names the same
+// unobservable parameters as the linear fit. With rank 9 (every complete plan) keep = I.
+Matrix9d structural_projector(const std::vector<Observation>& rows, double r0, bool stated) {
+  std::vector<Observation> ideal = rows;
+  for (auto& o : ideal) o.y = o.x;
+  const ObservabilityReport obs = analyse_observability(evaluate(ideal, Vector9d::Zero(), r0, stated).J_w);
+  Matrix9d keep = Matrix9d::Identity();
+  if (obs.rank < 9) keep -= obs.null_space * obs.null_space.transpose();
+  return keep;
 }
 
 }  // namespace
@@ -61,7 +80,8 @@ TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows, const V
   Vector9d theta_s = theta_start;
   theta_s.head<3>() /= r0;
 
-  ScalarFit f = evaluate(rows, theta_s, r0, stated);
+  const Matrix9d keep = structural_projector(rows, r0, stated);
+  ScalarFit f = evaluate(rows, theta_s, r0, stated, keep);
   const int rank = analyse_observability(f.J_w).rank;
   double cost = f.r_w.squaredNorm();
   for (int it = 0; it < kMaxIterations; ++it) {
@@ -71,7 +91,7 @@ TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows, const V
     bool accepted = false;
     for (int h = 0; h < kMaxHalvings; ++h, scale *= 0.5) {
       const Vector9d trial = theta_s + scale * step;
-      ScalarFit ft = evaluate(rows, trial, r0, stated);
+      ScalarFit ft = evaluate(rows, trial, r0, stated, keep);
       const double c = ft.r_w.squaredNorm();
       if (c <= cost || !std::isfinite(cost)) {
         theta_s = trial;
