@@ -316,6 +316,15 @@ def case_errors(tmp):
     # --attitude commanded without qw_cmd columns is bad input.
     rc, _, err = run(["solve", good, "--attitude", "commanded"])
     check(rc == 1 and "qw_cmd" in err, "--attitude commanded without qw_cmd: exit 1 (%r)" % err.strip())
+    # Accepted variants: samples written as whole floats (numpy's habit), a UTF-8 BOM, '#'
+    # comment lines and blank lines.
+    p = variant("floatsamples.csv", ["# written by hand", lines[0] + ",samples", ""] +
+                [l + ",%s" % ("1e3" if i % 2 else "1000.0") for i, l in enumerate(lines[1:])])
+    rc, _, err = run(["solve", p, "--latitude", str(LAT)])
+    check(rc == 0, "samples as 1e3 / 1000.0, comment and blank lines: accepted (%r)" % err.strip())
+    p = variant("bom.csv", ["\ufeff" + lines[0]] + lines[1:])
+    rc, _, err = run(["solve", p, "--latitude", str(LAT)])
+    check(rc == 0, "UTF-8 byte-order mark before the header: accepted (%r)" % err.strip())
     # A file that does not exist.
     rc, _, err = run(["solve", os.path.join(tmp, "nope.csv")])
     check(rc == 1 and "nope.csv" in err, "missing file: exit 1 naming it")

@@ -52,8 +52,9 @@ void print_triad(const char* title, const calibration::TriadEstimate& t, const c
     std::printf("%s: not identifiable: %s\n\n", title, t.reason.c_str());
     return;
   }
-  std::printf("%s: %d rows, rank %d of 9, condition number %.3g, residual rms %.3g %s\n", title,
-              t.rows, t.rank, t.condition_number, t.residual_rms, bias_unit);
+  // The vector method's rank counts its 12 unknowns (M and B), the scalar fits' their 9.
+  std::printf("%s: %d rows, rank %d of %d, condition number %.3g, residual rms %.3g %s\n", title,
+              t.rows, t.rank, t.misalignment ? 12 : 9, t.condition_number, t.residual_rms, bias_unit);
   std::printf("  sigma from %s\n",
               t.sigma_from_residuals ? "the residuals (no per-step noise in the file)"
                                      : "the stated per-step noise (*_std, samples)");
