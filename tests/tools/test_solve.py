@@ -186,6 +186,17 @@ def case_mems_noisy(tmp):
               "mems %s: reported sigma / Cramér-Rao in [0.4, 2.5] (%.3f .. %.3f)"
               % (triad, ratio.min(), ratio.max()))
         check(not t.get("outlier_rows"), "mems %s: no row flagged" % triad)
+    # A table that had not settled: static row 5's accelerometer mean off by 0.01 m/s^2
+    # (~30 sigma of that mean, 0.02/sqrt(>=400) <= 1e-3) along its reference. It must be flagged
+    # by its index, and no other row with it.
+    bad = [dict(r) for r in rows]
+    ref = bad[5]["acc_ref"]
+    bad[5]["acc"] = bad[5]["acc"] + 0.01 * ref / np.linalg.norm(ref)
+    path = os.path.join(tmp, "mems_outlier.csv")
+    gp.write_csv(path, bad)
+    res = solve(path, "--latitude", str(LAT), "--gravity", repr(G))
+    check(res["accelerometer"]["outlier_rows"] == [5],
+          "mems: an unsettled row is flagged by its index (%s)" % res["accelerometer"]["outlier_rows"])
 
 
 # ---------------------------------------------------------------------------------------------
