@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "common/located_error.hpp"
@@ -28,6 +29,33 @@ std::optional<TriadLimits> read_limits(TomlTable& t, std::string_view key) {
     else out.nonorthogonality = v;
   }
   l->finish();
+  return out;
+}
+
+// [stop_early] accelerometer = {bias, scale_error, nonorthogonality}: 1σ targets, at least one.
+TriadLimits read_stop_early(TomlTable& root, const Plan& p) {
+  auto s = root.table("stop_early");
+  auto a = s->table("accelerometer");
+  if (!a) s->fail("accelerometer", "is required: the 1σ targets of the live accelerometer estimate "
+                                   "({bias, scale_error, nonorthogonality}, SI)");
+  TriadLimits out;
+  out.bias = a->number("bias");
+  out.scale_error = a->number("scale_error");
+  out.nonorthogonality = a->number("nonorthogonality");
+  for (const char* k : {"bias", "scale_error", "nonorthogonality"}) {
+    const auto& v = std::string_view(k) == "bias"          ? out.bias
+                    : std::string_view(k) == "scale_error" ? out.scale_error
+                                                           : out.nonorthogonality;
+    if (v && !(*v > 0 && std::isfinite(*v)))
+      a->fail(k, "must be a finite 1σ target greater than 0");
+  }
+  a->finish();
+  if (!out.bias && !out.scale_error && !out.nonorthogonality)
+    s->fail("accelerometer", "needs at least one of bias, scale_error, nonorthogonality");
+  s->finish();
+  if (p.calibrate_gyroscope)
+    root.fail("stop_early", "the live estimate covers the accelerometer only: a plan that stops "
+                            "early must set calibrate = [\"accelerometer\"]");
   return out;
 }
 
@@ -77,6 +105,12 @@ PlanStep read_step(TomlTable& t) {
     if (s.kind == StepKind::static_step && s.angles_deg.empty())
       t.fail("angles_deg", "a static step needs the angle of every axis");
   }
+  if (auto rec = t.string("record")) {
+    if (*rec != "allan") t.fail("record", "\"" + *rec + "\" is not \"allan\" (the only kind of recording)");
+    if (s.kind != StepKind::static_step)
+      t.fail("record", "only a static step can be a noise recording (no rate_dps, no prompt)");
+    s.allan_record = true;
+  }
   if (t.has("settle_s")) s.settle_s = non_negative(t, "settle_s", 0.0);
   if (t.has("dwell_s")) {
     s.dwell_s = non_negative(t, "dwell_s", 0.0);
@@ -113,8 +147,12 @@ Plan parse_plan(std::string_view toml_text, const std::string& source_name) {
     p.limits.gyroscope = read_limits(*l, "gyroscope");
     l->finish();
   }
+  if (root.has("stop_early")) p.stop_early = read_stop_early(root, p);
   for (auto& st : root.tables("step")) p.steps.push_back(read_step(st));
   if (p.steps.empty()) root.fail("step", "a plan needs at least one [[step]]");
+  if (std::all_of(p.steps.begin(), p.steps.end(), [](const PlanStep& s) { return s.allan_record; }))
+    root.fail("step", "every step is a noise recording (record = \"allan\"): a plan also needs "
+                      "steps to calibrate with");
   root.finish();
   return p;
 }

@@ -13,6 +13,13 @@
 //            and average dwell_s like a static step. Its attitude comes from the measurement;
 //            `mount` (Euler–Krylov degrees) optionally states the IMU mount the operator was asked
 //            to make, which then holds for this and every later step (plan-check uses it).
+//   A static step with `record = "allan"` is a noise recording: a (long) dwell whose raw samples
+//   are kept as samples/NNN.npy for `standcal allan`, left out of the calibration solve and of
+//   the live estimate (docs/noise-and-ekf.md).
+// [stop_early] accelerometer = {bias, scale_error, nonorthogonality}: 1σ targets (SI) of the
+//   live (Kalman) accelerometer estimate; once every sigma with a target is below it, the
+//   session ends `done` with the remaining steps skipped. Only with calibrate = ["accelerometer"]
+//   (the live estimate covers the accelerometer only; skipped rate steps would starve the gyro).
 // Times are seconds, angles degrees, rates deg/s. Limits are absolute, SI (m/s², rad/s, 1).
 
 #include <Eigen/Core>
@@ -35,6 +42,7 @@ struct PlanStep {
   std::string prompt;                        // prompt steps
   std::optional<Eigen::Vector3d> mount_ek_deg;  // prompt steps: the new nominal mount
   std::optional<double> settle_s, dwell_s;   // overrides of the plan's values
+  bool allan_record = false;                 // record = "allan" (static steps only)
   int line = 0;                              // where the step starts in the source
 };
 
@@ -58,6 +66,7 @@ struct Plan {
   bool calibrate_accelerometer = true;  // calibrate = ["accelerometer", "gyroscope"]
   bool calibrate_gyroscope = true;
   PlanLimits limits;
+  std::optional<TriadLimits> stop_early;  // [stop_early] accelerometer = {…}: 1σ targets
   std::vector<PlanStep> steps;
 
   double settle_for(const PlanStep& s) const { return s.settle_s.value_or(settle_s); }
