@@ -38,6 +38,13 @@ class ApiBackend {
   virtual ApiReply session_action(const std::string& id, std::string_view action) = 0;
   virtual ApiReply result(const std::string& id) = 0;             // GET …/result
   virtual ApiReply positions_csv(const std::string& id) = 0;      // GET …/positions.csv (text/csv)
+  // GET …/samples/{n}.npy: step n's raw samples (application/octet-stream, SPEC §3 NPY). Not
+  // pure, so that test backends need not implement it.
+  virtual ApiReply samples_npy(const std::string& id, int index) {
+    (void)id;
+    (void)index;
+    return ApiReply::error(404, "no samples route");
+  }
   virtual ApiReply metrics() = 0;                                 // GET /metrics (text/plain; version=0.0.4)
 
   // GET /v1/sessions/{id}/events. On success returns a subscription and calls `sink` on the

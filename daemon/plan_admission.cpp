@@ -96,7 +96,17 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
     return a;
   }
 
-  const plans::PlanCheck check = plans::check_plan(plan, nominal, config.site, plans::noise_densities(config));
+  // Noise recordings (record = "allan") are left out of the solve, so out of the check too.
+  plans::Plan solved_plan = plan;
+  std::vector<plans::NominalStep> solved_nominal;
+  solved_plan.steps.clear();
+  for (size_t i = 0; i < plan.steps.size(); ++i)
+    if (!plan.steps[i].allan_record) {
+      solved_plan.steps.push_back(plan.steps[i]);
+      solved_nominal.push_back(nominal[i]);
+    }
+  const plans::PlanCheck check = plans::check_plan(solved_plan, solved_nominal, config.site,
+                                                   plans::noise_densities(config));
   if (!check.ok()) {
     std::string msg;
     if (plan.calibrate_accelerometer && !check.accelerometer.fully_observable())
@@ -122,6 +132,12 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
   };
   put_limits(plan.limits.accelerometer, "accelerometer");
   put_limits(plan.limits.gyroscope, "gyroscope");
+  if (plan.stop_early) {
+    if (plan.stop_early->bias) p.stop_early["bias"] = *plan.stop_early->bias;
+    if (plan.stop_early->scale_error) p.stop_early["scale_error"] = *plan.stop_early->scale_error;
+    if (plan.stop_early->nonorthogonality)
+      p.stop_early["nonorthogonality"] = *plan.stop_early->nonorthogonality;
+  }
   for (size_t i = 0; i < plan.steps.size(); ++i) {
     const plans::PlanStep& s = plan.steps[i];
     ProgramStep st;
@@ -136,6 +152,7 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
     st.prompt = s.prompt;
     st.settle_s = plan.settle_for(s);
     st.dwell_s = plan.dwell_for(s);
+    st.allan_record = s.allan_record;
     st.mount_ek_deg = nominal[i].remount_ek_deg.value_or(
         Eigen::Vector3d(config.stand.mount.alpha_deg, config.stand.mount.beta_deg,
                         config.stand.mount.gamma_deg));

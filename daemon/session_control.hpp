@@ -30,6 +30,7 @@ struct SessionUpdate {
   std::string prompt;                     // while waiting
   std::optional<nlohmann::json> step_row; // set once per finished step: that step's summary
   std::optional<nlohmann::json> summary;  // set at the end: outcome and headline figures
+  std::optional<nlohmann::json> live;     // the live estimate (live_estimate.hpp), once it has a step
   std::string started_utc, ended_utc;
 };
 

@@ -14,6 +14,12 @@ std::string SessionDir::path_for(const std::string& state_dir, const std::string
   return (std::filesystem::path(state_dir) / "sessions" / id).string();
 }
 
+std::string SessionDir::samples_name(int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "samples/%03d.npy", index);
+  return name;
+}
+
 Result<SessionDir> SessionDir::create(const std::string& state_dir, const std::string& id,
                                       const std::string& plan_toml) {
   SessionDir dir(path_for(state_dir, id));
@@ -32,9 +38,7 @@ Result<void> SessionDir::write_step(int index, const std::vector<drivers::ImuSam
     for (int k = 0; k < 3; ++k) rows.push_back(s.acc_mps2[k]);
     for (int k = 0; k < 3; ++k) rows.push_back(s.gyro_radps[k]);
   }
-  char name[32];
-  std::snprintf(name, sizeof name, "/samples/%03d.npy", index);
-  if (auto ok = write_file_durably(path_ + name,
+  if (auto ok = write_file_durably(path_ + "/" + samples_name(index),
                                    formats::encode_npy_f64(rows.data(), samples.size(), 7));
       !ok)
     return ok;

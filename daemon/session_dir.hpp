@@ -22,6 +22,8 @@ class SessionDir {
   static Result<SessionDir> create(const std::string& state_dir, const std::string& id,
                                    const std::string& plan_toml);
   static std::string path_for(const std::string& state_dir, const std::string& id);
+  // "samples/NNN.npy" (at least three digits) of step `index` (0-based, the plan's order).
+  static std::string samples_name(int index);
 
   // samples/NNN.npy ((N, 7): t s, acc m/s², gyro rad/s), then positions.csv with all rows.
   Result<void> write_step(int index, const std::vector<drivers::ImuSample>& samples,

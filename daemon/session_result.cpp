@@ -65,8 +65,14 @@ void judge(const calibration::TriadEstimate& t, const std::string& triad,
 
 }  // namespace
 
-SolvedSession solve_session(const calibration::Positions& positions, const StepProgram& program,
-                            const calibration::Site& site) {
+SolvedSession solve_session(const calibration::Positions& all_positions,
+                            const StepProgram& program, const calibration::Site& site) {
+  // Noise recordings (record = "allan") are kept on disk but are not calibration rows.
+  calibration::Positions positions;
+  for (const auto& p : all_positions) {
+    const auto i = static_cast<size_t>(p.index);
+    if (!(i < program.steps.size() && program.steps[i].allan_record)) positions.push_back(p);
+  }
   SolvedSession out;
   out.parameters = nlohmann::json::array();
   const auto main = solve(positions, Method::nonlinear, AttitudeSource::encoder, site);

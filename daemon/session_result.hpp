@@ -2,6 +2,7 @@
 // The end of a session: solve the finished steps, judge the plan's limits, and build the two
 // documents of the session directory (SPEC §3, §7).
 //
+// The rows solved: every finished step but the noise recordings (record = "allan").
 // result.json: the nonlinear solution with encoder angles (the one the daemon stands behind),
 // plus "variants": linear × {encoder, commanded} and vector × {encoder, commanded}.
 // Judging: each parameter group of a triad the plan calibrates (bias, scale_error,

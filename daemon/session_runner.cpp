@@ -154,7 +154,21 @@ void SessionRunner::publish(SessionState state, const std::string& error) {
   u.error = error;
   u.prompt = state == SessionState::waiting ? prompt_ : "";
   u.started_utc = job_.started_utc;
+  if (!live_json_.is_null()) u.live = live_json_;
   publish_(u);
+}
+
+void SessionRunner::add_to_live(const calibration::Position& p) {
+  if (!live_) return;
+  const auto i = static_cast<size_t>(p.index);
+  if (i < job_.program.steps.size() && job_.program.steps[i].allan_record) return;
+  std::string why;
+  if (!live_->add(p, &why)) {
+    if (p.kind != calibration::StepKind::rate_step)
+      spdlog::warn("session {}: step {} not in the live estimate: {}", job_.id, p.index, why);
+    return;
+  }
+  live_json_ = live_->to_json();
 }
 
 void SessionRunner::stop_table(const std::string& why) {
@@ -483,10 +497,21 @@ SessionState SessionRunner::run(SessionJob job) {
   job_ = std::move(job);
   prompt_.clear();
   consecutive_read_errors_ = 0;
+  live_json_ = nullptr;
+  live_.reset();
   try {
+    if (job_.program.calibrate_accelerometer) {
+      live_.emplace(config_, job_.program.stop_early);
+      for (const auto& p : job_.finished) add_to_live(p);  // a resumed session: the rows on disk
+    }
     if (auto h = preflight()) return finish(*h);
     std::vector<std::string> names = chain_.axis_names();
+    bool stopped_early = false;
     for (size_t i = job_.finished.size(); i < job_.program.steps.size(); ++i) {
+      if (live_ && live_->targets_met()) {
+        stopped_early = true;
+        break;
+      }
       calibration::Position p;
       std::vector<drivers::ImuSample> samples;
       if (auto h = run_step(static_cast<int>(i), job_.program.steps[i], p, samples))
@@ -496,6 +521,7 @@ SessionState SessionRunner::run(SessionJob job) {
       if (auto ok = job_.dir.write_step(static_cast<int>(i), samples, all, names); !ok)
         return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
       job_.finished = std::move(all);
+      add_to_live(p);
       SessionUpdate u;
       u.id = job_.id;
       u.state = SessionState::acquiring;
@@ -504,7 +530,18 @@ SessionState SessionRunner::run(SessionJob job) {
       u.eta_s = estimate_remaining_s(job_.program, u.step, encoder_deg_, config_.table);
       u.step_row = step_summary(p);
       u.started_utc = job_.started_utc;
+      if (!live_json_.is_null()) u.live = live_json_;
       publish_(u);
+    }
+    nlohmann::json early;  // what record.json and result.json say about an early stop
+    if (stopped_early) {
+      const int taken = static_cast<int>(job_.finished.size());
+      early = {{"after_steps", taken},
+               {"steps_skipped", static_cast<int>(job_.program.steps.size()) - taken},
+               {"reason", "every live accelerometer sigma is below its [stop_early] target"},
+               {"targets", live_json_.value("targets", nlohmann::json::object())}};
+      spdlog::info("session {}: stopping early after {} of {} steps", job_.id, taken,
+                   job_.program.steps.size());
     }
     if (auto h = check_flags()) return finish(*h);
     publish(SessionState::solving);
@@ -519,17 +556,23 @@ SessionState SessionRunner::run(SessionJob job) {
                     solved.pass ? "pass" : "fail", solved.reason,
                     static_cast<int>(job_.finished.size()),
                     static_cast<int>(job_.program.steps.size())};
+    if (!live_json_.is_null()) solved.result["live"] = live_json_;
+    if (stopped_early) solved.result["stopped_early"] = early;
     if (auto ok = job_.dir.write_json("result.json", solved.result); !ok)
       return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
-    const auto record = make_record(info, solved.parameters);
+    auto record = make_record(info, solved.parameters);
+    if (stopped_early) record["stopped_early"] = early;
     if (auto ok = job_.dir.write_json("record.json", record); !ok)
       return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
     SessionUpdate u;
     u.id = job_.id;
     u.state = SessionState::done;
-    u.step = u.steps = static_cast<int>(job_.program.steps.size());
+    u.step = static_cast<int>(job_.finished.size());
+    u.steps = static_cast<int>(job_.program.steps.size());
     u.summary = nlohmann::json{{"outcome", info.outcome}, {"reason", info.reason}};
+    if (stopped_early) (*u.summary)["stopped_early"] = early;
     u.started_utc = job_.started_utc;
+    if (!live_json_.is_null()) u.live = live_json_;
     u.ended_utc = info.ended_utc;
     publish_(u);
     return SessionState::done;

@@ -6,7 +6,10 @@
 // in_position (move_timeout_s), settle (at least settle_s, then encoder stable and the IMU's
 // window means steady), acquire for the dwell (whole revolutions on a rate step) while reading
 // the encoders, then write the step durably before the next move. Prompt steps wait for
-// confirm. At the end: solve, judge, write result.json and record.json.
+// confirm. After each finished step the live accelerometer estimate (live_estimate.hpp) takes
+// the step and goes out with every later update; a plan's [stop_early] ends the session
+// (`done`, remaining steps skipped, "stopped_early" in result.json and record.json) once its
+// targets are met. At the end: solve the steps taken, judge, write result.json and record.json.
 // Every wait polls the table at poll_interval_ms, services the heartbeat, and checks abort,
 // interrupt (SIGTERM), the fault bits, the interlock, the table link and the IMU stream; any of
 // them stops the table (stop_all) before the session leaves the step.
@@ -19,6 +22,7 @@
 #include "calibration/position.hpp"
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
+#include "daemon/live_estimate.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
 #include "daemon/session_dir.hpp"
@@ -81,6 +85,7 @@ class SessionRunner {
   void publish(SessionState state, const std::string& error = {});
   double eta_s(int next_step) const;
   SessionState finish(const Halt& halt);
+  void add_to_live(const calibration::Position& p);
 
   const config::StandConfig& config_;
   const calibration::StandChain& chain_;
@@ -97,6 +102,8 @@ class SessionRunner {
   int consecutive_read_errors_ = 0;
   std::string prompt_;
   TableSnapshot table_snapshot_;
+  std::optional<LiveEstimate> live_;
+  nlohmann::json live_json_;  // live_->to_json() after the last step added
 };
 
 // Seconds the rest of the program (from step `next`) should take on this stand, moving at

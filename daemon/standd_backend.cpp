@@ -98,8 +98,10 @@ nlohmann::json StanddBackend::view_json(const View& v) const {
                       {"label", v.row.label}, {"created", v.row.created_utc},
                       {"started", v.row.started_utc}, {"ended", v.row.ended_utc}};
   if (!v.prompt.empty()) j["prompt"] = v.prompt;
+  if (!v.live.is_null()) j["live"] = v.live;
   auto summary = nlohmann::json::parse(v.row.summary_json, nullptr, false);
   if (summary.is_object() && summary.contains("outcome")) j["outcome"] = summary["outcome"];
+  if (summary.is_object() && summary.contains("stopped_early")) j["stopped_early"] = summary["stopped_early"];
   return j;
 }
 
@@ -127,6 +129,7 @@ void StanddBackend::on_update(const SessionUpdate& u) {
   v.row.error = u.error;
   v.eta_s = u.eta_s;
   v.prompt = u.prompt;
+  if (u.live) v.live = *u.live;
   if (!u.started_utc.empty()) v.row.started_utc = u.started_utc;
   if (is_terminal(u.state)) v.row.ended_utc = u.ended_utc.empty() ? utc_now_iso() : u.ended_utc;
   if (u.summary) v.row.summary_json = u.summary->dump();
@@ -328,6 +331,19 @@ ApiReply StanddBackend::positions_csv(const std::string& id) {
   auto text = dir.read("positions.csv");
   if (!text) return ApiReply::error(500, text.error().message);
   return {200, "text/csv", *text};
+}
+
+ApiReply StanddBackend::samples_npy(const std::string& id, int index) {
+  auto it = sessions_.find(id);
+  if (it == sessions_.end()) return ApiReply::error(404, "no session " + id);
+  if (index < 0 || index > 999999) return ApiReply::error(404, "no step " + std::to_string(index));
+  SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, id));
+  const std::string name = SessionDir::samples_name(index);
+  if (!dir.exists(name))
+    return ApiReply::error(404, "session " + id + " has no samples of step " + std::to_string(index));
+  auto data = dir.read(name);
+  if (!data) return ApiReply::error(500, data.error().message);
+  return {200, "application/octet-stream", std::move(*data)};
 }
 
 ApiReply StanddBackend::metrics() {

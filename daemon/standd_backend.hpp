@@ -57,6 +57,7 @@ class StanddBackend final : public ApiBackend {
   ApiReply session_action(const std::string& id, std::string_view action) override;
   ApiReply result(const std::string& id) override;
   ApiReply positions_csv(const std::string& id) override;
+  ApiReply samples_npy(const std::string& id, int index) override;
   ApiReply metrics() override;
   std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
                                          ApiReply& error) override;
@@ -66,6 +67,7 @@ class StanddBackend final : public ApiBackend {
     SessionRow row;
     double eta_s = 0.0;
     std::string prompt;
+    nlohmann::json live;  // the last live estimate posted by the runner (null: none yet)
     std::shared_ptr<SessionControl> control;
   };
   struct Subscriber {

@@ -24,6 +24,7 @@ struct ProgramStep {
   double settle_s = 2.0;                          // the plan's value or the step's override
   double dwell_s = 10.0;                          // static and prompt steps
   Eigen::Vector3d mount_ek_deg = Eigen::Vector3d::Zero();  // IMU mount in force (prompts may change it)
+  bool allan_record = false;  // record = "allan": samples kept, left out of solve and live estimate
 };
 
 struct StepProgram {
@@ -33,6 +34,9 @@ struct StepProgram {
   std::map<std::string, std::map<std::string, double>> limits;
   bool calibrate_accelerometer = true;
   bool calibrate_gyroscope = true;
+  // [stop_early]: "bias" | "scale_error" | "nonorthogonality" → 1σ target of the live
+  // accelerometer estimate (SI). Empty: the session runs every step.
+  std::map<std::string, double> stop_early;
 };
 
 }  // namespace calstand::daemon

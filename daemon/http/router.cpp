@@ -99,7 +99,7 @@ RouteResult Router::route(const RouteRequest& request) {
     if (auto err = check_session_request(body)) return reply(ApiReply::json(400, err->to_json()));
     return reply(guarded("create_session", [&] { return backend_.create_session(body); }));
   }
-  if (parts.size() > 4) return not_found(path);
+  if (parts.size() > 5 || (parts.size() == 5 && parts[3] != "samples")) return not_found(path);
   if (!valid_session_id(parts[2])) {
     return reply(ApiReply::error(400, "invalid session id '" + printable(parts[2], 64) +
                                           "' (1..128 of A-Z a-z 0-9 . _ -)"));
@@ -109,6 +109,17 @@ RouteResult Router::route(const RouteRequest& request) {
   if (parts.size() == 3) {
     if (!get) return method_not_allowed(m, path, "GET");
     return reply(guarded("get_session", [&] { return backend_.get_session(id); }));
+  }
+  if (parts.size() == 5) {  // …/samples/{n}.npy, n decimal (3 or 003)
+    if (!get) return method_not_allowed(m, path, "GET");
+    const std::string_view f = parts[4];
+    if (f.size() < 5 || f.size() > 10 || !f.ends_with(".npy")) return not_found(path);
+    int n = 0;
+    for (const char ch : f.substr(0, f.size() - 4)) {
+      if (ch < '0' || ch > '9') return not_found(path);
+      n = n * 10 + (ch - '0');
+    }
+    return reply(guarded("samples_npy", [&] { return backend_.samples_npy(id, n); }));
   }
   const std::string_view leaf = parts[3];
   static constexpr std::array<std::string_view, 3> kActions{"abort", "resume", "confirm"};

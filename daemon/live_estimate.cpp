@@ -1,0 +1,97 @@
+#include "daemon/live_estimate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "calibration/reference.hpp"
+#include "formats/result_json.hpp"
+
+namespace calstand::daemon {
+
+namespace {
+
+int group_of(int i) { return i / 3; }  // 0 bias, 1 scale_error, 2 nonorthogonality
+const char* kGroups[3] = {"bias", "scale_error", "nonorthogonality"};
+
+}  // namespace
+
+LiveEstimate::LiveEstimate(const config::StandConfig& config,
+                           std::map<std::string, double> targets)
+    : targets_(std::move(targets)) {
+  options_.gravity_mps2 = calibration::site_gravity_mps2(config.site);
+  options_.sample_rate_hz = 1.0;  // add_mean only: the rate is not used
+  options_.shaping_states = false;
+  if (config.imu.noise) white_ = config.imu.noise->acc_density_mps2_per_rthz;
+  for (int i = 0; i < 9; ++i)
+    if (auto it = targets_.find(kGroups[group_of(i)]); it != targets_.end()) target_vec_(i) = it->second;
+}
+
+bool LiveEstimate::add(const calibration::Position& p, std::string* why_not) {
+  if (p.kind == calibration::StepKind::rate_step) {
+    if (why_not) *why_not = "rate step";
+    return false;
+  }
+  const double dwell = p.t_end_s - p.t_start_s;
+  if (!(dwell > 0.0) || p.samples < 2) {
+    if (why_not) *why_not = "no dwell";
+    return false;
+  }
+  if (!(white_ > 0.0) && !p.acc_std_mps2) {
+    if (why_not) *why_not = "no sample scatter and no [imu.noise]";
+    return false;
+  }
+  // The larger of the stated model (N²/T) and what the step itself shows (sd²/n): a datasheet
+  // density below the sensor's real noise must not make the live sigma (and an early stop)
+  // optimistic; one above it (drift the scatter of one dwell does not show) is kept.
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int j = 0; j < 3; ++j) {
+    const double sd = p.acc_std_mps2 ? (*p.acc_std_mps2)(j) : 0.0;
+    cov(j, j) = std::max(white_ * white_ / dwell, sd * sd / std::max(1, p.samples));
+  }
+  if (!ekf_) ekf_.emplace(options_);
+  try {
+    ekf_->add_mean(p.acc_mean_mps2, cov, options_.gravity_mps2, 0.5 * (p.t_start_s + p.t_end_s),
+                   dwell);
+  } catch (const std::invalid_argument& e) {
+    if (why_not) *why_not = e.what();
+    return false;
+  }
+  return true;
+}
+
+bool LiveEstimate::targets_met() const {
+  if (!ekf_ || targets_.empty()) return false;
+  return ekf_->estimate().rank == 9 && ekf_->sigma_below(target_vec_);
+}
+
+nlohmann::json LiveEstimate::to_json() const {
+  if (!ekf_ || ekf_->steps() == 0) return nullptr;
+  const calibration::TriadEstimate e = ekf_->estimate();
+  nlohmann::json acc = formats::triad_to_json(e);
+  acc.erase("compensation");
+  acc.erase("outlier_rows");
+  acc.erase("sigma_from_residuals");
+  nlohmann::json j = {{"steps", ekf_->steps()}, {"method", "ekf"}, {"accelerometer", acc}};
+  if (!targets_.empty()) {
+    nlohmann::json t = nlohmann::json::object();
+    for (const auto& [k, v] : targets_) t[k] = v;
+    j["targets"] = t;
+    int worst = -1;
+    double ratio = 0.0;
+    for (int i = 0; i < 9; ++i)
+      if (target_vec_(i) > 0.0 && e.sigma(i) / target_vec_(i) > ratio) {
+        ratio = e.sigma(i) / target_vec_(i);
+        worst = i;
+      }
+    if (worst >= 0)
+      j["worst"] = {{"parameter", calibration::kParameterNames[static_cast<size_t>(worst)]},
+                    {"sigma", e.sigma(worst)},
+                    {"target", target_vec_(worst)},
+                    {"ratio", ratio}};
+    j["targets_met"] = targets_met();
+  }
+  return j;
+}
+
+}  // namespace calstand::daemon

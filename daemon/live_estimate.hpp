@@ -1,0 +1,54 @@
+#pragma once
+// LiveEstimate: the accelerometer estimate a running session shows after every finished step
+// (SPEC §9, issue 7 item 5), from the sequential Kalman filter of calibration/noise/
+// (ekf_calibrator.hpp). Owned by the session's SessionRunner on the table thread; what leaves
+// it is the immutable JSON of to_json(), posted with the SessionUpdate.
+//
+// Input per step: the step's mean specific force (positions.csv's acc_x..z), so a resumed
+// session rebuilds exactly the same filter from the rows on disk. Rate steps (the table's
+// centripetal terms) and noise recordings (record = "allan") are not added.
+// Noise of a step mean, per axis: the larger of N²/T ([imu.noise] acc_density_mps2_per_rthz =
+// N, T the dwell) and the step's own sample scatter sd²/n; without [imu.noise] the scatter
+// alone. Both assume white noise
+// over the dwell, as the batch solver's per-step weights do; the bias instability / random walk
+// states of the filter stay off because standd.toml names no such terms (docs/noise-and-ekf.md).
+// Gravity: the site's (config [site]), |f| of every static step.
+//
+// Early stop ([stop_early] of the plan): targets_met() once the filter has information on all
+// 9 parameters (rank 9: the prior alone never counts) and every sigma with a target is below it.
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "calibration/noise/ekf_calibrator.hpp"
+#include "calibration/position.hpp"
+#include "config/stand_config.hpp"
+
+namespace calstand::daemon {
+
+class LiveEstimate {
+ public:
+  // targets: "bias" | "scale_error" | "nonorthogonality" → 1σ target (SI); may be empty.
+  LiveEstimate(const config::StandConfig& config, std::map<std::string, double> targets);
+
+  // Adds a finished static or prompt step (its means and dwell). Returns false, and leaves the
+  // filter as it was, for a rate step or a step the filter refuses (logged by the caller).
+  bool add(const calibration::Position& p, std::string* why_not = nullptr);
+
+  int steps() const { return ekf_ ? ekf_->steps() : 0; }
+  bool targets_met() const;
+  // {"steps", "accelerometer": {result.json's triad keys}, "targets", "worst": {parameter,
+  //  sigma, target, ratio}, "targets_met"}; null before the first step.
+  nlohmann::json to_json() const;
+
+ private:
+  noise::EkfOptions options_;
+  double white_ = 0.0;  // m/s²/√Hz, 0: sample scatter
+  std::map<std::string, double> targets_;
+  calibration::Vector9d target_vec_ = calibration::Vector9d::Zero();
+  std::optional<noise::AccelerometerEkf> ekf_;
+};
+
+}  // namespace calstand::daemon

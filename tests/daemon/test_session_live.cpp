@@ -1,0 +1,202 @@
+// The live estimate of a running session (issue 7 item 5): the accelerometer Kalman filter
+// after every finished step in GET /v1/sessions/{id} and each SSE `step` event; the plan's
+// [stop_early] ending a session once its targets are met; record = "allan" noise recordings
+// kept as samples/NNN.npy, left out of the solve, served by GET …/samples/{n}.npy.
+// Against the in-process fakes of rig.hpp (200 Hz, noise 3e-3 m/s² per sample).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "calibration/triad_estimate.hpp"
+#include "daemon/http/router.hpp"
+#include "formats/npy.hpp"
+#include "rig.hpp"
+
+namespace calstand::daemon::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The 12 static attitudes of plans/demo.toml (as in test_session_engine.cpp).
+std::string static_plan(const std::string& name, double dwell_s, const std::string& extra = "",
+                        const std::string& first_step = "") {
+  std::string p = "name = \"" + name + "\"\nsettle_s = 0.05\ndwell_s = " + std::to_string(dwell_s) +
+                  "\ncalibrate = [\"accelerometer\"]\n" + extra + "\n" + first_step + "\n";
+  for (double outer : {0.0, 90.0, 180.0, -90.0})
+    for (double inner : {30.0, 150.0, -90.0})
+      p += "[[step]]\nangles_deg = {outer = " + std::to_string(outer) +
+           ", inner = " + std::to_string(inner) + "}\n";
+  return p;
+}
+
+// θ in kParameterNames order from a result.json triad block.
+std::array<double, 9> values(const nlohmann::json& t) {
+  return {t["bias"][0], t["bias"][1], t["bias"][2], t["scale_error"][0], t["scale_error"][1],
+          t["scale_error"][2], t["nonorthogonality"]["xy"], t["nonorthogonality"]["xz"],
+          t["nonorthogonality"]["yz"]};
+}
+
+std::array<double, 9> truth_of(const drivers::FakeTriadTruth& t) {
+  return {t.B[0], t.B[1], t.B[2], t.M(0, 0), t.M(1, 1), t.M(2, 2),
+          2 * t.M(0, 1), 2 * t.M(0, 2), 2 * t.M(1, 2)};
+}
+
+struct StepEvents {
+  std::vector<nlohmann::json> live;  // the `live` of every `step` event, in order
+  std::shared_ptr<void> handle;
+};
+
+StepEvents follow(Rig& rig, const std::string& id) {
+  StepEvents ev;
+  ApiReply err;
+  auto* out = &ev.live;
+  ev.handle = rig.backend_->subscribe_events(
+      id, [out](const std::string& e, const nlohmann::json& d) {
+        if (e == "step") out->push_back(d.value("live", nlohmann::json()));
+        return true;
+      }, err);
+  EXPECT_TRUE(ev.handle);
+  return ev;
+}
+
+TEST(SessionEngineLive, EstimateConvergesAndAgreesWithTheBatchResult) {
+  Rig rig;
+  // No [imu.noise]: the filter weighs each step by its own scatter, as the batch solver does
+  // (the example config's 6e-4 m/s²/√Hz is 2.9× the fake's 3e-3/√200 Hz = 2.1e-4).
+  rig.cfg_.imu.noise.reset();
+  rig.write_plan("static12", static_plan("static12", 0.3));
+  const std::string id = rig.create({{"plan", "static12"}});
+  auto ev = follow(rig, id);
+  const auto j = rig.run_to_end(id);
+  rig.io_.run_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(j["state"], "done") << j.dump();
+  ASSERT_EQ(ev.live.size(), 12u);
+  // Every step event carries the live estimate with the filter's step count.
+  for (size_t k = 0; k < ev.live.size(); ++k) {
+    ASSERT_TRUE(ev.live[k].is_object()) << k;
+    EXPECT_EQ(ev.live[k]["steps"], static_cast<int>(k + 1));
+  }
+  ASSERT_TRUE(j.contains("live"));
+  EXPECT_EQ(j["live"]["steps"], 12);
+  // The trace (docs/noise-and-ekf.md quotes it): the largest sigma of each group per step.
+  for (size_t k = 0; k < ev.live.size(); ++k) {
+    const auto sg = values(ev.live[k]["accelerometer"]["sigma"]);
+    std::printf("live step %2zu rank %d  max sigma bias %.3g  scale %.3g  pair %.3g\n", k + 1,
+                ev.live[k]["accelerometer"]["rank"].get<int>(),
+                std::max({sg[0], sg[1], sg[2]}), std::max({sg[3], sg[4], sg[5]}),
+                std::max({sg[6], sg[7], sg[8]}));
+  }
+  // Convergence: the sigma of every parameter does not grow from step to step (information
+  // only adds), and fell by far from the prior (1 m/s², 0.1) once rank 9 is reached.
+  for (size_t k = 1; k < ev.live.size(); ++k) {
+    const auto a = values(ev.live[k - 1]["accelerometer"]["sigma"]);
+    const auto b = values(ev.live[k]["accelerometer"]["sigma"]);
+    for (int i = 0; i < 9; ++i) EXPECT_LE(b[i], a[i] * (1 + 1e-6)) << k << " " << i;
+  }
+  const auto& live = j["live"]["accelerometer"];
+  EXPECT_EQ(live["rank"], 9);
+  const auto ls = values(live["sigma"]);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(ls[i], 1e-2);
+  for (int i = 3; i < 9; ++i) EXPECT_LT(ls[i], 1e-3);
+
+  // Agreement with the batch (nonlinear, encoder) result of result.json: the same rows, the
+  // same per-step noise (sample scatter / n); the relinearised filter ends on the batch
+  // solution to a small fraction of σ (docs/noise-and-ekf.md), so 1σ of the filter is a
+  // margin, and the two sigmas agree within 30 % (the filter's prior and the batch's
+  // residual scaling differ a little).
+  const auto result = nlohmann::json::parse(read_text(rig.session_path(id) + "/result.json"));
+  const auto batch = values(result["accelerometer"]);
+  const auto bs = values(result["accelerometer"]["sigma"]);
+  const auto lv = values(live);
+  const auto truth = truth_of(default_truth().acc);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_LE(std::abs(lv[i] - batch[i]), ls[i]) << calibration::kParameterNames[i];
+    EXPECT_LE(std::abs(lv[i] - truth[i]), 4 * ls[i]) << calibration::kParameterNames[i];
+    EXPECT_NEAR(ls[i] / bs[i], 1.0, 0.3) << calibration::kParameterNames[i];
+  }
+  ASSERT_TRUE(result.contains("live"));
+  EXPECT_EQ(result["live"]["steps"], 12);
+  EXPECT_FALSE(result.contains("stopped_early"));
+}
+
+// Targets the filter meets after 11 of the 12 steps of static12 at 0.3 s dwell with the example
+// config's [imu.noise] (6e-4 m/s²/√Hz, which dominates the fake's scatter, so the sigmas follow
+// from geometry and dwell alone). Largest sigma (bias, scale, pair) measured after step
+// 9: 1.8e-3 2.2e-4 4.0e-4; 10: 1.6e-3 1.9e-4 2.3e-4; 11: 9.0e-4 1.5e-4 2.0e-4;
+// 12: 6.0e-4 9.5e-5 1.95e-4. The test checks the stop against the trace of targets_met, not a
+// fixed step.
+const char* kEarlyTargets = "[stop_early]\naccelerometer = {bias = 1.2e-3, scale_error = 1.7e-4, nonorthogonality = 2.2e-4}";
+
+TEST(SessionEngineLive, StopEarlyEndsTheSessionOnceEverySigmaIsBelowItsTarget) {
+  Rig rig;
+  rig.write_plan("early", static_plan("early", 0.3, kEarlyTargets));
+  const std::string id = rig.create({{"plan", "early"}});
+  auto ev = follow(rig, id);
+  const auto j = rig.run_to_end(id);
+  rig.io_.run_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(j["state"], "done") << j.dump();
+  const int taken = j["step"];
+  EXPECT_EQ(j["steps"], 12);
+  EXPECT_GE(taken, 9);  // rank 9 needs nine attitudes
+  EXPECT_LT(taken, 12);
+  ASSERT_TRUE(j.contains("stopped_early")) << j.dump();
+  EXPECT_EQ(j["stopped_early"]["after_steps"], taken);
+  // Not before: targets_met was false after every step but the last one taken.
+  ASSERT_EQ(static_cast<int>(ev.live.size()), taken);
+  for (int k = 0; k < taken; ++k)
+    EXPECT_EQ(ev.live[static_cast<size_t>(k)]["targets_met"], k == taken - 1) << k;
+  const auto& last = ev.live.back();
+  const auto s = values(last["accelerometer"]["sigma"]);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(s[i], last["targets"]["bias"].get<double>());
+  for (int i = 3; i < 6; ++i) EXPECT_LT(s[i], last["targets"]["scale_error"].get<double>());
+  for (int i = 6; i < 9; ++i) EXPECT_LT(s[i], last["targets"]["nonorthogonality"].get<double>());
+
+  const std::string dir = rig.session_path(id);
+  const auto record = nlohmann::json::parse(read_text(dir + "/record.json"));
+  EXPECT_EQ(record["steps_done"], taken);
+  EXPECT_EQ(record["steps"], 12);
+  EXPECT_EQ(record["stopped_early"]["steps_skipped"], 12 - taken);
+  const auto result = nlohmann::json::parse(read_text(dir + "/result.json"));
+  EXPECT_EQ(result["stopped_early"]["after_steps"], taken);
+  EXPECT_EQ(result["accelerometer"]["rows"], taken);  // the batch solve ran on the steps taken
+  EXPECT_FALSE(fs::exists(dir + "/samples/" + std::string(taken < 10 ? "00" : "0") +
+                          std::to_string(taken) + ".npy"));
+}
+
+TEST(SessionEngineLive, AllanRecordingIsKeptServedAndLeftOutOfTheSolve) {
+  Rig rig;
+  rig.write_plan("noise", static_plan("noise", 0.2, "",
+                                      "[[step]]\nangles_deg = {outer = 0, inner = 0}\n"
+                                      "record = \"allan\"\ndwell_s = 1.0\n"));
+  const std::string id = rig.create({{"plan", "noise"}});
+  const auto j = rig.run_to_end(id);
+  ASSERT_EQ(j["state"], "done") << j.dump();
+  EXPECT_EQ(j["step"], 13);
+  EXPECT_EQ(j["live"]["steps"], 12);  // the recording is not in the filter
+  const std::string dir = rig.session_path(id);
+  const auto npy = formats::read_npy_f64_file(dir + "/samples/000.npy");
+  EXPECT_EQ(npy.cols(), 7u);
+  EXPECT_NEAR(static_cast<double>(npy.rows()), 200.0, 2.0);  // 200 Hz × 1 s ± the edges
+  const auto result = nlohmann::json::parse(read_text(dir + "/result.json"));
+  EXPECT_EQ(result["accelerometer"]["rows"], 12);
+
+  http::Router router(*rig.backend_);
+  const std::string base = "/v1/sessions/" + id + "/samples/";
+  auto r = router.route({"GET", base + "0.npy", ""});
+  EXPECT_EQ(r.reply.status, 200);
+  EXPECT_EQ(r.reply.content_type, "application/octet-stream");
+  EXPECT_EQ(r.reply.body, read_text(dir + "/samples/000.npy"));
+  EXPECT_EQ(router.route({"GET", base + "012.npy", ""}).reply.status, 200);
+  EXPECT_EQ(router.route({"GET", base + "13.npy", ""}).reply.status, 404);
+  EXPECT_EQ(router.route({"GET", base + "x.npy", ""}).reply.status, 404);
+  EXPECT_EQ(router.route({"GET", base + "1.csv", ""}).reply.status, 404);
+  EXPECT_EQ(router.route({"POST", base + "1.npy", ""}).reply.status, 405);
+  EXPECT_EQ(router.route({"GET", "/v1/sessions/nope/samples/0.npy", ""}).reply.status, 404);
+}
+
+}  // namespace
+}  // namespace calstand::daemon::testing
