@@ -155,6 +155,14 @@ int wait_for_end(Ctx& c, const std::string& id) {
     } else {
       const Progress p = progress_from_json(data);
       const std::string line = c.tty ? progress_bar(p) : progress_line(id, p);
+      if (e.event == "step" && data.is_object() && data.contains("live")) {
+        // One line per finished step on the live estimate, above the bar on a terminal.
+        if (const std::string l = live_summary(data["live"]); !l.empty()) {
+          if (c.tty) c.out << "\r\x1b[K" << l << "\n";
+          else c.out << "session " << id << ": " << l << "\n";
+          last_line.clear();
+        }
+      }
       if (line != last_line) {
         if (c.tty) c.out << "\r\x1b[K" << line << std::flush;
         else c.out << line << "\n" << std::flush;
@@ -245,7 +253,16 @@ void print_session(Ctx& c, const json& s) {
       if (s.contains("eta_s") && s["eta_s"].is_number()) t.add({"eta", format_duration(s["eta_s"].get<double>())});
     }
   }
+  if (s.contains("stopped_early") && s["stopped_early"].is_object())
+    t.add({"stopped_early", "after " + cell(s["stopped_early"], "after_steps") + " steps, " +
+                                cell(s["stopped_early"], "steps_skipped") + " skipped"});
   c.out << t.str();
+  if (s.contains("live") && s["live"].is_object()) {
+    c.out << "\n" << live_summary(s["live"]) << "\n";
+    TextTable lt({"PARAMETER", "LIVE", "SIGMA", "TARGET"});
+    for (auto& row : live_rows(s["live"])) lt.add(std::move(row));
+    if (!lt.empty()) c.out << lt.str();
+  }
 }
 
 int cmd_show(Ctx& c) {

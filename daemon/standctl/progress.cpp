@@ -1,6 +1,7 @@
 #include "daemon/standctl/progress.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "daemon/standctl/text_table.hpp"
 
@@ -48,6 +49,78 @@ std::string progress_line(const std::string& id, const Progress& p) {
   if (const auto eta = eta_text(p); !eta.empty() && p.state != "done") line += ", " + eta;
   if (!p.error.empty()) line += " (" + p.error + ")";
   return line;
+}
+
+namespace {
+
+std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", v);
+  return buf;
+}
+
+// Parameter name, estimate and sigma of the triad block in kParameterNames order.
+struct LiveParam {
+  std::string name, group;
+  double value, sigma;
+};
+
+std::vector<LiveParam> live_params(const nlohmann::json& live) {
+  std::vector<LiveParam> out;
+  if (!live.is_object() || !live.contains("accelerometer")) return out;
+  const auto& a = live["accelerometer"];
+  if (!a.is_object() || !a.contains("sigma")) return out;
+  const auto& s = a["sigma"];
+  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
+  const char* axes[3] = {"x", "y", "z"};
+  for (const char* g : {"bias", "scale_error"})
+    for (int i = 0; i < 3; ++i)
+      if (a.contains(g) && a[g].is_array() && a[g].size() == 3 && s.contains(g))
+        out.push_back({std::string(g) + "." + axes[i], g, num(a[g][i]), num(s[g][i])});
+  for (const char* pair : {"xy", "xz", "yz"})
+    if (a.contains("nonorthogonality") && s.contains("nonorthogonality"))
+      out.push_back({std::string("nonorthogonality.") + pair, "nonorthogonality",
+                     num(a["nonorthogonality"].value(pair, nlohmann::json())),
+                     num(s["nonorthogonality"].value(pair, nlohmann::json()))});
+  return out;
+}
+
+}  // namespace
+
+std::string live_summary(const nlohmann::json& live) {
+  const auto params = live_params(live);
+  if (params.empty()) return "";
+  const std::string head = "live: " + std::to_string(live.value("steps", 0)) + " steps";
+  if (live.contains("worst") && live["worst"].is_object()) {
+    const auto& w = live["worst"];
+    std::string line = head + ", worst σ " + w.value("parameter", "?") + " " +
+                       sci(w.value("sigma", 0.0)) + " / target " + sci(w.value("target", 0.0)) +
+                       " (×" + sci(w.value("ratio", 0.0)) + ")";
+    if (live.value("targets_met", false)) line += ", targets met";
+    return line;
+  }
+  double worst[3] = {0, 0, 0};
+  for (const auto& p : params) {
+    const int g = p.group == "bias" ? 0 : p.group == "scale_error" ? 1 : 2;
+    worst[g] = std::max(worst[g], p.sigma);
+  }
+  return head + ", σ bias ≤ " + sci(worst[0]) + " m/s², scale_error ≤ " + sci(worst[1]) +
+         ", nonorthogonality ≤ " + sci(worst[2]);
+}
+
+std::vector<std::vector<std::string>> live_rows(const nlohmann::json& live) {
+  std::vector<std::vector<std::string>> rows;
+  const nlohmann::json targets = live.is_object() ? live.value("targets", nlohmann::json::object())
+                                                  : nlohmann::json::object();
+  for (const auto& p : live_params(live)) {
+    const std::string target =
+        targets.contains(p.group) && targets[p.group].is_number()
+            ? format_number(targets[p.group].get<double>()) +
+                  (p.sigma < targets[p.group].get<double>() ? " ok" : "")
+            : "";
+    rows.push_back({p.name, format_number(p.value), format_number(p.sigma), target});
+  }
+  return rows;
 }
 
 }  // namespace calstand::standctl

@@ -2,7 +2,7 @@
 calstand_test(test_daemon_engine SOURCES test_session_engine.cpp DEPS calstand_daemon calstand_plans)
 calstand_test(test_daemon_storage SOURCES test_storage.cpp DEPS calstand_daemon)
 # The live Kalman estimate, [stop_early] and record = "allan" steps (issue 7).
-calstand_test(test_daemon_live SOURCES test_session_live.cpp DEPS calstand_daemon calstand_http calstand_plans)
+calstand_test(test_daemon_live SOURCES test_session_live.cpp DEPS calstand_daemon calstand_http calstand_standctl calstand_plans)
 
 # The real standd against the real sim_stand (Modbus TCP / RTU on a pty, SLCAN on a pty),
 # driven with curl: one ctest per case of e2e_standd.py.

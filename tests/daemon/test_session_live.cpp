@@ -13,6 +13,7 @@
 
 #include "calibration/triad_estimate.hpp"
 #include "daemon/http/router.hpp"
+#include "daemon/standctl/progress.hpp"
 #include "formats/npy.hpp"
 #include "rig.hpp"
 
@@ -120,6 +121,10 @@ TEST(SessionEngineLive, EstimateConvergesAndAgreesWithTheBatchResult) {
   }
   ASSERT_TRUE(result.contains("live"));
   EXPECT_EQ(result["live"]["steps"], 12);
+  // standctl's view of it: one summary line, nine table rows.
+  const std::string line = standctl::live_summary(j["live"]);
+  EXPECT_EQ(line.rfind("live: 12 steps, σ bias ≤ ", 0), 0u) << line;
+  EXPECT_EQ(standctl::live_rows(j["live"]).size(), 9u);
   EXPECT_FALSE(result.contains("stopped_early"));
 }
 
@@ -154,6 +159,13 @@ TEST(SessionEngineLive, StopEarlyEndsTheSessionOnceEverySigmaIsBelowItsTarget) {
   for (int i = 0; i < 3; ++i) EXPECT_LT(s[i], last["targets"]["bias"].get<double>());
   for (int i = 3; i < 6; ++i) EXPECT_LT(s[i], last["targets"]["scale_error"].get<double>());
   for (int i = 6; i < 9; ++i) EXPECT_LT(s[i], last["targets"]["nonorthogonality"].get<double>());
+
+  const std::string line = standctl::live_summary(last);
+  EXPECT_NE(line.find("worst σ "), std::string::npos) << line;
+  EXPECT_NE(line.find("targets met"), std::string::npos) << line;
+  const auto rows = standctl::live_rows(last);
+  ASSERT_EQ(rows.size(), 9u);
+  for (const auto& r : rows) EXPECT_NE(r[3].find(" ok"), std::string::npos) << r[0];
 
   const std::string dir = rig.session_path(id);
   const auto record = nlohmann::json::parse(read_text(dir + "/record.json"));
