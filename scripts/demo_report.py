@@ -148,8 +148,10 @@ def report(result, truth, n_sigma):
     for triad, method, w_enc, w_cmd in summary:
         cmd = "%6.1f  %-20s" % w_cmd if w_cmd else "     —"
         print("  %-13s %-9s %6.1f  %-20s %s" % (triad, method, w_enc[0], w_enc[1], cmd))
-    print("(* = beyond %g σ. The stand-angle errors reach the commanded-angle solutions; the "
-          "encoder-angle ones do not see them.)" % n_sigma)
+    print("* = beyond %g σ. The table's angle errors reach the solves that use commanded angles,"
+          " most of all\nthe vector method, which uses the attitude directly (the scalar methods"
+          " see a static step's\nangles only through small terms); the encoder-angle solves do"
+          " not see them." % n_sigma)
     return failures
 
 
