@@ -442,6 +442,11 @@ void read_imu(TomlTable& root, ImuConfig& imu) {
   }
   imu.baud = static_cast<int>(t->integer_in("baud", 300, 16000000).value_or(115200));
   imu.can_bitrate = static_cast<int>(t->integer_in("can_bitrate", 10000, 1000000).value_or(1000000));
+  if (auto ms = t->number("read_interval_ms")) {
+    if (!(*ms >= 0.0 && *ms <= 50.0)) t->fail("read_interval_ms", "must be within 0..50 ms");
+    if (imu.transport == ImuTransport::socketcan) t->fail("read_interval_ms", "serial transports only");
+    imu.read_interval_ms = *ms;
+  }
   if (auto d = t->string("dbc")) {
     if (d->empty()) t->fail("dbc", "must not be empty");
     if (imu.transport == ImuTransport::serial) t->fail("dbc", "only CAN transports use a DBC file");

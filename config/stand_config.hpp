@@ -93,6 +93,9 @@ struct ImuConfig {
   std::string interface;  // socketcan
   int baud = 115200;
   int can_bitrate = 1000000;
+  // Serial transports: the least time between two reads of the line. Each read is a wakeup;
+  // batching a few milliseconds of bytes into one keeps a 1 kHz IMU under 2 % of a core.
+  double read_interval_ms = 10.0;
   uint32_t sample_frame = 0;  // CAN id whose arrival completes a sample
   std::string dbc;            // optional DBC file supplying signals
   std::vector<protocol::CanSignalSpec> signals;

@@ -59,10 +59,15 @@ Result<void> SerialImu::start(boost::asio::io_context& io, SampleHandler on_samp
   on_sample_ = std::move(on_sample);
   on_error_ = std::move(on_error);
   running_ = true;
-  stream_ = std::make_unique<ByteStream>(io, *fd, "IMU " + device_path_);
+  stream_ = std::make_unique<ByteStream>(io, *fd, "IMU " + device_path_,
+                                         read_interval(config_.read_interval_ms));
   stream_->start(
       [this](std::span<const uint8_t> b, int64_t t_ns) {
         decoder_.feed(b, t_ns, [&](const ImuSample& s) {
+          stamper_.add(s);
+          return true;
+        });
+        stamper_.flush(t_ns, decoder_.stats().rate_hz, [&](const ImuSample& s) {
           if (!running_) return false;
           if (on_sample_) on_sample_(s);
           return running_;

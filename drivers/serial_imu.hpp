@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "config/stand_config.hpp"
+#include "drivers/chunk_stamper.hpp"
 #include "drivers/imu_common.hpp"
 #include "drivers/imu_source.hpp"
 #include "protocol/counter_tracker.hpp"
@@ -63,6 +64,7 @@ class SerialImu final : public ImuSource {
  private:
   config::ImuConfig config_;
   SerialImuDecoder decoder_;
+  ChunkStamper stamper_;
   std::unique_ptr<ByteStream> stream_;
   SampleHandler on_sample_;
   ErrorHandler on_error_;

@@ -36,7 +36,8 @@ Result<void> SlcanImu::start(boost::asio::io_context& io, SampleHandler on_sampl
   if (!fd) return Error{"IMU: " + fd.error().message};
   on_sample_ = std::move(on_sample);
   on_error_ = std::move(on_error);
-  stream_ = std::make_unique<ByteStream>(io, *fd, "IMU " + device_path_);
+  stream_ = std::make_unique<ByteStream>(io, *fd, "IMU " + device_path_,
+                                         read_interval(config_.read_interval_ms));
   stream_->start([this](std::span<const uint8_t> b, int64_t t_ns) { on_bytes(b, t_ns); },
                  [this](const std::string& what) {
                    if (running_ && on_error_) on_error_(Error{what});
@@ -59,8 +60,12 @@ void SlcanImu::stop() {
 
 void SlcanImu::on_bytes(std::span<const uint8_t> bytes, int64_t t_ns) {
   decoder_.feed(bytes, t_ns, [&](const protocol::AssembledSample& a) {
+    stamper_.add(make_imu_sample(a.values, a.present, t_ns));
+    return true;
+  });
+  stamper_.flush(t_ns, decoder_.stats().rate_hz, [&](const ImuSample& s) {
     if (!running_) return false;  // stop() was called from a handler
-    if (on_sample_) on_sample_(make_imu_sample(a.values, a.present, t_ns));
+    if (on_sample_) on_sample_(s);
     return running_;
   });
 }

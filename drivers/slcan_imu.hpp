@@ -5,7 +5,8 @@
 // (termios for ptys, libserialport otherwise), sends the host commands "C\r" (close, in case
 // the adapter was left open), "Sn\r" (the bitrate) and "O\r" (open), then decodes the text
 // with protocol::SlcanParser and assembles samples with protocol::SampleAssembler. A sample is
-// stamped with CLOCK_MONOTONIC at the read that completed it. Malformed lines, NACKs and
+// stamped with CLOCK_MONOTONIC at the read that completed it, spread back at the sample period
+// when one read completes several (ChunkStamper). Malformed lines, NACKs and
 // short frames count as errors and are skipped; a failing line (EOF, EIO) is reported through
 // on_error once and reading stops. stop() sends "C\r" best-effort and closes the line.
 
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "config/stand_config.hpp"
+#include "drivers/chunk_stamper.hpp"
 #include "drivers/imu_common.hpp"
 #include "drivers/imu_source.hpp"
 #include "protocol/sample_assembler.hpp"
@@ -71,6 +73,7 @@ class SlcanImu final : public ImuSource {
 
   config::ImuConfig config_;
   SlcanDecoder decoder_;
+  ChunkStamper stamper_;
   std::unique_ptr<ByteStream> stream_;
   bool running_ = false;
   SampleHandler on_sample_;

@@ -1,6 +1,7 @@
 calstand_test(test_modbus_table SOURCES test_modbus_table.cpp DEPS calstand_drivers)
 calstand_test(test_slcan_imu SOURCES test_slcan_imu.cpp DEPS calstand_drivers)
 calstand_test(test_serial_imu SOURCES test_serial_imu.cpp DEPS calstand_drivers)
+calstand_test(test_chunk_stamper SOURCES test_chunk_stamper.cpp DEPS calstand_drivers)
 calstand_test(test_socketcan SOURCES test_socketcan.cpp DEPS calstand_drivers)
 calstand_test(test_probe SOURCES test_probe.cpp DEPS calstand_drivers calstand_config)
 calstand_test(test_hardware_examples SOURCES test_hardware_examples.cpp DEPS calstand_drivers calstand_config)
