@@ -358,8 +358,12 @@ SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s,
     std::this_thread::sleep_for(std::chrono::nanoseconds(std::min(poll_ns, end - now)));
   }
   t1 = end;
-  // Samples are stamped on arrival; wait a few ms so those stamped before t1 are in.
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // Samples reach the buffer a little after their stamps (a serial line is drained every
+  // imu.read_interval_ms, a loaded host adds scheduling delay): wait until one stamped at or
+  // after t1 is in, or half a second at most (a stall is then judged by the count below).
+  const int64_t wait_until = t1 + 500'000'000;
+  while (samples_.last_sample_t_ns() < t1 && monotonic_now_ns() < wait_until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
   auto all = samples_.take_recording();
   samples.clear();
   for (const auto& s : all)
