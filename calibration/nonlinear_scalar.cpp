@@ -1,7 +1,9 @@
 #include "calibration/nonlinear_scalar.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "calibration/least_squares.hpp"
 #include "calibration/linear_scalar.hpp"
@@ -15,12 +17,14 @@ namespace {
 
 constexpr int kMaxIterations = 50;
 constexpr int kMaxHalvings = 30;
-constexpr double kStepTolerance = 1e-15;  // on the scaled (dimensionless) parameters
+// On the scaled (dimensionless) parameters. Gauss–Newton converges quadratically here, so the
+// step after one of 1e-12 is at rounding level: stopping there loses nothing measurable.
+constexpr double kStepTolerance = 1e-12;
 
 // Residuals and Jacobian at θ_s (scaled parameters), weighted. The Jacobian is projected by
 // `keep` (I − N₀N₀ᵀ, N₀ the null space of the attitude-based design, see below).
 ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s, double r0, bool stated,
-                   const Matrix9d& keep = Matrix9d::Identity()) {
+                   const Matrix9d* keep = nullptr) {
   const int n = static_cast<int>(rows.size());
   ScalarFit f;
   f.r0 = r0;
@@ -52,7 +56,7 @@ ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s
     f.r_w(i) = -r / sigma;  // measured − model, as in the linear fit: δ solves J δ ≈ r_w
     f.r_abs(i) = -r;
   }
-  f.J_w = f.J_w * keep;
+  if (keep) f.J_w = f.J_w * *keep;
   return f;
 }
 
@@ -63,13 +67,13 @@ ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s
 // null space into a blurred one. Its null space N₀ is held fixed: the Jacobian is projected
 // onto N₀'s complement, so Gauss–Newton never moves along N₀ and the report names the same
 // unobservable parameters as the linear fit. With rank 9 (every complete plan) keep = I.
-Matrix9d structural_projector(const std::vector<Observation>& rows, double r0, bool stated) {
+// Empty when the design has full rank (then nothing is projected).
+std::optional<Matrix9d> structural_projector(const std::vector<Observation>& rows, double r0, bool stated) {
   std::vector<Observation> ideal = rows;
   for (auto& o : ideal) o.y = o.x;
   const ObservabilityReport obs = analyse_observability(evaluate(ideal, Vector9d::Zero(), r0, stated).J_w);
-  Matrix9d keep = Matrix9d::Identity();
-  if (obs.rank < 9) keep -= obs.null_space * obs.null_space.transpose();
-  return keep;
+  if (obs.rank == 9) return std::nullopt;
+  return Matrix9d(Matrix9d::Identity() - obs.null_space * obs.null_space.transpose());
 }
 
 }  // namespace
@@ -80,13 +84,27 @@ TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows, const V
   Vector9d theta_s = theta_start;
   theta_s.head<3>() /= r0;
 
-  const Matrix9d keep = structural_projector(rows, r0, stated);
+  const std::optional<Matrix9d> projector = structural_projector(rows, r0, stated);
+  const Matrix9d* keep = projector ? &*projector : nullptr;
   ScalarFit f = evaluate(rows, theta_s, r0, stated, keep);
   const int rank = analyse_observability(f.J_w).rank;
+  const int n = static_cast<int>(rows.size());
   double cost = f.r_w.squaredNorm();
   for (int it = 0; it < kMaxIterations; ++it) {
     // Gauss–Newton: r + J δ → 0 with J = ∂r/∂θ gives δ = −J⁺ r = J⁺ r_w.
     const Vector9d step = truncated_solve(f.J_w, f.r_w, rank);
+    // Converged when the step is below a thousandth of the parameters' sigma: ‖J_w δ‖² is
+    // the step's length in sigma units squared (σ² estimated as cost/(n − rank), ≈ 1 when the
+    // noise is stated). Noise-free data have cost → 0, so they iterate to the rounding floor.
+    // Then take the step without a line search: the weights depend on θ, so near the optimum
+    // the cost comparisons of a line search only compare rounding and reweighting noise.
+    const double dof = std::max(1, n - rank);
+    const double predicted = (f.J_w * step).squaredNorm();
+    if (predicted <= 1e-6 * cost / dof || step.cwiseAbs().maxCoeff() < kStepTolerance) {
+      theta_s += step;
+      f = evaluate(rows, theta_s, r0, stated, keep);
+      break;
+    }
     double scale = 1.0;
     bool accepted = false;
     for (int h = 0; h < kMaxHalvings; ++h, scale *= 0.5) {
@@ -101,7 +119,7 @@ TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows, const V
         break;
       }
     }
-    if (!accepted || scale * step.cwiseAbs().maxCoeff() < kStepTolerance) break;
+    if (!accepted) break;
   }
 
   TriadEstimate t;
