@@ -31,18 +31,13 @@
 //
 // Units: SI (m/s², dimensionless, s). Pure: no I/O, no clock — times come in as arguments.
 //
-// How the daemon uses it (issue 7, scope 5), once per session:
-//   noise::EkfOptions o;  o.sample_rate_hz = imu rate;  o.gravity_mps2 = site g;
-//   o.acc_noise = {terms of acc_x, acc_y, acc_z}   // from `standcal allan` / a previous dwell;
-//                                                  // all-zero terms: sample scatter is used
-//   noise::AccelerometerEkf ekf(o);
-//   after every finished *static* step (skip rate steps: the accelerometer reads centripetal
-//   terms there):
-//     ekf.add_step(raw_acc_samples_of_the_step /* m/s², after nominal scaling */,
-//                  A_encoder * Eigen::Vector3d(0, 0, g), step.t_start_s);
-//     calibration::TriadEstimate live = ekf.estimate();   // theta, sigma, covariance, rank
-//     publish live.theta / live.sigma in progress and events;
-//     early stop when ekf.sigma_below(targets) (targets per kParameterNames, ≤ 0 = no target)
+// How the daemon uses it (daemon/live_estimate.*), once per session: after every finished
+// static step (rate steps are skipped: the accelerometer reads centripetal terms there) it
+// calls add_mean() with the step's mean, its covariance (the larger of [imu.noise]'s N²/T and
+// the step's own scatter/n per axis) and the reference A_encoder·[0, 0, g], so a resumed
+// session rebuilds the same filter from positions.csv; estimate() gives the live theta and
+// sigma, sigma_below(targets) the plan's early stop. add_step() takes the raw samples instead
+// (the convergence study uses it).
 // add_step throws std::invalid_argument on an empty step or non-finite samples; the daemon
 // logs it and skips the step (the filter state is unchanged).
 
