@@ -9,6 +9,7 @@
 #include "config/load_config.hpp"
 #include "config/read_text_file.hpp"
 #include "plans/plan.hpp"
+#include "tests/plans/plan_error_of.hpp"
 #include "plans/validate_plan.hpp"
 
 using calstand::LocatedError;
@@ -45,15 +46,6 @@ settle_s = 5
 dwell_s = 20.5
 )";
 
-LocatedError error_of(const std::string& text) {
-  try {
-    parse_plan(text, "p.toml");
-  } catch (const LocatedError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "accepted:\n" << text;
-  return LocatedError("", 0, "", "");
-}
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {
   const auto pos = s.find(from);
@@ -139,13 +131,13 @@ TEST(PlanParse, MalformedPlansNameLineAndKey) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
-    const LocatedError e = error_of(replace(kSpecPlan, c.from, c.to));
+    const LocatedError e = plan_error_of(replace(kSpecPlan, c.from, c.to));
     EXPECT_EQ(e.file(), "p.toml");
     EXPECT_EQ(e.line(), c.line) << e.what();
     EXPECT_EQ(e.key(), c.key) << e.what();
     EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();
   }
-  EXPECT_EQ(error_of("name = \"x\"\n").key(), "step");
+  EXPECT_EQ(plan_error_of("name = \"x\"\n").key(), "step");
 }
 
 TEST(PlanValidate, SpecPlanFitsTheExampleStand) {

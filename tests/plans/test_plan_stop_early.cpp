@@ -6,6 +6,7 @@
 
 #include "common/located_error.hpp"
 #include "plans/plan.hpp"
+#include "tests/plans/plan_error_of.hpp"
 
 using calstand::LocatedError;
 using calstand::plans::parse_plan;
@@ -18,15 +19,6 @@ std::string plan(const std::string& head, const std::string& step_extra = "") {
          "\n[[step]]\nangles_deg = {outer = 90, inner = 0}\n";
 }
 
-LocatedError error_of(const std::string& text) {
-  try {
-    parse_plan(text, "p.toml");
-  } catch (const LocatedError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "accepted:\n" << text;
-  return LocatedError("", 0, "", "");
-}
 
 TEST(PlanStopEarly, ParsesTheTargets) {
   const auto p = parse_plan(
@@ -64,7 +56,7 @@ TEST(PlanStopEarly, LocatedErrors) {
        "stop_early", "calibrate = [\"accelerometer\"]", 2},
   };
   for (const auto& c : cases) {
-    const LocatedError e = error_of(c.text);
+    const LocatedError e = plan_error_of(c.text);
     EXPECT_EQ(e.key(), c.key) << e.what();
     EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();
     EXPECT_EQ(e.line(), c.line) << e.what();
@@ -79,15 +71,15 @@ TEST(PlanAllanRecord, StaticStepOnly) {
   EXPECT_FALSE(p.steps[1].allan_record);
   EXPECT_DOUBLE_EQ(p.dwell_for(p.steps[0]), 600.0);
 
-  auto e = error_of(plan("", "record = \"adev\""));
+  auto e = plan_error_of(plan("", "record = \"adev\""));
   EXPECT_EQ(e.key(), "step.record") << e.what();
   EXPECT_EQ(e.line(), 6) << e.what();
-  e = error_of("name = \"p\"\n[[step]]\nangles_deg = {inner = 0}\nrate_dps = {outer = 60}\n"
+  e = plan_error_of("name = \"p\"\n[[step]]\nangles_deg = {inner = 0}\nrate_dps = {outer = 60}\n"
                "revolutions = 1\nrecord = \"allan\"\n");
   EXPECT_NE(std::string(e.what()).find("only a static step"), std::string::npos) << e.what();
-  e = error_of("name = \"p\"\n[[step]]\nprompt = \"flip it\"\nrecord = \"allan\"\n");
+  e = plan_error_of("name = \"p\"\n[[step]]\nprompt = \"flip it\"\nrecord = \"allan\"\n");
   EXPECT_NE(std::string(e.what()).find("only a static step"), std::string::npos) << e.what();
-  e = error_of("name = \"p\"\n[[step]]\nangles_deg = {outer = 0, inner = 0}\nrecord = \"allan\"\n");
+  e = plan_error_of("name = \"p\"\n[[step]]\nangles_deg = {outer = 0, inner = 0}\nrecord = \"allan\"\n");
   EXPECT_NE(std::string(e.what()).find("steps to calibrate with"), std::string::npos) << e.what();
 }
 
