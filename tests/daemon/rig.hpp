@@ -90,7 +90,9 @@ class Rig {
     worker_->join();
     io_.run_for(std::chrono::milliseconds(20));
     imu_.stop();
+    table_stops_at_shutdown_ = table_->stops();  // the worker owns the driver: gone below
     worker_.reset();
+    table_ = nullptr;
   }
 
   static std::string make_temp_dir() {
@@ -136,7 +138,8 @@ class Rig {
   config::StandConfig cfg_;
   calibration::StandChain chain_;
   std::shared_ptr<drivers::FakeStand> stand_;
-  drivers::FakeTableDriver* table_ = nullptr;
+  drivers::FakeTableDriver* table_ = nullptr;  // owned by worker_; null after shutdown()
+  uint64_t table_stops_at_shutdown_ = 0;
   boost::asio::io_context io_;
   SampleBuffer samples_;
   drivers::FakeImuSource imu_;

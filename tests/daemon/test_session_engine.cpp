@@ -305,7 +305,7 @@ TEST(SessionEngine, InterruptedThenResumedGivesTheFullResult) {
     EXPECT_EQ(j["state"], "interrupted");
     finished = j["step"];
     EXPECT_GE(finished, 4);
-    EXPECT_GE(rig.table_->stops(), 1u);
+    EXPECT_GE(rig.table_stops_at_shutdown_, 1u);
     // A crash instead of SIGTERM leaves the index saying "acquiring": write that back.
     SessionRow row = rig.store_->get(id).value().value();
     row.state = SessionState::acquiring;
