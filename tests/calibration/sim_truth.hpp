@@ -79,6 +79,13 @@ struct Grade {
   int samples = 1000;
 };
 
+// Earth rate in ENU at latitude φ, written out here from SPEC §2 rather than taken from
+// calibration/reference.hpp, so the truth does not share the code under test.
+inline Eigen::Vector3d earth_rate_enu(double lat_deg) {
+  const double phi = lat_deg * kDegToRad;
+  return {0.0, kEarthRate_radps * std::cos(phi), kEarthRate_radps * std::sin(phi)};
+}
+
 // Static position: acc reads (I+M_a)·A·[0,0,g] + B_a, gyro (I+M_g)·A·Ω_enu + B_g.
 inline Position static_position(std::mt19937_64& rng, int index, const Quaternion& q, const TriadTruth& acc,
                                 const TriadTruth& gyro, double g, double lat_deg, const Grade& grade) {
@@ -88,8 +95,7 @@ inline Position static_position(std::mt19937_64& rng, int index, const Quaternio
   p.q_commanded = q;
   p.samples = grade.samples;
   const Eigen::Matrix3d A = dcm_from_quaternion(q);
-  const double phi = lat_deg * kDegToRad;
-  const Eigen::Vector3d omega_enu(0.0, kEarthRate_radps * std::cos(phi), kEarthRate_radps * std::sin(phi));
+  const Eigen::Vector3d omega_enu = earth_rate_enu(lat_deg);
   p.acc_mean_mps2 = acc.measure(A * Eigen::Vector3d(0, 0, g));
   p.gyro_mean_radps = gyro.measure(A * omega_enu);
   if (grade.acc_std_mps2 > 0) {
@@ -114,8 +120,7 @@ inline Position rate_position(std::mt19937_64& rng, int index, const Quaternion&
   p.q_commanded = q;
   p.samples = grade.samples;
   const Eigen::Matrix3d A = dcm_from_quaternion(q);
-  const double phi = lat_deg * kDegToRad;
-  const Eigen::Vector3d omega_enu(0.0, kEarthRate_radps * std::cos(phi), kEarthRate_radps * std::sin(phi));
+  const Eigen::Vector3d omega_enu = earth_rate_enu(lat_deg);
   const Eigen::Vector3d n_body = A * n_enu;
   p.rate_body_radps = rate_radps * n_body;
   const Eigen::Vector3d x = (rate_radps + omega_enu.dot(n_enu)) * n_body;

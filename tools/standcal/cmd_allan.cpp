@@ -22,6 +22,7 @@
 #include "formats/npy.hpp"
 #include "formats/samples_csv.hpp"
 #include "tools/standcal/commands.hpp"
+#include "tools/standcal/output_file.hpp"
 
 namespace calstand::standcal {
 namespace {
@@ -125,15 +126,7 @@ void write_text(std::ostream& out, const std::string& path, const std::string& w
     out << what;
     return;
   }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw LocatedError(tmp, 0, "", "cannot create");
-    f << what;
-    if (!f.flush()) throw LocatedError(tmp, 0, "", "write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw LocatedError(path, 0, "", "cannot rename from " + tmp);
+  write_file_replacing(path, what);
 }
 
 // Kalibr takes one value per sensor for all three axes: we give the largest axis

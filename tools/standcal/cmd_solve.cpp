@@ -16,7 +16,6 @@
 //   - --attitude commanded with a file that lacks qw_cmd…qz_cmd is bad input (exit 1).
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -28,6 +27,7 @@
 #include "formats/positions_csv.hpp"
 #include "formats/result_json.hpp"
 #include "tools/standcal/commands.hpp"
+#include "tools/standcal/output_file.hpp"
 
 namespace calstand::standcal {
 
@@ -35,17 +35,6 @@ namespace {
 
 constexpr double kStandardGravity_mps2 = 9.80665;
 
-void write_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw LocatedError(tmp, 0, "", "cannot create");
-    f << text;
-    if (!f.flush()) throw LocatedError(tmp, 0, "", "write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw LocatedError(path, 0, "", "cannot rename from " + tmp);
-}
 
 void print_triad(const char* title, const calibration::TriadEstimate& t, const char* bias_unit) {
   if (!t.identifiable) {
@@ -145,7 +134,7 @@ void add_solve_command(CLI::App& app, int& exit_code) {
     if (args->json_out == "-") {
       std::cout << doc.dump(2) << "\n";
     } else {
-      if (!args->json_out.empty()) write_file(args->json_out, doc.dump(2) + "\n");
+      if (!args->json_out.empty()) write_file_replacing(args->json_out, doc.dump(2) + "\n");
       int n_rate = 0;
       for (const auto& p : positions) n_rate += p.kind == calibration::StepKind::rate_step;
       std::printf("%s: %zu positions (%zu static, %d rate); method %s, %s angles\n",
