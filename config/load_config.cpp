@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 
 #include "config/read_text_file.hpp"
 #include "protocol/dbc.hpp"
+#include "protocol/register_codec.hpp"
 #include "config/toml_reader.hpp"
 
 namespace calstand::config {
@@ -111,13 +113,56 @@ const RegisterRole kCommand{{RegisterKind::holding}, RegisterKind::holding, Regi
 const RegisterRole kStatus{{RegisterKind::holding, RegisterKind::input}, RegisterKind::input,
                            RegisterType::uint16};
 
+// Every register standd writes or reads, with where the config names it: item 7 of the
+// motion-envelope work, "nothing standd writes may land on another register".
+struct RegisterUse {
+  RegisterSpec spec;
+  bool written = false;
+  std::string key;  // "table.axis.command" (+ the axis name in `who`)
+  std::string who;  // "axis \"outer\"" or "" for the heartbeat
+  int line = 0;
+};
+
+void note_use(std::vector<RegisterUse>& uses, const TomlTable& t, const RegisterSpec& spec,
+              bool written, const std::string& who) {
+  uses.push_back({spec, written, t.path(), who, t.line_of("register")});
+}
+
 RegisterSpec required_register(TomlTable& parent, std::string_view key, const RegisterRole& role,
-                               const std::string& meaning) {
+                               const std::string& meaning, std::vector<RegisterUse>& uses,
+                               const std::string& who) {
   auto t = parent.table(key);
   if (!t) parent.fail(key, "is required (" + meaning + ")");
   RegisterSpec r = register_spec(*t, role);
+  note_use(uses, *t, r, role.kinds.size() == 1, who);
   t->finish();
   return r;
+}
+
+// A written register may share an address with nothing else of its kind: a heartbeat on a
+// rate register would make the idle daemon spin the table.
+void check_register_overlaps(const std::vector<RegisterUse>& uses, const std::string& source) {
+  auto name = [](const RegisterUse& u) {
+    return u.key + (u.who.empty() ? "" : " (" + u.who + ")");
+  };
+  for (size_t j = 0; j < uses.size(); ++j) {
+    for (size_t i = 0; i < j; ++i) {
+      const RegisterUse& a = uses[i];
+      const RegisterUse& b = uses[j];
+      if (!a.written && !b.written) continue;
+      if (a.spec.kind != b.spec.kind) continue;
+      const int a0 = a.spec.address, a1 = a0 + protocol::register_count(a.spec.type);
+      const int b0 = b.spec.address, b1 = b0 + protocol::register_count(b.spec.type);
+      if (a0 >= b1 || b0 >= a1) continue;
+      const int shared = std::max(a0, b0);
+      throw LocatedError(source, b.line, b.key + ".register",
+                         protocol::to_string(b.spec.kind) + " register " + std::to_string(shared) +
+                             " of " + name(b) + " is also used by " + name(a) + " (line " +
+                             std::to_string(a.line) + "); standd " +
+                             (b.written ? "writes " + name(b) : "writes " + name(a)) +
+                             ", so the two must not overlap");
+    }
+  }
 }
 
 void read_daemon(TomlTable& root, DaemonConfig& d) {
@@ -198,7 +243,88 @@ int bit(TomlTable& t, std::string_view key, std::optional<int> fallback) {
   return static_cast<int>(*v);
 }
 
-TableAxis read_axis(TomlTable& t) {
+// command = {register, …, move, rate, stop, reset}: the codes written to the command register.
+AxisCommand read_command(TomlTable& t, std::vector<RegisterUse>& uses, const std::string& who) {
+  auto c = t.table("command");
+  if (!c) t.fail("command", "is required (the register the move/rate/stop codes go to)");
+  AxisCommand cmd;
+  cmd.reg = register_spec(*c, kCommand);
+  note_use(uses, *c, cmd.reg, true, who);
+  cmd.move = static_cast<uint16_t>(c->integer_in("move", 0, 65535).value_or(1));
+  cmd.rate = static_cast<uint16_t>(c->integer_in("rate", 0, 65535).value_or(2));
+  cmd.stop = static_cast<uint16_t>(c->integer_in("stop", 0, 65535).value_or(0));
+  if (cmd.move == cmd.stop || cmd.rate == cmd.stop || cmd.move == cmd.rate)
+    c->fail("move", "move, rate and stop must be three different values");
+  if (auto r = c->integer_in("reset", 0, 65535)) {
+    cmd.reset = static_cast<uint16_t>(*r);
+    if (*cmd.reset == cmd.move || *cmd.reset == cmd.rate || *cmd.reset == cmd.stop)
+      c->fail("reset", "must differ from move, rate and stop (it clears a latched fault)");
+  }
+  c->finish();
+  return cmd;
+}
+
+AxisStatus read_status(TomlTable& t, std::vector<RegisterUse>& uses, const std::string& who) {
+  auto s = t.table("status");
+  if (!s) t.fail("status", "is required (in_position and fault bits)");
+  AxisStatus st;
+  st.reg = register_spec(*s, kStatus);
+  note_use(uses, *s, st.reg, false, who);
+  st.in_position_bit = bit(*s, "in_position_bit", std::nullopt);
+  st.fault_bit = bit(*s, "fault_bit", std::nullopt);
+  if (s->has("interlock_ok_bit")) st.interlock_ok_bit = bit(*s, "interlock_ok_bit", 0);
+  if (s->has("watchdog_bit")) st.watchdog_bit = bit(*s, "watchdog_bit", 0);
+  std::set<int> bits{st.in_position_bit, st.fault_bit};
+  const bool differ = bits.size() == 2 &&
+                      (!st.interlock_ok_bit || bits.insert(*st.interlock_ok_bit).second) &&
+                      (!st.watchdog_bit || bits.insert(*st.watchdog_bit).second);
+  if (!differ)
+    s->fail(st.watchdog_bit ? "watchdog_bit" : "fault_bit",
+            "in_position_bit, fault_bit, interlock_ok_bit and watchdog_bit must differ");
+  s->finish();
+  return st;
+}
+
+// encoder = {register, kind, type, word_order, scale, modulo_deg}
+void read_encoder(TomlTable& t, TableAxis& a, std::vector<RegisterUse>& uses,
+                  const std::string& who) {
+  auto e = t.table("encoder");
+  if (!e) t.fail("encoder", "is required (where the measured angle is read)");
+  a.encoder = register_spec(*e, kRead);
+  note_use(uses, *e, a.encoder, false, who);
+  if (auto m = e->number("modulo_deg")) {
+    if (!(*m > 0 && *m <= 3600.0)) e->fail("modulo_deg", "must be within 0..3600 (360 for one turn)");
+    a.encoder_modulo_deg = *m;
+  }
+  e->finish();
+}
+
+// Travel: soft limits, or continuous = true (slip rings) and none; the drive's acceleration.
+void read_travel(TomlTable& t, TableAxis& a) {
+  a.continuous = t.boolean("continuous").value_or(false);
+  if (a.continuous) {
+    for (const char* k : {"min_deg", "max_deg"})
+      if (t.has(k)) t.fail(k, "a continuous axis (continuous = true) has no travel limits");
+    a.min_deg = -std::numeric_limits<double>::infinity();
+    a.max_deg = std::numeric_limits<double>::infinity();
+  } else {
+    a.min_deg = t.number("min_deg").value_or(-180.0);
+    a.max_deg = t.number("max_deg").value_or(180.0);
+    if (!std::isfinite(a.min_deg) || !std::isfinite(a.max_deg))
+      t.fail("max_deg", "limits must be finite (an axis without limits is continuous = true)");
+    if (!(a.min_deg < a.max_deg)) t.fail("max_deg", "must be greater than min_deg");
+  }
+  if (auto r = t.number("max_rate_dps")) {
+    if (*r < 0) t.fail("max_rate_dps", "must not be negative");
+    a.max_rate_dps = *r;
+  }
+  if (auto acc = t.number("max_accel_dps2")) {
+    if (!(*acc > 0 && std::isfinite(*acc))) t.fail("max_accel_dps2", "must be greater than 0");
+    a.max_accel_dps2 = *acc;
+  }
+}
+
+TableAxis read_axis(TomlTable& t, std::vector<RegisterUse>& uses) {
   TableAxis a;
   a.name = t.required_string("name");
   if (a.name.empty() || a.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
@@ -211,46 +337,26 @@ TableAxis read_axis(TomlTable& t) {
   Eigen::Vector3d axis((*v)[0], (*v)[1], (*v)[2]);
   if (!(axis.norm() > 1e-9)) t.fail("axis", "must not be the zero vector");
   a.axis = axis.normalized();
-  a.min_deg = t.number("min_deg").value_or(-180.0);
-  a.max_deg = t.number("max_deg").value_or(180.0);
-  if (!(a.min_deg < a.max_deg)) t.fail("max_deg", "must be greater than min_deg");
-  if (auto r = t.number("max_rate_dps")) {
-    if (*r < 0) t.fail("max_rate_dps", "must not be negative");
-    a.max_rate_dps = *r;
-  }
-  a.target = required_register(t, "target", kWritten, "where the target angle is written");
-  a.encoder = required_register(t, "encoder", kRead, "where the measured angle is read");
+  read_travel(t, a);
+  const std::string who = "axis \"" + a.name + "\"";
+  a.target = required_register(t, "target", kWritten, "where the target angle is written", uses, who);
+  read_encoder(t, a, uses, who);
   if (auto r = t.table("rate")) {
     a.rate = register_spec(*r, kWritten);
+    note_use(uses, *r, *a.rate, true, who);
     r->finish();
     if (a.max_rate_dps <= 0)
       t.fail("max_rate_dps", "is required and > 0 on an axis with a rate register");
   }
-  {
-    auto c = t.table("command");
-    if (!c) t.fail("command", "is required (the register the move/rate/stop codes go to)");
-    a.command.reg = register_spec(*c, kCommand);
-    a.command.move = static_cast<uint16_t>(c->integer_in("move", 0, 65535).value_or(1));
-    a.command.rate = static_cast<uint16_t>(c->integer_in("rate", 0, 65535).value_or(2));
-    a.command.stop = static_cast<uint16_t>(c->integer_in("stop", 0, 65535).value_or(0));
-    if (a.command.move == a.command.stop || a.command.rate == a.command.stop ||
-        a.command.move == a.command.rate)
-      c->fail("move", "move, rate and stop must be three different values");
-    c->finish();
-  }
-  {
-    auto s = t.table("status");
-    if (!s) t.fail("status", "is required (in_position and fault bits)");
-    a.status.reg = register_spec(*s, kStatus);
-    a.status.in_position_bit = bit(*s, "in_position_bit", std::nullopt);
-    a.status.fault_bit = bit(*s, "fault_bit", std::nullopt);
-    if (s->has("interlock_ok_bit")) a.status.interlock_ok_bit = bit(*s, "interlock_ok_bit", 0);
-    std::set<int> bits{a.status.in_position_bit, a.status.fault_bit};
-    if (bits.size() < 2 ||
-        (a.status.interlock_ok_bit && bits.count(*a.status.interlock_ok_bit)))
-      s->fail("fault_bit", "in_position_bit, fault_bit and interlock_ok_bit must differ");
-    s->finish();
-  }
+  a.command = read_command(t, uses, who);
+  a.status = read_status(t, uses, who);
+  // A single-turn encoder cannot tell which turn of a longer travel the axis is on after
+  // power-up (and so where the cable wrap stands): that needs a multi-turn encoder.
+  if (a.encoder_modulo_deg && !a.continuous && a.max_deg - a.min_deg > *a.encoder_modulo_deg)
+    t.fail("encoder", "modulo_deg " + std::to_string(*a.encoder_modulo_deg) +
+                          " is less than the travel min_deg..max_deg: a single-turn encoder cannot "
+                          "tell which turn a limited axis is on; use a multi-turn encoder or "
+                          "continuous = true");
   return a;
 }
 
@@ -288,8 +394,9 @@ void read_table(TomlTable& root, TableConfig& tc) {
   if (axes.empty()) t->fail("axis", "at least one [[table.axis]] is required");
   if (axes.size() > 3) axes[3].fail("name", "a stand has at most 3 axes");
   std::set<std::string> names;
+  std::vector<RegisterUse> uses;
   for (auto& at : axes) {
-    TableAxis a = read_axis(at);
+    TableAxis a = read_axis(at, uses);
     at.finish();
     if (!names.insert(a.name).second) at.fail("name", "\"" + a.name + "\" is used twice");
     tc.axes.push_back(std::move(a));
@@ -297,10 +404,22 @@ void read_table(TomlTable& root, TableConfig& tc) {
   if (auto h = t->table("heartbeat")) {
     Heartbeat hb;
     hb.reg = register_spec(*h, kCommand);  // a uint16 counter in a holding register
+    note_use(uses, *h, hb.reg, true, "");
     hb.period_ms = static_cast<int>(h->integer_in("period_ms", 10, 60000).value_or(500));
+    hb.watchdog_ms = static_cast<int>(
+        h->integer_in("watchdog_ms", 20, 600000).value_or(5 * int64_t{hb.period_ms}));
+    // The heartbeat waits behind at most one command attempt (timeout_ms): the two together
+    // must fit in the drive's watchdog time, or a slow reply alone would trip it.
+    if (tc.timeout_ms + hb.period_ms >= hb.watchdog_ms)
+      h->fail(h->has("watchdog_ms") ? "watchdog_ms" : "period_ms",
+              "table.timeout_ms (" + std::to_string(tc.timeout_ms) + ") + table.heartbeat.period_ms (" +
+                  std::to_string(hb.period_ms) + ") must be below table.heartbeat.watchdog_ms (" +
+                  std::to_string(hb.watchdog_ms) +
+                  "): a heartbeat that waits behind one slow command would trip the drive's watchdog");
     h->finish();
     tc.heartbeat = hb;
   }
+  check_register_overlaps(uses, t->source_name());
   t->finish();
 }
 

@@ -34,6 +34,9 @@ struct StandGeometry {
 struct AxisCommand {
   protocol::RegisterSpec reg;  // kind holding, type uint16
   uint16_t move = 1, rate = 2, stop = 0;
+  // The value that clears a latched drive fault (POST /v1/stand/reset); none: standd cannot
+  // clear this axis's faults, someone must at the drive.
+  std::optional<uint16_t> reset;
 };
 
 struct AxisStatus {
@@ -41,15 +44,27 @@ struct AxisStatus {
   int in_position_bit = 0;
   int fault_bit = 1;
   std::optional<int> interlock_ok_bit;  // motion only while it reads 1
+  std::optional<int> watchdog_bit;      // 1: the drive's communication watchdog tripped
 };
+
+// The drive's acceleration when none is configured: low on purpose. Travel planning and the
+// runtime guard use it for spin-up and braking distances, and a value below the drive's
+// real one only overestimates them (docs/configuration.md).
+inline constexpr double kDefaultMaxAccel_dps2 = 30.0;
 
 struct TableAxis {
   std::string name;
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit vector in the parent's frame
+  // Soft limits of the travel. A continuous axis (slip rings) has none: ±infinity here.
   double min_deg = -180.0, max_deg = 180.0;
+  bool continuous = false;
   double max_rate_dps = 0.0;
+  double max_accel_dps2 = kDefaultMaxAccel_dps2;  // spin-up and braking, deg/s²
   protocol::RegisterSpec target;
   protocol::RegisterSpec encoder;
+  // The encoder register reads the angle modulo this (0 ≤ reading < modulo); the driver
+  // unwraps it into a continuous angle. Targets are then written modulo it as well.
+  std::optional<double> encoder_modulo_deg;
   std::optional<protocol::RegisterSpec> rate;
   AxisCommand command;
   AxisStatus status;
@@ -58,6 +73,9 @@ struct TableAxis {
 struct Heartbeat {
   protocol::RegisterSpec reg;
   int period_ms = 500;
+  // The drive's communication watchdog: it faults the axes once no new counter value came
+  // for this long. Default 5 · period_ms. timeout_ms + period_ms must stay below it.
+  int watchdog_ms = 2500;
 };
 
 enum class TableTransport { modbus_tcp, modbus_rtu };
