@@ -35,9 +35,8 @@ std::vector<LocatedError> validate_plan_against_stand(const Plan& plan,
       const config::TableAxis* a = find(name);
       if (!a) {
         problem("angles_deg." + name, "the stand has no axis \"" + name + "\" (it has " + known + ")");
-      } else if (angle < a->min_deg || angle > a->max_deg) {
-        problem("angles_deg." + name, num(angle) + "° is outside the axis limits " +
-                                          num(a->min_deg) + ".." + num(a->max_deg) + "°");
+      } else if (!std::isfinite(angle)) {
+        problem("angles_deg." + name, "must be a finite angle");
       }
     }
     if (s.kind == StepKind::rate_step) {
@@ -51,10 +50,6 @@ std::vector<LocatedError> validate_plan_against_stand(const Plan& plan,
         if (std::abs(s.rate_dps) > a->max_rate_dps)
           problem("rate_dps." + s.rate_axis, num(std::abs(s.rate_dps)) + "°/s exceeds max_rate_dps " +
                                                  num(a->max_rate_dps) + "°/s");
-        if (a->max_deg - a->min_deg < 360.0)
-          problem("rate_dps." + s.rate_axis, "axis \"" + a->name + "\" is limited to " +
-                                                 num(a->min_deg) + ".." + num(a->max_deg) +
-                                                 "° and cannot turn whole revolutions");
       }
     }
     // Every axis but a spinning one must have a stated angle on a static or rate step: the

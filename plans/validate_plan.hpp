@@ -1,8 +1,9 @@
 #pragma once
-// Whether a plan can run on a stand (SPEC §6, §7 "422 … outside axis limits"): every axis a
-// step names exists, static steps give every axis, angles lie within [min_deg, max_deg], rates
-// within max_rate_dps on an axis that has a rate register and can turn freely. Observability
-// is a separate question (plans/plan_observability.hpp).
+// Whether a plan's steps make sense on a stand (SPEC §6, §7's 422): every axis a step names
+// exists, static steps give every axis, rates are within max_rate_dps on an axis that has a
+// rate register. Whether the plan's travel stays within the axes' soft limits is travel
+// planning's question (plans/travel_plan.hpp: it may choose k·360° equivalents), and
+// observability another (plans/plan_observability.hpp).
 
 #include <vector>
 

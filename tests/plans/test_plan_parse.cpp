@@ -145,10 +145,13 @@ TEST(PlanValidate, SpecPlanFitsTheExampleStand) {
   EXPECT_TRUE(calstand::plans::validate_plan_against_stand(p, example_stand()).empty());
 }
 
+// Travel within the soft limits is travel planning's check (tests/plans/test_travel_plan.cpp):
+// step 2's 120° and step 3's spin on a ±100° axis are not validation problems.
 TEST(PlanValidate, ProblemsNameStepAxisAndLimit) {
   auto stand = example_stand();
+  stand.table.axes[1].continuous = false;
   stand.table.axes[1].min_deg = -100.0;
-  stand.table.axes[1].max_deg = 100.0;  // the inner axis can no longer spin
+  stand.table.axes[1].max_deg = 100.0;
   stand.table.axes[0].rate.reset();     // the outer axis has no rate register
   const std::string text = std::string("name = \"v\"\n") +
                            "[[step]]\nangles_deg = {outer = 0, innr = 0}\n" +        // line 2
@@ -164,10 +167,7 @@ TEST(PlanValidate, ProblemsNameStepAxisAndLimit) {
   const std::vector<std::string> want = {
       "v.toml:2: step[1].angles_deg.innr: the stand has no axis \"innr\" (it has outer, inner)",
       "v.toml:2: step[1].angles_deg: the angle of axis \"inner\" is missing",
-      "v.toml:4: step[2].angles_deg.inner: 120° is outside the axis limits -100..100°",
       "v.toml:6: step[3].rate_dps.inner: 500°/s exceeds max_rate_dps 200°/s",
-      "v.toml:6: step[3].rate_dps.inner: axis \"inner\" is limited to -100..100° and cannot "
-      "turn whole revolutions",
       "v.toml:10: step[4].rate_dps.outer: axis \"outer\" has no rate register",
   };
   EXPECT_EQ(got, want);

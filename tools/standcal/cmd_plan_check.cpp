@@ -1,6 +1,8 @@
 // standcal plan-check PLAN.toml --config standd.toml [--json] (SPEC §4): what a plan can
-// identify on a stand, before anything moves. Exit 0 when every triad the plan calibrates is
-// fully observable, 3 otherwise, 1 for a bad plan or config (every problem listed).
+// identify on a stand, and where it takes the table, before anything moves. Exit 0 when every
+// triad the plan calibrates is fully observable and the travel fits the axes' limits (travel
+// planned from 0° on every axis, plans/travel_plan.hpp), 3 otherwise, 1 for a bad plan or
+// config (every problem listed).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -11,6 +13,7 @@
 #include "config/read_text_file.hpp"
 #include "plans/noise_from_config.hpp"
 #include "plans/plan_observability.hpp"
+#include "plans/travel_plan.hpp"
 #include "plans/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
 
@@ -59,6 +62,65 @@ void print_triad(const char* title, const plans::TriadCheck& c, bool calibrated,
   for (const auto& u : c.report.unobservable) std::printf("  unobservable: %s\n", u.c_str());
 }
 
+std::string axis_list(const std::vector<plans::TravelAxis>& axes) {
+  std::string out;
+  for (const auto& a : axes) out += (out.empty() ? "" : ", ") + a.name;
+  return out;
+}
+
+nlohmann::json travel_json(const plans::TravelPlan& t, const std::vector<plans::TravelAxis>& axes) {
+  nlohmann::json j = {{"ok", t.ok()}, {"start_deg", nlohmann::json::object()}};
+  for (const auto& a : axes) j["start_deg"][a.name] = 0.0;
+  if (t.refusal) {
+    j["refusal"] = {{"step", t.refusal->step + 1},
+                    {"axis", axes[static_cast<size_t>(t.refusal->axis)].name},
+                    {"angle_deg", t.refusal->angle_deg},
+                    {"message", t.refusal->error.what()}};
+    return j;
+  }
+  j["duration_s"] = t.duration_s;
+  nlohmann::json steps = nlohmann::json::array();
+  for (size_t i = 0; i < t.steps.size(); ++i) {
+    const plans::StepTravel& s = t.steps[i];
+    nlohmann::json st = {{"step", i + 1}, {"duration_s", s.duration_s}};
+    for (size_t k = 0; k < axes.size(); ++k) {
+      const std::string& n = axes[k].name;
+      st["target_deg"][n] = s.target_deg[k] ? nlohmann::json(*s.target_deg[k]) : nlohmann::json(nullptr);
+      st["low_deg"][n] = s.low_deg[k];
+      st["high_deg"][n] = s.high_deg[k];
+      st["end_deg"][n] = s.end_deg[k];
+    }
+    if (s.spin_axis >= 0) st["spin"] = {{"axis", axes[static_cast<size_t>(s.spin_axis)].name},
+                                         {"deg", s.spin_deg}};
+    steps.push_back(st);
+  }
+  j["steps"] = steps;
+  return j;
+}
+
+void print_travel(const plans::TravelPlan& t, const std::vector<plans::TravelAxis>& axes) {
+  if (t.refusal) {
+    std::printf("travel (from 0° on %s): DOES NOT FIT\n  %s\n", axis_list(axes).c_str(),
+                t.refusal->error.what());
+    return;
+  }
+  std::printf("travel (from 0° on %s): %.0f s with moves, planned angles:\n", axis_list(axes).c_str(),
+              t.duration_s);
+  for (size_t i = 0; i < t.steps.size(); ++i) {
+    const plans::StepTravel& s = t.steps[i];
+    std::printf("  step %3zu", i + 1);
+    for (size_t k = 0; k < axes.size(); ++k) {
+      if (s.target_deg[k])
+        std::printf("  %s %9.3f°", axes[k].name.c_str(), *s.target_deg[k]);
+      else
+        std::printf("  %s %9s ", axes[k].name.c_str(), "stays");
+      if (s.spin_axis == static_cast<int>(k))
+        std::printf(" spins %+.1f° to %.1f°", s.spin_deg, s.end_deg[k]);
+    }
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 void add_plan_check_command(CLI::App& app, int& exit_code) {
@@ -96,6 +158,11 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
     }
     const auto check =
         plans::check_plan(plan, config::make_stand_chain(stand), stand.site, noise);
+    const std::vector<plans::TravelAxis> axes = plans::travel_axes(stand.table);
+    plans::TravelRequest request{plan.source_name, axes, plans::travel_steps(plan, stand.table),
+                                 std::vector<double>(axes.size(), 0.0), 0, {}};
+    const plans::TravelPlan travel = plans::plan_travel(request);
+    const bool ok = check.ok() && travel.ok();
     double duration_s = 0.0;  // at the table, without moves and operators
     for (const auto& step : plan.steps) duration_s += plans::step_duration_s(plan, step);
     if (args->json) {
@@ -106,17 +173,21 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
           {"noise", {{"acc_density", noise.acc_mps2_per_rthz},
                      {"gyro_density", noise.gyro_radps_per_rthz}}},
           {"duration_s", duration_s},
-          {"ok", check.ok()}};
+          {"travel", travel_json(travel, axes)},
+          {"ok", ok}};
       std::cout << j.dump(2) << "\n";
     } else {
       std::printf("plan \"%s\": %zu steps on %s, %.0f s of settling and acquisition\n",
                   plan.name.c_str(), plan.steps.size(), args->config.c_str(), duration_s);
       print_triad("accelerometer", check.accelerometer, check.calibrate_accelerometer, "m/s²");
       print_triad("gyroscope", check.gyroscope, check.calibrate_gyroscope, "rad/s");
-      std::printf("%s\n", check.ok() ? "ok: every calibrated triad is fully observable"
-                                     : "NOT OBSERVABLE: see the combinations above");
+      print_travel(travel, axes);
+      std::printf("%s\n", ok            ? "ok: every calibrated triad is fully observable and the travel fits"
+                          : !check.ok() ? "NOT OBSERVABLE: see the combinations above"
+                                        : "TRAVEL DOES NOT FIT: see above");
     }
-    exit_code = check.ok() ? 0 : 3;
+    if (travel.refusal) std::cerr << "standcal: " << travel.refusal->error.what() << "\n";
+    exit_code = ok ? 0 : 3;
   });
 }
 
