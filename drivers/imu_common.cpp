@@ -1,5 +1,7 @@
 #include "drivers/imu_common.hpp"
 
+#include <algorithm>
+#include <cstdlib>
 #include <string>
 
 namespace calstand::drivers {
@@ -22,21 +24,56 @@ ImuSample make_imu_sample(const protocol::QuantityValues& v,
 }
 
 void RateMeter::on_sample(int64_t t_ns) {
-  if (!started_) {
-    started_ = true;
-    window_start_ns_ = t_ns;
-    in_window_ = 0;
-    return;
+  if (!reads_.empty() && reads_.back().t_ns == t_ns) {
+    ++reads_.back().samples;  // the same read
+  } else {
+    reads_.push_back({t_ns, 1});
   }
-  ++in_window_;
-  const int64_t dt = t_ns - window_start_ns_;
-  if (dt >= 1'000'000'000) {
-    rate_hz_ = static_cast<double>(in_window_) * 1e9 / static_cast<double>(dt);
-    window_start_ns_ = t_ns;
-    in_window_ = 0;
-  } else if (rate_hz_ == 0.0 && dt > 0 && in_window_ >= 2) {
-    rate_hz_ = static_cast<double>(in_window_) * 1e9 / static_cast<double>(dt);
+  last_t_ns_ = t_ns;
+  cached_at_ns_ = -1;
+  // Keep one read older than the window: the first segment's anchor.
+  const auto window_ns = static_cast<int64_t>(kWindow_s * 1e9);
+  while (reads_.size() > 2 && reads_[1].t_ns < t_ns - window_ns) reads_.pop_front();
+}
+
+double RateMeter::rate_hz(int64_t now_ns) const {
+  if (cached_at_ns_ >= 0 && now_ns >= cached_at_ns_ && now_ns - cached_at_ns_ < 50'000'000)
+    return cached_hz_;
+  cached_hz_ = compute(now_ns);
+  cached_at_ns_ = now_ns;
+  return cached_hz_;
+}
+
+double RateMeter::compute(int64_t now_ns) const {
+  if (reads_.size() < 2) return 0.0;
+  if (static_cast<double>(now_ns - reads_.back().t_ns) * 1e-9 > kSilence_s) return 0.0;
+  const int64_t t0 = reads_.front().t_ns, t1 = reads_.back().t_ns;
+  if (t1 <= t0) return 0.0;
+  uint64_t after_first = 0;
+  for (size_t k = 1; k < reads_.size(); ++k) after_first += reads_[k].samples;
+  if (static_cast<double>(t1 - t0) * 1e-9 < kMinSpan_s)
+    return static_cast<double>(after_first) * 1e9 / static_cast<double>(t1 - t0);
+  // Anchors: the reads nearest to kSegments + 1 evenly spaced times.
+  std::vector<size_t> anchors;
+  size_t k = 0;
+  for (int j = 0; j <= kSegments; ++j) {
+    const int64_t want = t0 + (t1 - t0) * j / kSegments;
+    while (k + 1 < reads_.size() && std::llabs(reads_[k + 1].t_ns - want) <= std::llabs(reads_[k].t_ns - want)) ++k;
+    if (anchors.empty() || k > anchors.back()) anchors.push_back(k);
   }
+  std::vector<double> rates;
+  size_t r = 0;
+  uint64_t count = 0;
+  for (size_t a = 1; a < anchors.size(); ++a) {
+    for (r = anchors[a - 1] + 1; r <= anchors[a]; ++r) count += reads_[r].samples;
+    const int64_t dt = reads_[anchors[a]].t_ns - reads_[anchors[a - 1]].t_ns;
+    if (dt > 0) rates.push_back(static_cast<double>(count) * 1e9 / static_cast<double>(dt));
+    count = 0;
+  }
+  if (rates.empty()) return 0.0;
+  std::sort(rates.begin(), rates.end());
+  const size_t n = rates.size();
+  return n % 2 ? rates[n / 2] : 0.5 * (rates[n / 2 - 1] + rates[n / 2]);
 }
 
 Result<void> check_inertial_quantities(std::bitset<protocol::kQuantityCount> configured) {

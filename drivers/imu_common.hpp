@@ -4,6 +4,7 @@
 
 #include <bitset>
 #include <cstdint>
+#include <deque>
 #include <vector>
 
 #include "drivers/imu_source.hpp"
@@ -16,18 +17,38 @@ namespace calstand::drivers {
 ImuSample make_imu_sample(const protocol::QuantityValues& values,
                           std::bitset<protocol::kQuantityCount> present, int64_t t_ns);
 
-// Samples per second over windows of about one second (the last full window; before one
-// has completed, the rate since the first sample).
+// Samples per second from steady-state arrivals. Old bytes that waited in an adapter's
+// buffer arrive in a burst after the line is opened, and a window that holds the burst counts
+// them as if they had come at the stream's rate (a 500 Hz IMU read 1,377 Hz). So: the reads
+// of the last kWindow_s are split at kSegments anchor reads spaced evenly in time; each
+// segment's rate is the samples the reads after its first anchor brought divided by the time
+// between its anchors (exact between two reads, whatever the read interval); the rate is the
+// median of the segment rates, which a burst shorter than half the window cannot move. Before
+// the window holds kMinSpan_s of reads, the plain mean rate since the first read. No sample
+// for kSilence_s: 0. Samples are reported with the time of the read that completed them.
 class RateMeter {
  public:
+  static constexpr double kWindow_s = 2.0;
+  static constexpr int kSegments = 8;
+  static constexpr double kMinSpan_s = 0.5;
+  static constexpr double kSilence_s = 1.0;
+
   void on_sample(int64_t t_ns);
-  double rate_hz() const { return rate_hz_; }
+  // The rate as of now_ns (recomputed at most every 50 ms of now_ns).
+  double rate_hz(int64_t now_ns) const;
+  // The rate as of the last sample's read.
+  double rate_hz() const { return rate_hz(last_t_ns_); }
 
  private:
-  int64_t window_start_ns_ = 0;
-  uint64_t in_window_ = 0;
-  bool started_ = false;
-  double rate_hz_ = 0.0;
+  struct Read {
+    int64_t t_ns;
+    uint64_t samples;
+  };
+  double compute(int64_t now_ns) const;
+  std::deque<Read> reads_;  // oldest first; the first one is an anchor older than the window
+  int64_t last_t_ns_ = 0;
+  mutable int64_t cached_at_ns_ = -1;
+  mutable double cached_hz_ = 0.0;
 };
 
 // The six inertial quantities an IMU must provide; an error naming the missing ones.

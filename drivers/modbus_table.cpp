@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "drivers/byte_stream.hpp"
 #include "drivers/serial_port.hpp"
 #include "protocol/register_codec.hpp"
 
@@ -26,9 +27,19 @@ std::string where(const RegisterSpec& s) {
 
 }  // namespace
 
-ModbusTable::ModbusTable(config::TableConfig config) : config_(std::move(config)) {}
+ModbusTable::ModbusTable(config::TableConfig config) : config_(std::move(config)) {
+  for (const config::TableAxis& a : config_.axes) {
+    if (a.encoder_modulo_deg)
+      unwrap_.emplace_back(EncoderUnwrap(*a.encoder_modulo_deg, a.min_deg, a.max_deg, a.continuous));
+    else
+      unwrap_.emplace_back(std::nullopt);
+  }
+}
 
-ModbusTable::~ModbusTable() { close_link(); }
+ModbusTable::~ModbusTable() {
+  std::lock_guard lock(mutex_);
+  close_link();
+}
 
 std::string ModbusTable::describe() const {
   if (config_.transport == config::TableTransport::modbus_tcp) {
@@ -95,7 +106,10 @@ Result<void> ModbusTable::ensure_link() {
 }
 
 Result<void> ModbusTable::connect() {
-  if (auto ok = ensure_link(); !ok) return ok;
+  {
+    std::lock_guard lock(mutex_);
+    if (auto ok = ensure_link(); !ok) return ok;
+  }
   // Configured means states are readable: prove it.
   auto state = read_state();
   if (!state) return state.error();
@@ -103,8 +117,12 @@ Result<void> ModbusTable::connect() {
 }
 
 void ModbusTable::disconnect() {
+  std::lock_guard lock(mutex_);
   close_link();
   backoff_ = std::chrono::milliseconds{0};
+  // A limited axis is placed by its travel again after the link was down.
+  for (auto& u : unwrap_)
+    if (u) u->forget();
 }
 
 template <typename Op>
@@ -112,6 +130,10 @@ Result<void> ModbusTable::transact(const std::string& what, Op&& op) {
   std::string last;
   const int attempts = 1 + (config_.retries > 0 ? config_.retries : 0);
   for (int attempt = 0; attempt < attempts; ++attempt) {
+    std::lock_guard lock(mutex_);
+    // A heartbeat that fell due goes first: the drive's watchdog must not wait for retries.
+    const int64_t now = monotonic_ns();
+    if (heartbeat_due(now)) (void)heartbeat_attempt(now);
     // A link dropped by the previous try is reopened at once; one that fails to reopen
     // backs off, and the remaining tries then fail fast instead of hammering a dead table.
     if (auto ok = ensure_link(); !ok) {
@@ -193,7 +215,8 @@ Result<AxisState> ModbusTable::read_axis(int axis) {
   AxisState s;
   auto enc = read_value(a.encoder);
   if (!enc) return Error{a.name + " encoder: " + enc.error().message};
-  s.encoder_deg = *enc;
+  auto& unwrap = unwrap_[static_cast<size_t>(axis)];
+  s.encoder_deg = unwrap ? unwrap->unwrap(*enc) : *enc;
   auto st = read_status(axis);
   if (!st) return st.error();
   s.status_raw = *st;
@@ -201,6 +224,7 @@ Result<AxisState> ModbusTable::read_axis(int axis) {
   s.fault = protocol::register_bit(s.status_raw, a.status.fault_bit);
   s.interlock_ok = !a.status.interlock_ok_bit ||
                    protocol::register_bit(s.status_raw, *a.status.interlock_ok_bit);
+  s.watchdog = a.status.watchdog_bit && protocol::register_bit(s.status_raw, *a.status.watchdog_bit);
   return s;
 }
 
@@ -228,12 +252,15 @@ Result<TableState> ModbusTable::read_state() {
 Result<void> ModbusTable::move_to(int axis, double angle_deg) {
   if (auto ok = check_axis(axis); !ok) return ok;
   const config::TableAxis& a = config_.axes[static_cast<size_t>(axis)];
+  // A single-turn drive counts its target within one turn, like its encoder.
+  const auto& unwrap = unwrap_[static_cast<size_t>(axis)];
+  const double written = unwrap ? unwrap->wrap(angle_deg) : angle_deg;
   // A target the register cannot hold is refused before anything goes out.
-  if (auto w = protocol::encode_register_value(angle_deg, a.target); !w) {
+  if (auto w = protocol::encode_register_value(written, a.target); !w) {
     return Error{a.name + " target: " + w.error().message};
   }
   if (auto ok = check_interlock(axis, "move"); !ok) return ok;
-  if (auto ok = write_value(a.target, angle_deg); !ok) return Error{a.name + " target: " + ok.error().message};
+  if (auto ok = write_value(a.target, written); !ok) return Error{a.name + " target: " + ok.error().message};
   if (auto ok = write_value(a.command.reg, a.command.move); !ok) {
     return Error{a.name + " command: " + ok.error().message};
   }
@@ -266,19 +293,51 @@ Result<void> ModbusTable::stop_all() {
   return success();
 }
 
-Result<void> ModbusTable::service_heartbeat(int64_t now_ns) {
-  if (!config_.heartbeat) return success();
-  const int64_t period_ns = int64_t{config_.heartbeat->period_ms} * 1'000'000;
-  if (heartbeat_sent_ && now_ns - last_heartbeat_ns_ < period_ns) return success();
-  const auto next = static_cast<uint16_t>(heartbeat_counter_ + 1);
-  protocol::RegisterSpec reg = config_.heartbeat->reg;
-  reg.type = protocol::RegisterType::uint16;  // a 16-bit counter that wraps
-  reg.scale = 1.0;
-  if (auto ok = write_value(reg, next); !ok) return Error{"heartbeat: " + ok.error().message};
-  heartbeat_counter_ = next;
-  last_heartbeat_ns_ = now_ns;
-  heartbeat_sent_ = true;
+Result<void> ModbusTable::reset_axis(int axis) {
+  if (auto ok = check_axis(axis); !ok) return ok;
+  const config::TableAxis& a = config_.axes[static_cast<size_t>(axis)];
+  if (!a.command.reset) return Error{a.name + ": no command.reset value configured"};
+  if (auto ok = write_value(a.command.reg, *a.command.reset); !ok)
+    return Error{a.name + " reset: " + ok.error().message};
   return success();
+}
+
+bool ModbusTable::heartbeat_due(int64_t now_ns) const {
+  if (!config_.heartbeat) return false;
+  const int64_t period_ns = int64_t{config_.heartbeat->period_ms} * 1'000'000;
+  const int64_t last = last_heartbeat_ok_ns_;
+  return last == 0 || now_ns - last >= period_ns;
+}
+
+// One write of the next counter value, with a response timeout of at most one period.
+Result<void> ModbusTable::heartbeat_attempt(int64_t now_ns) {
+  if (auto ok = ensure_link(); !ok) return Error{"heartbeat: " + ok.error().message};
+  const auto next = static_cast<uint16_t>(heartbeat_counter_ + 1);
+  const int timeout_ms = std::min(config_.timeout_ms, std::max(50, config_.heartbeat->period_ms));
+  modbus_set_response_timeout(ctx_, static_cast<uint32_t>(timeout_ms / 1000),
+                              static_cast<uint32_t>(timeout_ms % 1000) * 1000u);
+  const int rc = modbus_write_register(ctx_, config_.heartbeat->reg.address, next);
+  const int err = errno;
+  const int ms = config_.timeout_ms > 0 ? config_.timeout_ms : 1000;
+  modbus_set_response_timeout(ctx_, static_cast<uint32_t>(ms / 1000),
+                              static_cast<uint32_t>(ms % 1000) * 1000u);
+  if (rc < 0) {
+    ++errors_;
+    if (!is_exception(err)) {
+      if (config_.transport == config::TableTransport::modbus_rtu) modbus_flush(ctx_);
+      close_link();
+    }
+    return Error{"heartbeat: " + describe() + ": " + modbus_strerror(err)};
+  }
+  heartbeat_counter_ = next;
+  last_heartbeat_ok_ns_ = now_ns;
+  return success();
+}
+
+Result<void> ModbusTable::service_heartbeat(int64_t now_ns) {
+  std::lock_guard lock(mutex_);
+  if (!heartbeat_due(now_ns)) return success();
+  return heartbeat_attempt(now_ns);
 }
 
 }  // namespace calstand::drivers

@@ -34,7 +34,7 @@ ImuStats SerialImuDecoder::stats() const {
   s.samples = samples_;
   s.errors = parser_.counters().checksum_errors;
   s.lost = counter_ ? counter_->lost() : 0;
-  s.rate_hz = rate_.rate_hz();
+  s.rate_hz = rate_.rate_hz(monotonic_ns());
   return s;
 }
 

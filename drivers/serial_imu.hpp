@@ -5,6 +5,8 @@
 // bytes skipped while resynchronising are not errors by themselves (a stream joined mid-frame
 // starts with some). A `counter` field, if configured, detects lost samples (it wraps at
 // 2^(8·field size)). Timestamps: CLOCK_MONOTONIC at the read that completed the frame.
+// Stale bytes: open_serial_fd flushes the line and discards a first read right after the
+// open; start() may follow stop() again.
 
 #include <memory>
 #include <optional>

@@ -49,6 +49,15 @@ Result<void> make_raw(int fd, int baud, const std::string& path) {
   return success();
 }
 
+// Bytes that waited in the line before the open are not this session's: flush what the kernel
+// holds, then read (non-blocking) and discard what came in meanwhile — the first read.
+void drop_waiting_input(int fd) {
+  ::tcflush(fd, TCIFLUSH);
+  char buf[4096];
+  for (int i = 0; i < 16 && ::read(fd, buf, sizeof buf) > 0; ++i) {
+  }
+}
+
 }  // namespace
 
 std::optional<unsigned> termios_speed(int baud) {
@@ -198,6 +207,7 @@ Result<int> open_serial_fd(const std::string& path, int baud) {
       ::close(fd);
       return ok.error();
     }
+    drop_waiting_input(fd);
     return fd;
   }
   sp_port* port = nullptr;
@@ -238,6 +248,7 @@ Result<int> open_serial_fd(const std::string& path, int baud) {
     tio.c_cc[VTIME] = 0;
     tcsetattr(fd, TCSANOW, &tio);
   }
+  drop_waiting_input(fd);
   return fd;
 }
 

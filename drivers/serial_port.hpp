@@ -47,8 +47,9 @@ Result<std::string> resolve_device(const std::string& device);
 // True for a pseudo-terminal slave (after following symlinks).
 bool is_pseudo_terminal(const std::string& path);
 
-// Opens `path` raw at `baud`, 8 data bits, no parity, 1 stop bit, no flow control, non-blocking.
-// The fd belongs to the caller.
+// Opens `path` raw at `baud`, 8 data bits, no parity, 1 stop bit, no flow control, non-blocking,
+// and drops what waited in the line: tcflush(TCIFLUSH), then a first non-blocking read whose
+// bytes are discarded. The fd belongs to the caller.
 Result<int> open_serial_fd(const std::string& path, int baud);
 
 // The termios speed constant for a baud rate; nullopt for a rate termios cannot set.

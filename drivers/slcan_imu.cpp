@@ -78,7 +78,7 @@ ImuStats SlcanDecoder::stats() const {
   s.samples = a.samples;
   s.errors = p.bad_lines + p.nacks + a.short_frames;
   s.lost = a.lost + a.incomplete;
-  s.rate_hz = rate_.rate_hz();
+  s.rate_hz = rate_.rate_hz(monotonic_ns());
   return s;
 }
 

@@ -8,7 +8,10 @@
 // stamped with CLOCK_MONOTONIC at the read that completed it, spread back at the sample period
 // when one read completes several (ChunkStamper). Malformed lines, NACKs and
 // short frames count as errors and are skipped; a failing line (EOF, EIO) is reported through
-// on_error once and reading stops. stop() sends "C\r" best-effort and closes the line.
+// on_error once and reading stops. stop() sends "C\r" best-effort and closes the line; start()
+// may follow again (the daemon reopens a line that failed).
+// Stale bytes: open_serial_fd flushes the line and discards what a first read finds right
+// after the open, so no sample that waited in the line is stamped as new.
 
 #include <memory>
 #include <vector>

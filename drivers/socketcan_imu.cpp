@@ -1,5 +1,7 @@
 #include "drivers/socketcan_imu.hpp"
 
+#include "drivers/byte_stream.hpp"
+
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -180,7 +182,7 @@ ImuStats SocketCanImu::stats() const {
   s.samples = a.samples;
   s.errors = impl_->errors + a.short_frames;
   s.lost = a.lost + a.incomplete;
-  s.rate_hz = impl_->rate.rate_hz();
+  s.rate_hz = impl_->rate.rate_hz(monotonic_ns());
   return s;
 }
 

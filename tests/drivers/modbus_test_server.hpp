@@ -16,6 +16,8 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 namespace calstand::drivers::testing {
 
@@ -65,11 +67,18 @@ class ModbusTestServer {
     f(map_);
   }
 
-  std::atomic<int> silent_requests{0};     // do not answer the next N requests
+  std::atomic<int> silent_requests{0};     // do not answer the next N requests …
+  std::atomic<int> silent_address{-1};     // … (if ≥ 0: the next N that start at this address)
   std::atomic<int> exception_address{-1};  // answer ILLEGAL DATA ADDRESS when touched
   std::atomic<bool> drop_after_next{false};
   std::atomic<int> requests{0};
   std::atomic<int> connections{0};
+
+  // Every request as (function code, first address), in arrival order: answered or not.
+  std::vector<std::pair<int, int>> request_log() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return log_;
+  }
 
  private:
   explicit ModbusTestServer(Hook hook)
@@ -90,12 +99,16 @@ class ModbusTestServer {
     if (n < 0) return false;
     if (n == 0) return true;  // not for us
     ++requests;
-    if (silent_requests > 0) {
+    const int hl = modbus_get_header_length(ctx_);
+    const int addr = (req[hl + 1] << 8) | req[hl + 2];
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      log_.emplace_back(req[hl], addr);
+    }
+    if (silent_requests > 0 && (silent_address < 0 || silent_address == addr)) {
       --silent_requests;
       return true;
     }
-    const int hl = modbus_get_header_length(ctx_);
-    const int addr = (req[hl + 1] << 8) | req[hl + 2];
     const int count = (req[hl] == 0x06 || req[hl] == 0x05) ? 1 : ((req[hl + 3] << 8) | req[hl + 4]);
     const int ex = exception_address;
     {
@@ -140,6 +153,7 @@ class ModbusTestServer {
   int listen_fd_ = -1;
   int port_ = 0;
   std::mutex mutex_;
+  std::vector<std::pair<int, int>> log_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <thread>
 
@@ -189,12 +190,81 @@ TEST(ModbusTable, HeartbeatCountsAtItsPeriod) {
     server->with_map([&](modbus_mapping_t* m) { v = m->tab_registers[400]; });
     return v;
   };
-  ASSERT_TRUE(table.service_heartbeat(1'000'000'000).ok());
+  // connect() has read the table, and its first transaction wrote the first heartbeat.
+  const uint16_t first = hb();
+  EXPECT_EQ(first, 1);
+  const int64_t t = table.last_heartbeat_ok_ns();
+  ASSERT_GT(t, 0);
+  ASSERT_TRUE(table.service_heartbeat(t + 50'000'000).ok());  // 50 ms later: not due
   EXPECT_EQ(hb(), 1);
-  ASSERT_TRUE(table.service_heartbeat(1'050'000'000).ok());  // 50 ms later: not due
-  EXPECT_EQ(hb(), 1);
-  ASSERT_TRUE(table.service_heartbeat(1'100'000'000).ok());
+  ASSERT_TRUE(table.service_heartbeat(t + 100'000'000).ok());
   EXPECT_EQ(hb(), 2);
+  EXPECT_EQ(table.last_heartbeat_ok_ns(), t + 100'000'000);
+}
+
+// The drive's watchdog must not wait for a command's retries: a due heartbeat is written
+// between two attempts of a transaction that times out (the order of the requests the
+// server saw, not their timing).
+TEST(ModbusTable, HeartbeatGoesBetweenTheAttemptsOfARetriedCommand) {
+  auto server = start_tcp_server();
+  auto cfg = table_config();
+  cfg.port = server->port();
+  cfg.timeout_ms = 150;  // longer than the heartbeat's 100 ms period
+  ModbusTable table(cfg);
+  ASSERT_TRUE(table.connect().ok());
+  const size_t before = server->request_log().size();
+  server->silent_address = 200;
+  server->silent_requests = 2;  // the first read and its first retry get no answer
+  ASSERT_TRUE(table.read_value(table_config().axes[0].encoder).ok());
+  const auto log = server->request_log();
+  std::vector<std::pair<int, int>> seen(log.begin() + static_cast<long>(before), log.end());
+  // read (lost) · heartbeat · read (lost) · heartbeat · read (answered)
+  const std::pair<int, int> read{0x04, 200}, beat{0x06, 400};
+  ASSERT_EQ(seen.size(), 5u);
+  EXPECT_EQ(seen[0], read);
+  EXPECT_EQ(seen[1], beat);
+  EXPECT_EQ(seen[2], read);
+  EXPECT_EQ(seen[3], beat);
+  EXPECT_EQ(seen[4], read);
+}
+
+// A single-turn encoder (modulo_deg 360) reads 0 ≤ angle < 360; the driver hands out a
+// continuous angle, and writes the axis's target within one turn.
+TEST(ModbusTable, UnwrapsAModuloEncoderAndWrapsItsTarget) {
+  auto server = start_tcp_server();
+  auto cfg = table_config();
+  cfg.port = server->port();
+  cfg.axes[1].encoder_modulo_deg = 360.0;
+  cfg.axes[1].continuous = true;
+  ModbusTable table(cfg);
+  ASSERT_TRUE(table.connect().ok());
+  auto set_encoder = [&](float deg) {  // float32, high word first
+    uint32_t bits = 0;
+    std::memcpy(&bits, &deg, sizeof bits);
+    server->with_map([&](modbus_mapping_t* m) {
+      m->tab_input_registers[310] = static_cast<uint16_t>(bits >> 16);
+      m->tab_input_registers[311] = static_cast<uint16_t>(bits & 0xFFFF);
+    });
+  };
+  // A turn and a half forward in steps of 90° (well below half a turn per read), then back.
+  std::vector<double> got;
+  for (float reading : {350.0f, 80.0f, 170.0f, 260.0f, 350.0f, 80.0f, 350.0f, 260.0f}) {
+    set_encoder(reading);
+    auto a = table.read_axis(1);
+    ASSERT_TRUE(a.ok()) << a.error().message;
+    got.push_back(a->encoder_deg);
+  }
+  // The first reading is placed in [−180°, 180°) on a continuous axis.
+  const std::vector<double> want = {-10, 80, 170, 260, 350, 440, 350, 260};
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-4) << i;
+  ASSERT_TRUE(table.move_to(1, 440.0 + 360.0).ok());
+  float target = 0;
+  server->with_map([&](modbus_mapping_t* m) {
+    const uint32_t bits = (uint32_t{m->tab_registers[300]} << 16) | m->tab_registers[301];
+    std::memcpy(&target, &bits, sizeof target);
+  });
+  EXPECT_NEAR(target, 80.0, 1e-4);
 }
 
 TEST(ModbusTable, ExceptionIsReportedAndNotRetried) {
@@ -217,6 +287,7 @@ TEST(ModbusTable, RetriesThroughATimeoutAndFailsAfterTheLastRetry) {
   auto server = start_tcp_server();
   auto cfg = table_config();
   cfg.port = server->port();
+  cfg.heartbeat.reset();  // only the reads count here
   ModbusTable table(cfg);
   ASSERT_TRUE(table.connect().ok());
   server->silent_requests = 1;  // one lost answer: the retry gets through
