@@ -17,10 +17,14 @@ double approach(double v, double target, double max_step) {
   return std::max(target, v - max_step);
 }
 
-double wrap180(double deg) {
-  double w = std::fmod(deg + 180.0, 360.0);
-  if (w < 0) w += 360.0;
-  return w - 180.0;
+double wrap_to(double deg, double modulo) {
+  double w = std::fmod(deg, modulo);
+  if (w < 0) w += modulo;
+  return w >= modulo ? 0.0 : w;
+}
+
+double nearest_equivalent(double deg, double near, double modulo) {
+  return deg + modulo * std::round((near - deg) / modulo);
 }
 
 }  // namespace
@@ -34,19 +38,30 @@ AxisModel::AxisModel(AxisParams params, uint64_t seed, int axis_index)
   pos_deg_ = goal_deg_ = p_.bias_deg;
 }
 
-bool AxisModel::command_move(double target_deg) {
+// What the target register means: an absolute angle, or (single-turn drive) an angle within
+// one turn that the drive places: nearest to where it is on a continuous axis, within its
+// travel on a limited one. A continuous axis with an absolute target also turns the short way.
+double AxisModel::resolve_target(double target_deg) const {
+  const double m = p_.encoder_modulo_deg > 0 ? p_.encoder_modulo_deg : 360.0;
+  if (continuous()) return nearest_equivalent(target_deg, pos_deg_, m);
+  if (p_.encoder_modulo_deg > 0) return nearest_equivalent(target_deg, 0.5 * (p_.min_deg + p_.max_deg), m);
+  return target_deg;
+}
+
+bool AxisModel::command_move(double register_deg) {
   if (fault_) return false;
+  const double target_deg = resolve_target(register_deg);
   // A target at a limit arrives through a scaled register (180° as 18000000 · 1e-5 is
   // 180.00000000000003): limits are checked with a slack far below any register's LSB.
   constexpr double kLimitSlackDeg = 1e-9;
-  if (!(target_deg >= p_.min_deg - kLimitSlackDeg && target_deg <= p_.max_deg + kLimitSlackDeg)) {
+  if (!continuous() &&
+      !(target_deg >= p_.min_deg - kLimitSlackDeg && target_deg <= p_.max_deg + kLimitSlackDeg)) {
     raise_fault();
     return false;
   }
   ++moves_;
   commanded_deg_ = target_deg;
   double goal = target_deg + p_.bias_deg + p_.random_deg * standard_normal(move_rng_);
-  if (continuous()) goal += 360.0 * std::round((pos_deg_ - goal) / 360.0);
   if (p_.never_in_position) {
     // Stops short: far enough outside the tolerance that no rounding hides it.
     const double dir = goal >= pos_deg_ ? 1.0 : -1.0;
@@ -73,15 +88,26 @@ bool AxisModel::command_rate(double rate_dps) {
 }
 
 void AxisModel::command_stop() {
-  fault_ = false;
+  if (!p_.fault_needs_reset) fault_ = watchdog_ = false;
   fault_pending_ = false;
   if (mode_ != Mode::hold) mode_ = Mode::braking;
 }
 
-void AxisModel::raise_fault() {
+void AxisModel::command_reset() { fault_ = watchdog_ = false; }
+
+void AxisModel::raise_fault(bool watchdog) {
   fault_ = true;
+  watchdog_ = watchdog_ || watchdog;
   fault_pending_ = false;
   if (mode_ != Mode::hold) mode_ = Mode::braking;
+}
+
+void AxisModel::power_cycle() {
+  fault_ = watchdog_ = fault_pending_ = false;
+  vel_dps_ = 0.0;
+  ring_amp_deg_ = 0.0;
+  goal_deg_ = pos_deg_;
+  mode_ = Mode::hold;
 }
 
 void AxisModel::step(double dt_s) {
@@ -131,12 +157,10 @@ void AxisModel::step(double dt_s) {
       }
       break;
   }
-  // Keep a continuous axis's position bounded without changing the attitude.
-  if (continuous() && std::abs(pos_deg_) > 720.0 && mode_ != Mode::move) {
-    const double turns = 360.0 * std::trunc(pos_deg_ / 360.0);
-    pos_deg_ -= turns;
-    goal_deg_ -= turns;
-  }
+  // The limit switches of a limited axis.
+  if (!continuous() && !fault_ &&
+      (pos_deg_ < p_.min_deg - p_.limit_switch_deg || pos_deg_ > p_.max_deg + p_.limit_switch_deg))
+    raise_fault();
 }
 
 double AxisModel::ring_envelope_deg() const {
@@ -161,7 +185,7 @@ double AxisModel::true_rate_dps() const {
 double AxisModel::encoder_deg() {
   const double noise = p_.encoder_noise_deg * standard_normal(encoder_rng_);
   const double angle = true_angle_deg() + noise;
-  return continuous() ? wrap180(angle) : angle;
+  return p_.encoder_modulo_deg > 0 ? wrap_to(angle, p_.encoder_modulo_deg) : angle;
 }
 
 bool AxisModel::in_position() const {

@@ -87,6 +87,9 @@ void RegisterBank::refresh() {
     if (a.status.interlock_ok_bit) {
       status = protocol::with_register_bit(status, *a.status.interlock_ok_bit, true);
     }
+    if (a.status.watchdog_bit) {
+      status = protocol::with_register_bit(status, *a.status.watchdog_bit, axis.watchdog());
+    }
     bank(a.status.reg.kind)[a.status.reg.address] = status;
   }
 }
@@ -96,7 +99,8 @@ int RegisterBank::check_write(uint16_t address, std::span<const uint16_t> values
     const RegisterSpec& c = a.command.reg;
     if (!overlaps(c, address, values.size())) continue;
     const uint16_t v = values[c.address - address];
-    if (v != a.command.move && v != a.command.rate && v != a.command.stop) {
+    if (v != a.command.move && v != a.command.rate && v != a.command.stop &&
+        !(a.command.reset && v == *a.command.reset)) {
       return kIllegalDataValue;
     }
     if (v == a.command.rate && v != a.command.stop && !a.rate) return kIllegalDataValue;
@@ -116,6 +120,8 @@ void RegisterBank::apply_write(uint16_t address, uint16_t count) {
     // stop first: a map where two commands share a value reads it as the safe one.
     if (v == a.command.stop) {
       axis.command_stop();
+    } else if (a.command.reset && v == *a.command.reset) {
+      axis.command_reset();
     } else if (v == a.command.move) {
       axis.command_move(get(a.target));
     } else if (v == a.command.rate && a.rate) {

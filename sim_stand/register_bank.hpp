@@ -5,7 +5,8 @@
 // configured register. Before every request the encoder and status registers are refreshed
 // from the table (each refresh draws one encoder-noise sample per axis); after a write the
 // written range is applied: the command register triggers move / rate / stop with the target
-// or rate registers as they stand at that moment, the heartbeat register feeds the watchdog.
+// or rate registers as they stand at that moment (or, with the reset code, clears a latched
+// fault), the heartbeat register feeds the watchdog.
 // A write that the drive cannot accept (an unknown command value) is refused before it lands
 // with ILLEGAL DATA VALUE. Values are coded by protocol/register_codec.hpp.
 

@@ -220,6 +220,8 @@ void read_faults(const toml::table& t, const std::string& file, Faults& out) {
   r.number("can_corrupt_percent", out.can_corrupt_percent, 0.0, 100.0);
   r.number("imu_stall_after_s", out.imu_stall_after_s, 0.0);
   r.number("imu_stall_for_s", out.imu_stall_for_s, 0.0);
+  r.number("power_off_s", out.power_off_s, 0.0, 600.0);
+  r.number("backlog_s", out.backlog_s, 0.0, 60.0);
   r.reject_unknown();
   if (out.modbus_timeout_percent + out.modbus_exception_percent > 100.0) {
     r.fail(t.get("modbus_exception_percent"), "modbus_exception_percent",

@@ -59,6 +59,8 @@ struct Faults {
   double can_corrupt_percent = 0.0;       // lines with bad hex or a wrong length
   double imu_stall_after_s = 0.0;         // stop emitting after T s of sim time (0 = off)
   double imu_stall_for_s = 0.0;           // … for D s (0 with after > 0: forever)
+  double power_off_s = 2.0;               // SIGUSR1 power-cycles the stand: off this long
+  double backlog_s = 0.0;                 // the adapter queues this much stream nobody read
 };
 
 struct SimConfig {

@@ -110,14 +110,29 @@ class Simulator {
     sigemptyset(&mask);
     sigaddset(&mask, SIGINT);
     sigaddset(&mask, SIGTERM);
+    sigaddset(&mask, SIGUSR1);  // power-cycle the stand
     if (::sigprocmask(SIG_BLOCK, &mask, nullptr) != 0) return sys("sigprocmask");
     ::signal(SIGPIPE, SIG_IGN);  // a client that vanishes mid-reply must not kill us
     signal_fd_ = ::signalfd(-1, &mask, SFD_CLOEXEC | SFD_NONBLOCK);
     if (signal_fd_ < 0) return sys("signalfd");
 
+    if (auto ok = open_endpoints(opt_.port.value_or(stand_.table.port)); !ok) return ok;
+    // Tick at the sample period, but no faster than 1 kHz: at 2 kHz a tick carries 2 samples.
+    const double tick_s = std::max(1.0 / sim_.imu_rate_hz, 1e-3);
+    timer_fd_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK);
+    if (timer_fd_ < 0) return sys("timerfd_create");
+    itimerspec its{};
+    its.it_interval.tv_nsec = static_cast<long>(tick_s * 1e9);
+    its.it_value = its.it_interval;
+    if (::timerfd_settime(timer_fd_, 0, &its, nullptr) != 0) return sys("timerfd_settime");
+    return success();
+  }
+
+  // The drive's Modbus server and the IMU's line: at start, and again after a power cycle
+  // (the same TCP port, the same device link; a new pty behind it).
+  Result<void> open_endpoints(int port) {
     const config::TableConfig& t = stand_.table;
     if (t.transport == config::TableTransport::modbus_tcp) {
-      const int port = opt_.port.value_or(t.port);
       auto s = ModbusServer::tcp("127.0.0.1", port, core_.bank(), sim_.faults, sim_.seed);
       if (!s) return s.error();
       modbus_ = std::move(s.value());
@@ -130,27 +145,59 @@ class Simulator {
       if (!s) return s.error();
       modbus_ = std::move(s.value());
     }
-
     const config::ImuConfig& imu = stand_.imu;
     if (imu.transport == config::ImuTransport::socketcan) {
-      auto w = SocketCanWriter::open(imu.interface);
-      if (!w) return Error{"imu: " + w.error().message};
-      can_.emplace(std::move(w.value()));
+      if (!can_) {
+        auto w = SocketCanWriter::open(imu.interface);
+        if (!w) return Error{"imu: " + w.error().message};
+        can_.emplace(std::move(w.value()));
+      }
     } else {
       auto p = Pty::open(link_target(imu.device, opt_.links));
       if (!p) return Error{"imu pty: " + p.error().message};
       imu_pty_.emplace(std::move(p.value()));
     }
-
-    // Tick at the sample period, but no faster than 1 kHz: at 2 kHz a tick carries 2 samples.
-    const double tick_s = std::max(1.0 / sim_.imu_rate_hz, 1e-3);
-    timer_fd_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK);
-    if (timer_fd_ < 0) return sys("timerfd_create");
-    itimerspec its{};
-    its.it_interval.tv_nsec = static_cast<long>(tick_s * 1e9);
-    its.it_value = its.it_interval;
-    if (::timerfd_settime(timer_fd_, 0, &its, nullptr) != 0) return sys("timerfd_settime");
     return success();
+  }
+
+  // SIGUSR1: the stand loses power for power_off_s. The drives' Modbus server goes (every
+  // client with it), the IMU's pty disappears (its user reads EIO), the table holds.
+  void power_off() {
+    std::fprintf(stderr, "sim_stand: power off for %.1f s\n", sim_.faults.power_off_s);
+    const int port = modbus_ ? modbus_->port() : 0;
+    keep_counters();
+    modbus_.reset();
+    table_pty_.reset();
+    imu_pty_.reset();
+    out_.clear();
+    slcan_ = SlcanCommands(!sim_.slcan_wait_open);
+    core_.table().power_cycle();
+    powered_ = false;
+    off_port_ = port;
+    power_on_at_ns_ = monotonic_ns() + static_cast<int64_t>(sim_.faults.power_off_s * 1e9);
+    std::printf("{\"power\": \"off\"}\n");
+    std::fflush(stdout);
+  }
+
+  void power_on() {
+    if (auto ok = open_endpoints(off_port_); !ok) {
+      std::fprintf(stderr, "sim_stand: power on: %s (retrying)\n", ok.error().message.c_str());
+      power_on_at_ns_ = monotonic_ns() + 200'000'000;
+      return;
+    }
+    powered_ = true;
+    std::fprintf(stderr, "sim_stand: power on\n");
+    print_ready();
+  }
+
+  void keep_counters() {
+    if (!modbus_) return;
+    const ModbusCounters& m = modbus_->counters();
+    for (auto [sum, add] : {std::pair{&kept_.requests, m.requests}, {&kept_.replies, m.replies},
+                            {&kept_.timeouts, m.timeouts}, {&kept_.exceptions, m.exceptions},
+                            {&kept_.refused, m.refused}, {&kept_.connections, m.connections},
+                            {&kept_.dropped, m.dropped}})
+      *sum += add;
   }
 
   void print_ready() const {
@@ -179,12 +226,13 @@ class Simulator {
       fds.clear();
       fds.push_back({signal_fd_, POLLIN, 0});
       fds.push_back({timer_fd_, POLLIN, 0});
+      if (!powered_ && monotonic_ns() >= power_on_at_ns_) power_on();
       if (imu_pty_) {
         const short ev = static_cast<short>(POLLIN | (out_.empty() ? 0 : POLLOUT));
         fds.push_back({imu_pty_->master_fd(), ev, 0});
       }
       const size_t modbus_first = fds.size();
-      modbus_->append_pollfds(fds);
+      if (modbus_) modbus_->append_pollfds(fds);
       if (::poll(fds.data(), fds.size(), -1) < 0) {
         if (errno == EINTR) continue;
         std::perror("sim_stand: poll");
@@ -192,7 +240,13 @@ class Simulator {
       }
       if (fds[0].revents & POLLIN) {
         signalfd_siginfo si{};
-        if (::read(signal_fd_, &si, sizeof si) > 0) stop_ = true;
+        if (::read(signal_fd_, &si, sizeof si) > 0) {
+          if (si.ssi_signo == SIGUSR1) {
+            if (powered_) power_off();
+            continue;  // the descriptors just listed are gone
+          }
+          stop_ = true;
+        }
       }
       if (fds[1].revents & POLLIN) {
         uint64_t expirations = 0;
@@ -203,7 +257,7 @@ class Simulator {
         if (p.revents & POLLIN) read_host();
         if (p.revents & POLLOUT) flush();
       }
-      for (size_t i = modbus_first; i < fds.size(); ++i) {
+      for (size_t i = modbus_first; i < fds.size() && modbus_; ++i) {
         if (fds[i].revents) modbus_->handle(fds[i]);
       }
     }
@@ -222,8 +276,8 @@ class Simulator {
     while (core_.imu().samples() < due) {
       const ImuSample s = core_.advance();
       const double t = core_.time_of(s);
-      emit(s, t);
-      modbus_->tick(t);
+      if (powered_) emit(s, t);
+      if (modbus_) modbus_->tick(t);
     }
     flush();
   }
@@ -238,16 +292,27 @@ class Simulator {
       return;
     }
     const bool slcan = stand_.imu.transport == config::ImuTransport::slcan;
-    if (slcan && !slcan_.open()) return;  // a closed adapter forwards nothing
-    if (out_.size() > kMaxQueuedBytes) {
+    opened_once_ = opened_once_ || slcan_.open();
+    // A closed adapter forwards nothing, except one with a backlog before it was ever opened:
+    // its FIFO kept what the bus carried (buffers the host's tcflush cannot reach).
+    const bool backlog = sim_.faults.backlog_s > 0;
+    if (slcan && !slcan_.open() && !(backlog && !opened_once_)) return;
+    const size_t cap = backlog ? std::max(kMaxQueuedBytes, backlog_bytes()) : kMaxQueuedBytes;
+    if (out_.size() > cap) {
       ++overrun_samples_;
       return;
     }
+    const size_t before = out_.size();
     if (slcan) {
       core_.stream().append_slcan(s, out_);
     } else {
       core_.stream().append_serial(s, out_);
     }
+    bytes_per_sample_ = std::max(bytes_per_sample_, out_.size() - before);
+  }
+
+  size_t backlog_bytes() const {
+    return static_cast<size_t>(sim_.faults.backlog_s * sim_.imu_rate_hz) * std::max<size_t>(bytes_per_sample_, 1);
   }
 
   void flush() {
@@ -266,8 +331,10 @@ class Simulator {
     }
   }
 
-  void report() const {
-    const ModbusCounters& m = modbus_->counters();
+  void report() {
+    keep_counters();
+    modbus_.reset();
+    const ModbusCounters& m = kept_;
     const StreamCounters& c = core_.stream().counters();
     std::fprintf(stderr,
                  "sim_stand: stopped after %.3f s: %llu samples, %llu frames sent, %llu lost, "
@@ -287,6 +354,10 @@ class Simulator {
                  static_cast<unsigned long long>(m.refused),
                  static_cast<unsigned long long>(m.connections),
                  static_cast<unsigned long long>(m.dropped));
+    const auto& ext = core_.table().extremes_deg();
+    for (size_t i = 0; i < ext.size(); ++i)
+      std::fprintf(stderr, "sim_stand: axis %s travelled %.3f..%.3f deg\n",
+                   stand_.table.axes[i].name.c_str(), ext[i].first, ext[i].second);
   }
 
   const config::StandConfig& stand_;
@@ -302,6 +373,12 @@ class Simulator {
   std::string out_;
   uint64_t stalled_samples_ = 0, overrun_samples_ = 0;
   bool stop_ = false;
+  bool powered_ = true;
+  bool opened_once_ = false;
+  size_t bytes_per_sample_ = 0;
+  int off_port_ = 0;
+  int64_t power_on_at_ns_ = 0;
+  ModbusCounters kept_;
 };
 
 }  // namespace

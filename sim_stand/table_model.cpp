@@ -1,5 +1,7 @@
 #include "sim_stand/table_model.hpp"
 
+#include <algorithm>
+
 #include "calibration/attitude.hpp"
 #include "config/make_stand_chain.hpp"
 
@@ -27,6 +29,10 @@ std::vector<AxisModel> make_axes(const config::StandConfig& stand, const SimConf
       p.random_deg = truth->random_arcsec / 3600.0;
       p.encoder_noise_deg = truth->encoder_noise_arcsec / 3600.0;
     }
+    p.continuous = a.continuous;
+    p.encoder_modulo_deg = a.encoder_modulo_deg.value_or(0.0);
+    p.fault_needs_reset = a.command.reset.has_value();
+    p.limit_switch_deg = 0.1 + t.settle_overshoot_deg;
     if (sim.faults.fault_axis == a.name) p.fault_on_move = sim.faults.fault_on_move;
     p.never_in_position = sim.faults.never_in_position_axis == a.name;
     axes.emplace_back(p, sim.seed, static_cast<int>(i));
@@ -38,6 +44,7 @@ std::vector<AxisModel> make_axes(const config::StandConfig& stand, const SimConf
 
 TableModel::TableModel(const config::StandConfig& stand, const SimConfig& sim)
     : chain_(config::make_stand_chain(stand)), axes_(make_axes(stand, sim)) {
+  for (const AxisModel& a : axes_) extremes_.emplace_back(a.true_angle_deg(), a.true_angle_deg());
   if (stand.table.heartbeat) {
     heartbeat_timeout_s_ =
         sim.table.heartbeat_missed_periods * stand.table.heartbeat->period_ms / 1000.0;
@@ -49,9 +56,20 @@ void TableModel::step(double dt_s) {
   if (heartbeat_timeout_s_ && heartbeat_armed_ && !heartbeat_tripped_ &&
       t_s_ - last_change_s_ > *heartbeat_timeout_s_) {
     heartbeat_tripped_ = true;
-    for (AxisModel& a : axes_) a.raise_fault();
+    for (AxisModel& a : axes_) a.raise_fault(true);
   }
-  for (AxisModel& a : axes_) a.step(dt_s);
+  for (size_t i = 0; i < axes_.size(); ++i) {
+    axes_[i].step(dt_s);
+    const double angle = axes_[i].true_angle_deg();
+    extremes_[i].first = std::min(extremes_[i].first, angle);
+    extremes_[i].second = std::max(extremes_[i].second, angle);
+  }
+}
+
+void TableModel::power_cycle() {
+  for (AxisModel& a : axes_) a.power_cycle();
+  heartbeat_armed_ = heartbeat_tripped_ = false;
+  last_heartbeat_.reset();
 }
 
 void TableModel::heartbeat(uint16_t value) {

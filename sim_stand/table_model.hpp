@@ -7,8 +7,11 @@
 // of each carriage about its own axis carried to the body frame (calibration/stand_chain.hpp).
 // Heartbeat watch: armed by the first change of the heartbeat counter; when it then stays
 // unchanged for heartbeat_missed_periods · period_ms of simulated time every axis brakes and
-// raises its fault bit. A later change of the counter re-arms it (the fault itself stays
-// latched until a stop command, like the drive's).
+// raises its fault bit (and its watchdog bit, where the status has one). A later change of the
+// counter re-arms it; the fault itself stays latched until the reset command (or, on a drive
+// without a reset code, a stop command), like the drive's.
+// power_cycle(): every axis comes up holding where it is, without a fault; the watch is
+// unarmed. The lowest and highest true angle of each axis are kept (extremes_deg).
 
 #include <Eigen/Core>
 #include <optional>
@@ -42,6 +45,8 @@ class TableModel {
   // A heartbeat register write with its value.
   void heartbeat(uint16_t value);
   bool heartbeat_tripped() const { return heartbeat_tripped_; }
+  void power_cycle();
+  const std::vector<std::pair<double, double>>& extremes_deg() const { return extremes_; }
 
  private:
   calibration::StandChain chain_;
@@ -52,6 +57,7 @@ class TableModel {
   double last_change_s_ = 0.0;
   bool heartbeat_armed_ = false;
   bool heartbeat_tripped_ = false;
+  std::vector<std::pair<double, double>> extremes_;
 };
 
 }  // namespace calstand::sim

@@ -154,10 +154,18 @@ def write_value(sim, spec, value):
 def status_bits(sim, axis):
     word = int(round(read_value(sim, axis["status"])))
     st = axis["status"]
-    return {"in_position": (word >> st["in_position_bit"]) & 1,
-            "fault": (word >> st["fault_bit"]) & 1,
-            "interlock_ok": (word >> st["interlock_ok_bit"]) & 1 if "interlock_ok_bit" in st
-            else None}
+    out = {"in_position": (word >> st["in_position_bit"]) & 1,
+           "fault": (word >> st["fault_bit"]) & 1,
+           "interlock_ok": (word >> st["interlock_ok_bit"]) & 1 if "interlock_ok_bit" in st
+           else None}
+    if "watchdog_bit" in st:
+        out["watchdog"] = (word >> st["watchdog_bit"]) & 1
+    return out
+
+
+def angle_diff(a, b):
+    """a − b folded into [−180°, 180°): an encoder with modulo_deg reads 0 ≤ angle < 360."""
+    return (a - b + 180.0) % 360.0 - 180.0
 
 
 def wait_status(sim, axis, key, value, timeout_s):
@@ -180,9 +188,14 @@ def check_registers(sim):
         # Powered up holding commanded 0: true angle = bias; encoder adds its noise (5σ) and
         # the register's resolution.
         lsb = axis["encoder"]["scale"] * 3600
-        enc = read_value(sim, axis["encoder"]) * 3600
+        modulo = axis["encoder"].get("modulo_deg")
+        raw = read_value(sim, axis["encoder"])
+        if modulo:
+            assert 0.0 <= raw < modulo, (name, raw)
+        enc = angle_diff(raw, 0.0) * 3600
         assert abs(enc - bias) <= 5 * enc_sigma + lsb, (name, enc, bias)
         bits = status_bits(sim, axis)
+        bits.pop("watchdog", None)
         assert bits == {"in_position": 1, "fault": 0, "interlock_ok": 1}, (name, bits)
         # A move: target, then command = move; in_position once it holds.
         target = 30.0 if name == "outer" else -20.0
@@ -192,7 +205,7 @@ def check_registers(sim):
         write_value(sim, axis["command"], axis["command"]["move"])
         assert status_bits(sim, axis)["in_position"] == 0, name
         assert wait_status(sim, axis, "in_position", 1, 10.0), name + " never in position"
-        err = read_value(sim, axis["encoder"]) * 3600 - target * 3600
+        err = angle_diff(read_value(sim, axis["encoder"]), target) * 3600
         # true = commanded + bias + N(0, random²): 6σ of the random part plus the encoder's.
         assert abs(err - bias) <= 6 * rnd + 5 * enc_sigma + lsb, (name, err, bias)
     # A rate step on the inner axis, then stop.
@@ -327,9 +340,12 @@ def case_fault_mid_move():
         # another 11°: it stops near 56°, well short of 90°.
         assert 40.0 < angle < 89.0, angle
         bits = status_bits(sim, outer)
-        assert bits["in_position"] == 0 and bits["fault"] == 1, bits
-        # A faulted drive ignores moves; stop clears the fault.
+        assert bits["in_position"] == 0 and bits["fault"] == 1 and bits["watchdog"] == 0, bits
+        # A faulted drive ignores moves; the fault is latched: stop does not clear it, the
+        # reset code does.
         write_value(sim, outer["command"], outer["command"]["stop"])
+        assert status_bits(sim, outer)["fault"] == 1
+        write_value(sim, outer["command"], outer["command"]["reset"])
         assert status_bits(sim, outer)["fault"] == 0
 
 
@@ -353,8 +369,16 @@ def case_fault_heartbeat():
         assert status_bits(sim, outer)["fault"] == 0
         # 5 missed periods of 200 ms: 1 s; wait 2 s.
         time.sleep(2.0)
+        for axis in sim.cfg["table"]["axis"]:
+            bits = status_bits(sim, axis)
+            assert bits["fault"] == 1 and bits["watchdog"] == 1, (axis["name"], bits)
+        # Latched: a live counter again does not clear it, the reset code does.
+        write_value(sim, spec, 10)
+        write_value(sim, outer["command"], outer["command"]["stop"])
         assert status_bits(sim, outer)["fault"] == 1
-        assert status_bits(sim, sim.cfg["table"]["axis"][1])["fault"] == 1
+        write_value(sim, outer["command"], outer["command"]["reset"])
+        bits = status_bits(sim, outer)
+        assert bits["fault"] == 0 and bits["watchdog"] == 0, bits
 
 
 # ---------------------------------------------------------------- the IMU pty

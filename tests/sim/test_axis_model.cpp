@@ -121,14 +121,16 @@ TEST(AxisModel, EncoderIsTrueAnglePlusNoise) {
 
 TEST(AxisModel, ContinuousAxisWrapsTheEncoderAndTakesTheShortWay) {
   AxisParams p = plain();
-  p.min_deg = -180;
-  p.max_deg = 180;
+  p.continuous = true;
+  p.encoder_modulo_deg = 360.0;
   AxisModel a(p, 1, 0);
   ASSERT_TRUE(a.command_rate(90.0));
   for (int i = 0; i < 5000; ++i) a.step(kDt);  // ~ 1.2 turns
+  EXPECT_GT(a.true_angle_deg(), 360.0);
   const double enc = a.encoder_deg();
-  EXPECT_GE(enc, -180.0);
-  EXPECT_LT(enc, 180.0);
+  EXPECT_GE(enc, 0.0);
+  EXPECT_LT(enc, 360.0);
+  EXPECT_NEAR(enc, a.true_angle_deg() - 360.0, 1e-9);
   a.command_stop();
   run_until_in_position(a);
   const double here = a.true_angle_deg();
@@ -179,8 +181,68 @@ TEST(AxisModel, InjectedFaultHalfWayThroughTheNthMove) {
   EXPECT_NEAR(a.true_angle_deg(), 50.0 - 6.25, 0.2);
   EXPECT_FALSE(a.in_position());
   EXPECT_FALSE(a.command_move(10.0));  // a faulted drive refuses motion
-  a.command_stop();                    // … until stop resets it
+  a.command_stop();                    // … until stop resets it (no reset code here)
   EXPECT_FALSE(a.fault());
+}
+
+TEST(AxisModel, LatchedFaultNeedsTheResetCode) {
+  AxisParams p = plain();
+  p.fault_needs_reset = true;
+  AxisModel a(p, 1, 0);
+  a.raise_fault(true);
+  EXPECT_TRUE(a.fault());
+  EXPECT_TRUE(a.watchdog());
+  a.command_stop();
+  EXPECT_TRUE(a.fault());               // stop does not clear it
+  EXPECT_FALSE(a.command_move(10.0));
+  a.command_reset();
+  EXPECT_FALSE(a.fault());
+  EXPECT_FALSE(a.watchdog());
+  EXPECT_TRUE(a.command_move(10.0));
+}
+
+TEST(AxisModel, LimitedAxisFaultsWhenASpinPassesItsLimit) {
+  AxisParams p = plain();  // travel −10..340°
+  AxisModel a(p, 1, 0);
+  ASSERT_TRUE(a.command_rate(100.0));
+  double t = 0;
+  while (!a.fault() && t < 10) {
+    a.step(kDt);
+    t += kDt;
+  }
+  ASSERT_TRUE(a.fault());
+  // It faults the moment it passes 340° + limit_switch_deg, then quick-stops at 4a:
+  // 100² / (2·800) = 6.25° more.
+  EXPECT_NEAR(a.true_angle_deg(), 340.0 + p.limit_switch_deg, 0.2);
+  while (a.mode() != AxisModel::Mode::hold) a.step(kDt);
+  EXPECT_NEAR(a.true_angle_deg(), 340.0 + p.limit_switch_deg + 6.25, 0.3);
+}
+
+TEST(AxisModel, SingleTurnTargetOnALimitedAxisLandsWithinTheTravel) {
+  AxisParams p = plain();
+  p.min_deg = -90.0;
+  p.max_deg = 90.0;
+  p.encoder_modulo_deg = 360.0;
+  AxisModel a(p, 1, 0);
+  ASSERT_TRUE(a.command_move(330.0));  // the register counts one turn: 330 is −30°
+  run_until_in_position(a);
+  EXPECT_NEAR(a.true_angle_deg(), -30.0, 1e-9);
+  EXPECT_NEAR(a.encoder_deg(), 330.0, 1e-9);
+}
+
+TEST(AxisModel, PowerCycleComesUpHoldingWithoutAFault) {
+  AxisParams p = plain();
+  p.fault_needs_reset = true;
+  AxisModel a(p, 1, 0);
+  ASSERT_TRUE(a.command_rate(50.0));
+  for (int i = 0; i < 500; ++i) a.step(kDt);
+  a.raise_fault(true);
+  const double before = a.true_angle_deg();
+  a.power_cycle();
+  EXPECT_FALSE(a.fault());
+  EXPECT_EQ(a.mode(), AxisModel::Mode::hold);
+  for (int i = 0; i < 500; ++i) a.step(kDt);
+  EXPECT_DOUBLE_EQ(a.true_angle_deg(), before);
 }
 
 TEST(AxisModel, NeverInPositionAxisStopsShort) {

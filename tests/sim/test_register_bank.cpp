@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "config/load_config.hpp"
 #include "protocol/register_codec.hpp"
 #include "sim_stand/register_bank.hpp"
@@ -14,10 +16,20 @@ namespace {
 
 const std::string kSimToml = std::string(CALSTAND_SOURCE_DIR) + "/config/sim.toml";
 
+// config/sim.toml's reference stand has slip rings on both axes; these tests give the outer
+// axis a travel of ±180° to see the drive refuse and fault at its limits.
+config::StandConfig limited_outer() {
+  auto c = config::load_stand_config(kSimToml);
+  c.table.axes[0].continuous = false;
+  c.table.axes[0].min_deg = -180.0;
+  c.table.axes[0].max_deg = 180.0;
+  return c;
+}
+
 class RegisterBankTest : public ::testing::Test {
  protected:
   RegisterBankTest()
-      : stand_(config::load_stand_config(kSimToml)),
+      : stand_(limited_outer()),
         sim_(load_sim_config(kSimToml)),
         table_(stand_, sim_),
         bank_(stand_.table, table_) {}
@@ -132,10 +144,47 @@ TEST_F(RegisterBankTest, HeartbeatWatchStopsAndFaultsWhenTheCounterStops) {
   EXPECT_TRUE(protocol::register_bit(status(1), stand_.table.axes[1].status.fault_bit));
   run(3.0);
   EXPECT_LT(table_.axis(0).true_angle_deg(), 169.0);  // braked, never got there
-  // A live counter again and a stop command clear it.
+  EXPECT_TRUE(protocol::register_bit(status(0), *outer.status.watchdog_bit));
+  // The fault is latched: a live counter again and a stop command do not clear it, the
+  // reset code does (and the watchdog bit with it).
   ASSERT_EQ(write(hb.reg, 100), 0);
   ASSERT_EQ(write(outer.command.reg, outer.command.stop), 0);
+  EXPECT_TRUE(protocol::register_bit(status(0), outer.status.fault_bit));
+  ASSERT_EQ(write(outer.command.reg, *outer.command.reset), 0);
   EXPECT_FALSE(protocol::register_bit(status(0), outer.status.fault_bit));
+  EXPECT_FALSE(protocol::register_bit(status(0), *outer.status.watchdog_bit));
+  EXPECT_TRUE(protocol::register_bit(status(1), stand_.table.axes[1].status.fault_bit));
+}
+
+// The inner axis's encoder counts one turn (modulo_deg = 360): the register reads the angle
+// modulo 360, and its target register is taken within one turn, the short way round.
+TEST_F(RegisterBankTest, ModuloEncoderReadsOneTurnAndTheTargetGoesTheShortWay) {
+  const config::TableAxis& inner = stand_.table.axes[1];
+  ASSERT_TRUE(inner.encoder_modulo_deg.has_value());
+  ASSERT_EQ(write(*inner.rate, 100.0), 0);
+  ASSERT_EQ(write(inner.command.reg, inner.command.rate), 0);
+  run(5.0);  // more than a turn
+  ASSERT_EQ(write(inner.command.reg, inner.command.stop), 0);
+  run(2.0);
+  const double truth = table_.axis(1).true_angle_deg();
+  ASSERT_GT(truth, 360.0);
+  const double reading = read(inner.encoder);
+  EXPECT_GE(reading, 0.0);
+  EXPECT_LT(reading, 360.0);
+  EXPECT_NEAR(std::remainder(reading - truth, 360.0), 0.0, 0.01);
+  // A target 10° ahead, written within one turn: the drive turns 10°, not 350° back.
+  const double ahead = std::fmod(truth + 10.0, 360.0);
+  ASSERT_EQ(write(inner.target, ahead), 0);
+  ASSERT_EQ(write(inner.command.reg, inner.command.move), 0);
+  run(3.0);
+  EXPECT_NEAR(table_.axis(1).true_angle_deg() - truth, 10.0, 0.05);
+}
+
+TEST_F(RegisterBankTest, UnknownResetCodeIsRefusedAndTheResetCodeIsNot) {
+  const config::TableAxis& outer = stand_.table.axes[0];
+  ASSERT_TRUE(outer.command.reset.has_value());
+  EXPECT_EQ(write(outer.command.reg, *outer.command.reset), 0);
+  EXPECT_EQ(write(outer.command.reg, 77), 3);
 }
 
 }  // namespace
