@@ -47,6 +47,15 @@ class ApiBackend {
   }
   virtual ApiReply metrics() = 0;                                 // GET /metrics (text/plain; version=0.0.4)
 
+  // POST /v1/stand/reset: clears latched drive faults. The table is on another thread, so
+  // the reply comes later: `done` is called exactly once, on the io_context thread. `who` names
+  // the client for the audit log. Not pure, so that test backends need not implement it.
+  using ReplyHandler = std::function<void(ApiReply)>;
+  virtual void stand_reset(const std::string& who, ReplyHandler done) {
+    (void)who;
+    done(ApiReply::error(404, "no reset route"));
+  }
+
   // GET /v1/sessions/{id}/events. On success returns a subscription and calls `sink` on the
   // io_context thread: first with the session's current state, then once per state change and
   // per finished step, and with event "end" after a terminal state. Destroying the returned

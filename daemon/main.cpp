@@ -1,9 +1,14 @@
-// standd: the calibration stand daemon (SPEC §7). Reads standd.toml, brings up the table
-// (on its own thread) and the IMU and the HTTP API (on the main thread's io_context), and
-// runs one session at a time. `--probe` checks a new stand and exits.
+// standd: the calibration stand daemon (SPEC §7). Reads standd.toml, takes the stand's lock
+// (state_dir/standd.lock: one daemon per stand), brings up the table (on its own thread, with
+// the heartbeat on another) and the IMU and the HTTP API (on the main thread's io_context), and
+// runs one session at a time. `--probe` checks a new stand and exits; it refuses while a
+// daemon holds the stand.
 //
 // Exit codes: 0 clean stop (SIGTERM/SIGINT), 1 bad config or a startup failure (the message
-// names the file, line and key where it can), 2 usage error.
+// names the file, line and key where it can, or the process holding the stand), 2 usage error.
+//
+// Lifetimes: objects that run on the io_context (the IMU supervisor and its source, the HTTP
+// server, timers) are declared after it, so they are destroyed before it.
 
 #include <spdlog/spdlog.h>
 
@@ -24,6 +29,8 @@
 #include "daemon/config_hash.hpp"
 #include "daemon/durable_file.hpp"
 #include "daemon/http/http_server.hpp"
+#include "daemon/imu_supervisor.hpp"
+#include "daemon/instance_lock.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_result.hpp"
 #include "daemon/session_store.hpp"
@@ -50,143 +57,182 @@ std::optional<std::string> read_token(const config::StandConfig& cfg) {
   std::string t = *text;
   while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
   if (t.empty())
-    throw LocatedError(cfg.source_path, 0, "daemon.token_file", cfg.daemon.token_file + " is empty");
+    throw LocatedError(cfg.source_path, 0, "daemon.token_file",
+                       cfg.daemon.token_file + " is empty");
   return t;
+}
+
+// --probe: refused while a daemon holds the stand (it would take the serial line from under a
+// running session); holds the lock itself while it probes.
+int run_probe(const config::StandConfig& cfg, double probe_s) {
+  std::optional<daemon::InstanceLock> lock;
+  if (std::filesystem::is_directory(cfg.daemon.state_dir)) {
+    auto l = daemon::InstanceLock::acquire(cfg.daemon.state_dir, "standd --probe");
+    if (!l) {
+      std::cerr << "standd --probe: " << l.error().message << "\n";
+      return 1;
+    }
+    lock.emplace(std::move(*l));
+  }
+  auto doc = drivers::probe_stand(cfg, probe_s);
+  if (!doc) {
+    std::cerr << "standd --probe: " << doc.error().message << "\n";
+    return 1;
+  }
+  std::cout << doc->dump(2) << "\n";
+  return 0;
+}
+
+// READY=1 once the table link is up and the IMU delivers samples, checked every 100 ms.
+void notify_when_ready(asio::steady_timer& timer, daemon::StanddBackend& backend,
+                       daemon::SampleBuffer& samples, daemon::SystemdNotifier& notifier) {
+  timer.expires_after(std::chrono::milliseconds(100));
+  timer.async_wait([&](const boost::system::error_code& ec) {
+    if (ec) return;
+    if (backend.table_connected() && samples.total_samples() > 0) {
+      notifier.ready();
+      spdlog::info("standd ready: table and IMU up");
+      return;
+    }
+    notify_when_ready(timer, backend, samples, notifier);
+  });
+}
+
+// After SIGTERM: wait for the table thread (it stops the table and records the session
+// interrupted), then stop the loop; past the deadline, exit regardless.
+void wait_for_worker(asio::io_context& io, asio::steady_timer& timer, daemon::TableWorker& worker,
+                     int64_t started_ns) {
+  timer.expires_after(std::chrono::milliseconds(20));
+  timer.async_wait([&io, &timer, &worker, started_ns](const boost::system::error_code&) {
+    const bool late =
+        daemon::monotonic_now_ns() - started_ns > kShutdownDeadline.count() * 1'000'000;
+    if (!worker.finished() && !late) return wait_for_worker(io, timer, worker, started_ns);
+    if (!worker.finished()) {
+      spdlog::critical("table thread did not stop in time; exiting, session left for recovery");
+      std::fflush(nullptr);
+      std::_Exit(1);
+    }
+    worker.join();
+    // The worker's last posts (the interrupted state) are queued before this one.
+    asio::post(io, [&io] { io.stop(); });
+  });
+}
+
+// What standd needs before its io_context: drivers, the stand's lock, the session index.
+struct Startup {
+  std::optional<std::string> token;
+  std::unique_ptr<calibration::StandChain> chain;
+  std::unique_ptr<drivers::TableDriver> table;
+  std::unique_ptr<drivers::ImuSource> imu_source;
+  std::string config_sha256;
+  std::optional<daemon::InstanceLock> lock;
+  std::optional<daemon::SessionStore> store;
+};
+
+// false (the reason printed) when standd cannot start.
+bool start_up(const config::StandConfig& cfg, const std::string& config_path, Startup& s) {
+  try {
+    s.token = read_token(cfg);
+    s.chain = std::make_unique<calibration::StandChain>(config::make_stand_chain(cfg));
+    s.table = drivers::make_table_driver(cfg.table);
+    s.imu_source = drivers::make_imu_source(cfg.imu);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return false;
+  }
+  s.config_sha256 = daemon::sha256_hex(daemon::read_whole_file(config_path).value());
+  const std::string& state_dir = cfg.daemon.state_dir;
+  if (auto ok = daemon::make_directory_durably(state_dir + "/sessions"); !ok) {
+    std::cerr << cfg.source_path << ": daemon.state_dir: " << ok.error().message << "\n";
+    return false;
+  }
+  auto lock = daemon::InstanceLock::acquire(state_dir, "standd");
+  if (!lock) {
+    std::cerr << "standd: " << lock.error().message << "\n";
+    return false;
+  }
+  s.lock.emplace(std::move(*lock));
+  auto store = daemon::SessionStore::open(state_dir + "/standd.db");
+  if (!store) {
+    std::cerr << store.error().message << "\n";
+    return false;
+  }
+  s.store.emplace(std::move(*store));
+  return true;
+}
+
+// The daemon proper, from the stand's lock to the last io_context handler.
+int run_daemon(const config::StandConfig& cfg, const std::string& config_path) {
+  Startup up;
+  if (!start_up(cfg, config_path, up)) return 1;
+  const daemon::RunnerOptions options;
+
+  asio::io_context io;
+  daemon::SystemdNotifier notifier(io);
+  daemon::SampleBuffer samples;
+  daemon::StanddBackend backend(io, cfg, *up.chain, *up.store, up.config_sha256);
+  backend.recover();
+  backend.set_imu_stall_s(options.imu_stall_s);
+  backend.on_status = [&](const std::string& s) { notifier.status(s); };
+
+  // The table thread talks to the io_context only through these posts.
+  daemon::TableWorker worker(
+      cfg, *up.chain, std::move(up.table), samples,
+      [&](const daemon::SessionUpdate& u) { asio::post(io, [&, u] { backend.on_update(u); }); },
+      [&](const daemon::TableSnapshot& s) { asio::post(io, [&, s] { backend.on_table(s); }); },
+      options);
+  daemon::ImuSupervisor imu(
+      io, std::move(up.imu_source), [&](const drivers::ImuSample& s) { samples.push(s); },
+      [&](const Error& e) {
+        spdlog::error("imu: {}", e.message);
+        samples.report_error(e.message);
+      },
+      std::max(5.0, 2.0 * options.imu_stall_s));
+  backend.attach(&worker, &imu.source(), &samples, &imu);
+  imu.start();
+
+  http::HttpServer server(io, backend, cfg.daemon.api, up.token);
+  if (auto ok = server.start(); !ok) {
+    std::cerr << cfg.source_path << ": daemon.api: " << ok.error().message << "\n";
+    return 1;
+  }
+  worker.start();
+  spdlog::info("standd {}: api {}, station {}, stand lock {}", daemon::software_version(),
+               server.endpoint(), cfg.daemon.station, up.lock->path());
+
+  asio::steady_timer ready_timer(io);
+  notify_when_ready(ready_timer, backend, samples, notifier);
+  if (const uint64_t us = notifier.start_watchdog())
+    spdlog::info("systemd watchdog every {} ms", us / 1000);
+
+  asio::signal_set signals(io, SIGTERM, SIGINT);
+  asio::steady_timer stop_timer(io);
+  signals.async_wait([&](const boost::system::error_code& ec, int signo) {
+    if (ec) return;
+    spdlog::info("signal {}: stopping", signo);
+    notifier.stopping();
+    notifier.stop_watchdog();
+    ready_timer.cancel();
+    worker.request_shutdown();
+    server.stop();
+    imu.stop();
+    wait_for_worker(io, stop_timer, worker, daemon::monotonic_now_ns());
+  });
+
+  io.run();
+  spdlog::info("standd stopped");
+  return 0;
 }
 
 int run(const std::string& config_path, bool probe, double probe_s) {
   config::StandConfig cfg;
-  std::string config_bytes;
   try {
     cfg = config::load_stand_config(config_path);
   } catch (const LocatedError& e) {
     std::cerr << e.what() << "\n";
     return 1;
   }
-  if (probe) {
-    auto doc = drivers::probe_stand(cfg, probe_s);
-    if (!doc) {
-      std::cerr << "standd --probe: " << doc.error().message << "\n";
-      return 1;
-    }
-    std::cout << doc->dump(2) << "\n";
-    return 0;
-  }
-
-  std::optional<std::string> token;
-  std::unique_ptr<drivers::TableDriver> table;
-  std::unique_ptr<drivers::ImuSource> imu;
-  std::unique_ptr<calibration::StandChain> chain;
-  try {
-    token = read_token(cfg);
-    chain = std::make_unique<calibration::StandChain>(config::make_stand_chain(cfg));
-    table = drivers::make_table_driver(cfg.table);
-    imu = drivers::make_imu_source(cfg.imu);
-  } catch (const std::exception& e) {
-    std::cerr << e.what() << "\n";
-    return 1;
-  }
-  config_bytes = daemon::read_whole_file(config_path).value();
-
-  const std::string state_dir = cfg.daemon.state_dir;
-  if (auto ok = daemon::make_directory_durably(state_dir + "/sessions"); !ok) {
-    std::cerr << cfg.source_path << ": daemon.state_dir: " << ok.error().message << "\n";
-    return 1;
-  }
-  auto store = daemon::SessionStore::open(state_dir + "/standd.db");
-  if (!store) {
-    std::cerr << store.error().message << "\n";
-    return 1;
-  }
-
-  asio::io_context io;
-  daemon::SystemdNotifier notifier(io);
-  daemon::SampleBuffer samples;
-  daemon::StanddBackend backend(io, cfg, *chain, *store, daemon::sha256_hex(config_bytes));
-  backend.recover();
-  backend.on_status = [&](const std::string& s) { notifier.status(s); };
-
-  // The table thread talks to the io_context only through these posts.
-  daemon::TableWorker worker(
-      cfg, *chain, std::move(table), samples,
-      [&](const daemon::SessionUpdate& u) { asio::post(io, [&, u] { backend.on_update(u); }); },
-      [&](const daemon::TableSnapshot& s) { asio::post(io, [&, s] { backend.on_table(s); }); });
-  backend.attach(&worker, imu.get(), &samples);
-
-  if (auto ok = imu->start(
-          io, [&](const drivers::ImuSample& s) { samples.push(s); },
-          [&](const Error& e) {
-            spdlog::error("imu {}: {}", imu->describe(), e.message);
-            samples.report_error(e.message);
-          });
-      !ok) {
-    std::cerr << "imu " << imu->describe() << ": " << ok.error().message << "\n";
-    return 1;
-  }
-
-  http::HttpServer server(io, backend, cfg.daemon.api, token);
-  if (auto ok = server.start(); !ok) {
-    std::cerr << cfg.source_path << ": daemon.api: " << ok.error().message << "\n";
-    imu->stop();
-    return 1;
-  }
-  worker.start();
-  spdlog::info("standd {}: api {}, station {}", daemon::software_version(), server.endpoint(),
-               cfg.daemon.station);
-
-  // READY=1 only once the table link is up and the IMU delivers samples.
-  asio::steady_timer ready_timer(io);
-  std::function<void()> check_ready = [&] {
-    ready_timer.expires_after(std::chrono::milliseconds(100));
-    ready_timer.async_wait([&](const boost::system::error_code& ec) {
-      if (ec) return;
-      if (backend.table_connected() && samples.total_samples() > 0) {
-        notifier.ready();
-        spdlog::info("standd ready: table and IMU up");
-        return;
-      }
-      check_ready();
-    });
-  };
-  check_ready();
-  if (const uint64_t us = notifier.start_watchdog())
-    spdlog::info("systemd watchdog every {} ms", us / 1000);
-
-  asio::signal_set signals(io, SIGTERM, SIGINT);
-  asio::steady_timer stop_timer(io);
-  int64_t stop_started_ns = 0;
-  std::function<void()> wait_worker = [&] {
-    stop_timer.expires_after(std::chrono::milliseconds(20));
-    stop_timer.async_wait([&](const boost::system::error_code&) {
-      const bool late =
-          daemon::monotonic_now_ns() - stop_started_ns > kShutdownDeadline.count() * 1'000'000;
-      if (!worker.finished() && !late) return wait_worker();
-      if (!worker.finished()) {
-        spdlog::critical("table thread did not stop in time; exiting, session left for recovery");
-        std::fflush(nullptr);
-        std::_Exit(1);
-      }
-      worker.join();
-      // The worker's last posts (the interrupted state) are queued before this one.
-      asio::post(io, [&] { io.stop(); });
-    });
-  };
-  signals.async_wait([&](const boost::system::error_code& ec, int signo) {
-    if (ec) return;
-    spdlog::info("signal {}: stopping", signo);
-    stop_started_ns = daemon::monotonic_now_ns();
-    notifier.stopping();
-    notifier.stop_watchdog();
-    ready_timer.cancel();
-    worker.request_shutdown();
-    server.stop();
-    imu->stop();
-    wait_worker();
-  });
-
-  io.run();
-  spdlog::info("standd stopped");
-  return 0;
+  return probe ? run_probe(cfg, probe_s) : run_daemon(cfg, config_path);
 }
 
 }  // namespace
@@ -195,11 +241,14 @@ int main(int argc, char** argv) {
   CLI::App app{"standd: calibration stand daemon"};
   std::string config_path;
   bool probe = false;
-  double probe_s = 2.0;
+  // Long enough that old bytes a USB adapter delivers in a burst after the open are a small
+  // part of what the rate is measured on (drivers/imu_common.hpp RateMeter).
+  double probe_s = 4.0;
   std::string log_level = "info";
   app.add_option("--config", config_path, "standd.toml")->required();
   app.add_flag("--probe", probe, "connect to the table and the IMU, print one JSON document, exit");
-  app.add_option("--probe-seconds", probe_s, "how long --probe listens to the IMU")->check(CLI::PositiveNumber);
+  app.add_option("--probe-seconds", probe_s, "how long --probe listens to the IMU (default 4)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error");
   try {
     app.parse(argc, argv);

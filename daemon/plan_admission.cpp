@@ -7,6 +7,7 @@
 
 #include "common/located_error.hpp"
 #include "daemon/durable_file.hpp"
+#include "daemon/program_travel.hpp"
 #include "plans/nominal_steps.hpp"
 #include "plans/plan.hpp"
 #include "plans/noise_from_config.hpp"
@@ -70,58 +71,14 @@ std::string json_to_toml_text(const nlohmann::json& doc) {
   return out.str();
 }
 
-Admission admit_plan_text(const std::string& text, const std::string& source_name,
-                          const config::StandConfig& config,
-                          const calibration::StandChain& chain) {
-  Admission a;
-  plans::Plan plan;
-  try {
-    plan = plans::parse_plan(text, source_name);
-  } catch (const LocatedError& e) {
-    a.refusal = {400, e.what()};
-    return a;
-  }
-  const auto problems = plans::validate_plan_against_stand(plan, config);
-  if (!problems.empty()) {
-    std::string msg;
-    for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(p.what());
-    a.refusal = {422, msg};
-    return a;
-  }
-  std::vector<plans::NominalStep> nominal;
-  try {
-    nominal = plans::nominal_steps(plan, chain);
-  } catch (const LocatedError& e) {
-    a.refusal = {422, e.what()};
-    return a;
-  }
+namespace {
 
-  // Noise recordings (record = "allan") are left out of the solve, so out of the check too.
-  plans::Plan solved_plan = plan;
-  std::vector<plans::NominalStep> solved_nominal;
-  solved_plan.steps.clear();
-  for (size_t i = 0; i < plan.steps.size(); ++i)
-    if (!plan.steps[i].allan_record) {
-      solved_plan.steps.push_back(plan.steps[i]);
-      solved_nominal.push_back(nominal[i]);
-    }
-  const plans::PlanCheck check = plans::check_plan(solved_plan, solved_nominal, config.site,
-                                                   plans::noise_densities(config));
-  if (!check.ok()) {
-    std::string msg;
-    if (plan.calibrate_accelerometer && !check.accelerometer.fully_observable())
-      msg = unobservable_message("accelerometer", check.accelerometer);
-    if (plan.calibrate_gyroscope && !check.gyroscope.fully_observable())
-      msg += (msg.empty() ? "" : "; ") + unobservable_message("gyroscope", check.gyroscope);
-    a.refusal = {422, "plan " + plan.name + " cannot calibrate on this stand: " + msg};
-    return a;
-  }
-
-  AdmittedPlan out;
-  out.name = plan.name;
-  out.plan_toml = text;
-  StepProgram& p = out.program;
+// The plan resolved against the stand: axis names to indices, settle/dwell per step, limits.
+StepProgram program_of(const plans::Plan& plan, const std::vector<plans::NominalStep>& nominal,
+                       const config::StandConfig& config, const calibration::StandChain& chain) {
+  StepProgram p;
   p.name = plan.name;
+  p.source_name = plan.source_name;
   p.calibrate_accelerometer = plan.calibrate_accelerometer;
   p.calibrate_gyroscope = plan.calibrate_gyroscope;
   auto put_limits = [&](const std::optional<plans::TriadLimits>& l, const std::string& triad) {
@@ -153,17 +110,88 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
     st.settle_s = plan.settle_for(s);
     st.dwell_s = plan.dwell_for(s);
     st.allan_record = s.allan_record;
+    st.line = s.line;
     st.mount_ek_deg = nominal[i].remount_ek_deg.value_or(
         Eigen::Vector3d(config.stand.mount.alpha_deg, config.stand.mount.beta_deg,
                         config.stand.mount.gamma_deg));
     p.steps.push_back(std::move(st));
+  }
+  return p;
+}
+
+// The 422 of an unobservable plan, or nothing. Noise recordings (record = "allan") are left
+// out of the solve, so out of the check too.
+std::optional<std::string> observability_refusal(const plans::Plan& plan,
+                                                 const std::vector<plans::NominalStep>& nominal,
+                                                 const config::StandConfig& config) {
+  plans::Plan solved_plan = plan;
+  std::vector<plans::NominalStep> solved_nominal;
+  solved_plan.steps.clear();
+  for (size_t i = 0; i < plan.steps.size(); ++i)
+    if (!plan.steps[i].allan_record) {
+      solved_plan.steps.push_back(plan.steps[i]);
+      solved_nominal.push_back(nominal[i]);
+    }
+  const plans::PlanCheck check = plans::check_plan(solved_plan, solved_nominal, config.site,
+                                                   plans::noise_densities(config));
+  if (check.ok()) return std::nullopt;
+  std::string msg;
+  if (plan.calibrate_accelerometer && !check.accelerometer.fully_observable())
+    msg = unobservable_message("accelerometer", check.accelerometer);
+  if (plan.calibrate_gyroscope && !check.gyroscope.fully_observable())
+    msg += (msg.empty() ? "" : "; ") + unobservable_message("gyroscope", check.gyroscope);
+  return "plan " + plan.name + " cannot calibrate on this stand: " + msg;
+}
+
+}  // namespace
+
+Admission admit_plan_text(const std::string& text, const std::string& source_name,
+                          const config::StandConfig& config, const calibration::StandChain& chain,
+                          const TravelStart& start) {
+  Admission a;
+  plans::Plan plan;
+  try {
+    plan = plans::parse_plan(text, source_name);
+  } catch (const LocatedError& e) {
+    a.refusal = {400, e.what()};
+    return a;
+  }
+  const auto problems = plans::validate_plan_against_stand(plan, config);
+  if (!problems.empty()) {
+    std::string msg;
+    for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(p.what());
+    a.refusal = {422, msg};
+    return a;
+  }
+  std::vector<plans::NominalStep> nominal;
+  try {
+    nominal = plans::nominal_steps(plan, chain);
+  } catch (const LocatedError& e) {
+    a.refusal = {422, e.what()};
+    return a;
+  }
+  AdmittedPlan out;
+  out.name = plan.name;
+  out.plan_toml = text;
+  out.program = program_of(plan, nominal, config, chain);
+  // The table first: a plan that would drive an axis past its limits is refused whatever it
+  // could calibrate.
+  const plans::TravelPlan travel =
+      plan_program_travel(out.program, config.table, start.table_deg, start.first_step);
+  if (travel.refusal) {
+    a.refusal = {422, travel.refusal->error.what()};
+    return a;
+  }
+  if (auto why = observability_refusal(plan, nominal, config)) {
+    a.refusal = {422, *why};
+    return a;
   }
   a.plan = std::move(out);
   return a;
 }
 
 Admission admit_plan(const nlohmann::json& field, const config::StandConfig& config,
-                     const calibration::StandChain& chain) {
+                     const calibration::StandChain& chain, const TravelStart& start) {
   if (field.is_string()) {
     const std::string name = field.get<std::string>();
     if (!safe_plan_name(name)) return {std::nullopt, {400, "plan: not a plan name: " + name}};
@@ -172,7 +200,7 @@ Admission admit_plan(const nlohmann::json& field, const config::StandConfig& con
       if (!std::filesystem::exists(path)) continue;
       auto text = read_whole_file(path);
       if (!text) return {std::nullopt, {500, text.error().message}};
-      return admit_plan_text(*text, path, config, chain);
+      return admit_plan_text(*text, path, config, chain, start);
     }
     return {std::nullopt, {404, "plan: no plan named " + name + " in plans_dirs"}};
   }
@@ -183,7 +211,7 @@ Admission admit_plan(const nlohmann::json& field, const config::StandConfig& con
     } catch (const LocatedError& e) {
       return {std::nullopt, {400, e.what()}};
     }
-    return admit_plan_text(text, "plan", config, chain);
+    return admit_plan_text(text, "plan", config, chain, start);
   }
   return {std::nullopt, {400, "plan: expected a plan name or an inline plan object"}};
 }

@@ -3,7 +3,9 @@
 // StepProgram the table thread can run, or the HTTP status that refuses it (SPEC §7):
 //   400 malformed (not a name or an object, TOML/plan syntax, unknown keys),
 //   404 no plan of that name in plans_dirs,
-//   422 the plan does not fit the stand (axis limits, rates) or leaves a triad it must
+//   422 the plan does not fit the stand (rates, axes, or its travel: followed through every
+//       move and spin from where the table stands, with k·360° equivalents chosen by
+//       plans/travel_plan.hpp, naming step, axis and angle) or leaves a triad it must
 //       calibrate unobservable (naming the combinations).
 // A named plan is NAME.toml in the first of daemon.plans_dirs that has it; names are
 // [A-Za-z0-9_.-]+ without "..", so a request cannot reach outside those folders.
@@ -39,12 +41,20 @@ struct Admission {
   Refusal refusal;  // when !plan
 };
 
+// Where travel planning starts: the table's angles as last read (empty: 0° on every axis),
+// and the first step still to run (a resumed session).
+struct TravelStart {
+  std::vector<double> table_deg;
+  int first_step = 0;
+};
+
 Admission admit_plan(const nlohmann::json& plan_field, const config::StandConfig& config,
-                     const calibration::StandChain& chain);
+                     const calibration::StandChain& chain, const TravelStart& start = {});
 
 // The same for TOML text (plan.toml of a session being resumed, or a named plan's file).
 Admission admit_plan_text(const std::string& toml_text, const std::string& source_name,
-                          const config::StandConfig& config, const calibration::StandChain& chain);
+                          const config::StandConfig& config, const calibration::StandChain& chain,
+                          const TravelStart& start = {});
 
 // JSON value → TOML document text (objects → tables, arrays of objects → arrays of tables).
 // Throws LocatedError for null or a non-object top level.

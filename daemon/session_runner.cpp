@@ -7,10 +7,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <thread>
 
 #include "daemon/clock.hpp"
+#include "daemon/heartbeat_keeper.hpp"
+#include "daemon/program_travel.hpp"
 #include "daemon/session_result.hpp"
+#include "plans/travel_plan.hpp"
 
 namespace calstand::daemon {
 
@@ -110,17 +115,24 @@ double estimate_remaining_s(const StepProgram& program, int next,
   for (size_t i = static_cast<size_t>(std::max(0, next)); i < program.steps.size(); ++i) {
     const ProgramStep& s = program.steps[i];
     double move_s = 0.0;
-    for (size_t a = 0; a < table.axes.size() && a < s.angles_deg.size(); ++a) {
-      if (!s.angles_deg[a]) continue;
-      const double rate = std::max(1.0, table.axes[a].max_rate_dps);
-      move_s = std::max(move_s, std::abs(*s.angles_deg[a] - at[a]) / rate);
-      at[a] = *s.angles_deg[a];
+    for (size_t a = 0; a < table.axes.size(); ++a) {
+      // The planned target, else (not planned yet) the plan's angle.
+      std::optional<double> to = a < s.target_deg.size() ? s.target_deg[a] : std::nullopt;
+      if (!to && s.target_deg.empty() && a < s.angles_deg.size()) to = s.angles_deg[a];
+      if (!to) continue;
+      move_s = std::max(move_s, plans::move_duration_s(*to - at[a], table.axes[a].max_rate_dps,
+                                                       table.axes[a].max_accel_dps2));
+      at[a] = *to;
     }
     total += move_s + s.settle_s;
-    if (s.kind == ProgramStep::Kind::rate_step && s.rate_dps != 0.0)
-      total += s.revolutions * 360.0 / std::abs(s.rate_dps) + 1.0;  // + spin-up and stop
-    else
+    if (s.kind == ProgramStep::Kind::rate_step && s.rate_dps != 0.0) {
+      const double v = std::abs(s.rate_dps);
+      const double accel = table.axes[static_cast<size_t>(s.rate_axis)].max_accel_dps2;
+      total += s.revolutions * 360.0 / v + 2.0 * v / accel;  // + spin-up and braking
+      at[static_cast<size_t>(s.rate_axis)] += plans::spin_travel_deg(s.rate_dps, s.revolutions, s.settle_s, accel, 0.0);
+    } else {
       total += s.dwell_s;
+    }
   }
   return total;
 }
@@ -128,7 +140,8 @@ double estimate_remaining_s(const StepProgram& program, int next,
 SessionRunner::SessionRunner(const config::StandConfig& config,
                              const calibration::StandChain& chain, drivers::TableDriver& table,
                              SampleBuffer& samples, SessionControl& control, Publish publish,
-                             PublishTable publish_table, RunnerOptions options)
+                             PublishTable publish_table, RunnerOptions options,
+                             const HeartbeatKeeper* heartbeat)
     : config_(config),
       chain_(chain),
       table_(table),
@@ -136,7 +149,8 @@ SessionRunner::SessionRunner(const config::StandConfig& config,
       control_(control),
       publish_(std::move(publish)),
       publish_table_(std::move(publish_table)),
-      options_(options) {}
+      options_(options),
+      heartbeat_(heartbeat) {}
 
 void SessionRunner::sleep_poll() {
   std::this_thread::sleep_for(std::chrono::milliseconds(std::max(1, config_.table.poll_interval_ms)));
@@ -186,12 +200,83 @@ SessionRunner::MaybeHalt SessionRunner::check_flags() {
   return std::nullopt;
 }
 
+// A fault and what caused it, as far as standd can tell.
+std::string SessionRunner::fault_reason(size_t axis, const drivers::AxisState& s) const {
+  std::string why = "axis " + config_.table.axes[axis].name + ": fault bit set";
+  if (s.watchdog) return why + " (the drive's communication watchdog tripped: its watchdog bit is set)";
+  if (heartbeat_ && config_.table.heartbeat) {
+    if (auto gap = heartbeat_->watchdog_gap_s(monotonic_now_ns(), 5.0)) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    " (the drive's communication watchdog, most likely: no heartbeat reached it "
+                    "for %.1f s, beyond watchdog_ms %d)",
+                    *gap, config_.table.heartbeat->watchdog_ms);
+      return why + buf;
+    }
+  }
+  return why;
+}
+
+SessionRunner::MaybeHalt SessionRunner::check_axes(const drivers::TableState& state) {
+  for (size_t i = 0; i < state.axes.size(); ++i) {
+    if (state.axes[i].fault) return Halt{SessionState::failed, fault_reason(i, state.axes[i])};
+    if (!state.axes[i].interlock_ok && prompt_.empty())
+      return Halt{SessionState::failed,
+                  "axis " + config_.table.axes[i].name + ": interlock open, no motion allowed"};
+  }
+  return std::nullopt;
+}
+
+void SessionRunner::watch_all(Motion mode) {
+  for (AxisWatch& w : watch_) w.mode = mode;
+}
+
+// The travel guard (header): where each limited axis would stop if the stop went out now.
+SessionRunner::MaybeHalt SessionRunner::guard(const drivers::TableState& state, int64_t t_ns) {
+  constexpr double kMinRate_dps = 1.0;   // slower is a ring or a creep, not a runaway
+  constexpr double kSlack_deg = 0.05;    // encoder noise and a settling ring at a limit
+  const double react_s = 2.0 * std::max(1, config_.table.poll_interval_ms) * 1e-3 + 0.02;
+  watch_.resize(state.axes.size());
+  for (size_t i = 0; i < state.axes.size(); ++i) {
+    AxisWatch& w = watch_[i];
+    const double theta = state.axes[i].encoder_deg;
+    const double dt_s = static_cast<double>(t_ns - w.last_t_ns) * 1e-9;
+    const double v = w.last_t_ns != 0 && dt_s > 0 ? (theta - w.last_deg) / dt_s : 0.0;
+    w.last_deg = theta;
+    w.last_t_ns = t_ns;
+    const config::TableAxis& ax = config_.table.axes[i];
+    if (ax.continuous || w.mode == Motion::braking) continue;
+    double vg = v;
+    if (w.mode == Motion::spinning && std::abs(w.rate_dps) > std::abs(v)) vg = w.rate_dps;
+    if (std::abs(vg) < kMinRate_dps) continue;
+    const bool toward_target = w.mode == Motion::moving && (w.target_deg - theta) * vg > 0 &&
+                               std::abs(w.target_deg - theta) > kSlack_deg;
+    if (toward_target) continue;
+    const double a = ax.max_accel_dps2;
+    const double reach = theta + vg * react_s + std::copysign(vg * vg / (2 * a), vg);
+    const bool past_max = vg > 0 && reach > ax.max_deg + kSlack_deg;
+    const bool past_min = vg < 0 && reach < ax.min_deg - kSlack_deg;
+    if (!past_max && !past_min) continue;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "axis %s: stopped before its soft limit: at %.2f° turning at %+.1f°/s it would "
+                  "come to rest at %.2f° (%.2f s to react, braking at max_accel_dps2 %g), beyond "
+                  "%s %g°",
+                  ax.name.c_str(), theta, vg, reach, react_s, a, past_max ? "max_deg" : "min_deg",
+                  past_max ? ax.max_deg : ax.min_deg);
+    stop_table(buf);
+    watch_all(Motion::braking);
+    return Halt{SessionState::failed, buf};
+  }
+  return std::nullopt;
+}
+
 SessionRunner::MaybeHalt SessionRunner::poll(drivers::TableState& state) {
   if (auto h = check_flags()) return h;
+  int64_t t_read = 0;
   for (;;) {
-    const int64_t now = monotonic_now_ns();
-    auto hb = table_.service_heartbeat(now);
-    auto read = hb ? table_.read_state() : Result<drivers::TableState>(hb.error());
+    auto read = table_.read_state();
+    t_read = monotonic_now_ns();
     if (read) {
       consecutive_read_errors_ = 0;
       state = *read;
@@ -210,18 +295,25 @@ SessionRunner::MaybeHalt SessionRunner::poll(drivers::TableState& state) {
   table_snapshot_.state = state;
   table_snapshot_.modbus_errors = table_.error_count();
   publish_table_(table_snapshot_);
-  for (size_t i = 0; i < state.axes.size(); ++i) {
-    if (state.axes[i].fault)
-      return Halt{SessionState::failed, "axis " + config_.table.axes[i].name + ": fault bit set"};
-    if (!state.axes[i].interlock_ok && prompt_.empty())
-      return Halt{SessionState::failed,
-                  "axis " + config_.table.axes[i].name + ": interlock open, no motion allowed"};
-  }
+  if (auto h = check_axes(state)) return h;
+  if (auto h = guard(state, t_read)) return h;
   const int64_t last = samples_.last_sample_t_ns();
   const double silent_s = static_cast<double>(monotonic_now_ns() - last) * 1e-9;
   if (last == 0 || silent_s > options_.imu_stall_s)
     return Halt{SessionState::failed,
                 "IMU stalled: no sample for " + std::to_string(static_cast<int>(silent_s)) + " s"};
+  return std::nullopt;
+}
+
+// The steps still to run, planned from the encoders (a resumed session from where the table
+// stands now, not from where the interrupted run left it).
+SessionRunner::MaybeHalt SessionRunner::plan_travel_from_here() {
+  const int first = static_cast<int>(job_.finished.size());
+  const plans::TravelPlan travel =
+      plan_program_travel(job_.program, config_.table, encoder_deg_, first);
+  if (travel.refusal)
+    return Halt{SessionState::failed,
+                std::string("travel from where the table stands: ") + travel.refusal->error.what()};
   return std::nullopt;
 }
 
@@ -238,9 +330,10 @@ SessionRunner::MaybeHalt SessionRunner::preflight() {
     sleep_poll();
   }
   drivers::TableState state;
+  watch_.assign(config_.table.axes.size(), AxisWatch{});
   if (auto h = poll(state)) return h;
   commanded_deg_ = encoder_deg_;
-  return std::nullopt;
+  return plan_travel_from_here();
 }
 
 // A motion command is a write of the target (or rate) and then of the command word: both
@@ -254,22 +347,35 @@ Result<void> SessionRunner::command_with_retry(const std::function<Result<void>(
   return command();
 }
 
-SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<double>& target_deg) {
+SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<std::optional<double>>& target_deg) {
   publish(SessionState::moving);
   drivers::TableState state;
   if (auto h = poll(state)) return h;  // fault and interlock checked before any command
-  for (size_t i = 0; i < target_deg.size(); ++i) {
+  std::vector<std::optional<double>> to(config_.table.axes.size());
+  for (size_t i = 0; i < to.size() && i < target_deg.size(); ++i) {
+    if (!target_deg[i]) continue;
     const auto& ax = config_.table.axes[i];
-    // Soft limits: validated at POST already; checked again here, right before the command.
-    if (target_deg[i] < ax.min_deg || target_deg[i] > ax.max_deg)
-      return Halt{SessionState::failed, "axis " + ax.name + ": target outside soft limits"};
+    double t = *target_deg[i];
+    // Slip rings: any equivalent will do; the nearest one to where the axis is.
+    if (ax.continuous) t += 360.0 * std::round((encoder_deg_[i] - t) / 360.0);
+    // Soft limits: planned at admission and at the session's start; checked again here,
+    // right before the command.
+    if (!ax.continuous && (t < ax.min_deg - 1e-9 || t > ax.max_deg + 1e-9))
+      return Halt{SessionState::failed, "axis " + ax.name + ": target " + std::to_string(t) +
+                                            "° outside soft limits"};
+    to[i] = t;
   }
+  if (std::none_of(to.begin(), to.end(), [](const auto& t) { return t.has_value(); }))
+    return std::nullopt;
   const int64_t t0 = monotonic_now_ns();
-  for (size_t i = 0; i < target_deg.size(); ++i) {
-    if (auto ok = command_with_retry([&] { return table_.move_to(static_cast<int>(i), target_deg[i]); });
+  for (size_t i = 0; i < to.size(); ++i) {
+    if (!to[i]) continue;
+    if (auto ok = command_with_retry([&] { return table_.move_to(static_cast<int>(i), *to[i]); });
         !ok)
       return Halt{SessionState::failed, "move " + config_.table.axes[i].name + ": " + ok.error().message};
-    commanded_deg_[i] = target_deg[i];
+    commanded_deg_[i] = *to[i];
+    watch_[i].mode = Motion::moving;
+    watch_[i].target_deg = *to[i];
   }
   const int64_t deadline = t0 + static_cast<int64_t>(config_.table.move_timeout_s * 1e9);
   for (;;) {
@@ -280,6 +386,7 @@ SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<double>& targe
     if (monotonic_now_ns() > deadline)
       return Halt{SessionState::failed, "move did not reach its target within move_timeout_s"};
   }
+  watch_all(Motion::still);
   const double move_s = static_cast<double>(monotonic_now_ns() - t0) * 1e-9;
   ++table_snapshot_.moves;
   table_snapshot_.last_move_s = move_s;
@@ -294,6 +401,8 @@ SessionRunner::MaybeHalt SessionRunner::spin(int axis, double rate_dps) {
   const auto& ax = config_.table.axes[axis];
   if (std::abs(rate_dps) > ax.max_rate_dps)
     return Halt{SessionState::failed, "axis " + ax.name + ": rate above max_rate_dps"};
+  watch_[static_cast<size_t>(axis)].mode = Motion::spinning;
+  watch_[static_cast<size_t>(axis)].rate_dps = rate_dps;
   if (auto ok = command_with_retry([&] { return table_.start_rate(axis, rate_dps); }); !ok)
     return Halt{SessionState::failed, "spin " + ax.name + ": " + ok.error().message};
   const int64_t deadline =
@@ -336,7 +445,7 @@ SessionRunner::MaybeHalt SessionRunner::settle(double settle_s, bool encoders_st
   }
 }
 
-SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s,
+SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s, bool stop_at_end,
                                                 std::vector<std::vector<double>>& encoder_reads,
                                                 std::vector<drivers::ImuSample>& samples,
                                                 int64_t& t0, int64_t& t1) {
@@ -358,6 +467,14 @@ SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s,
     std::this_thread::sleep_for(std::chrono::nanoseconds(std::min(poll_ns, end - now)));
   }
   t1 = end;
+  // A spin is stopped at once: every further degree is travel the plan did not allow for.
+  if (stop_at_end) {
+    watch_all(Motion::braking);
+    if (auto ok = table_.stop_all(); !ok) {
+      samples_.take_recording();
+      return Halt{SessionState::failed, "stop after rate step: " + ok.error().message};
+    }
+  }
   // Samples reach the buffer a little after their stamps (a serial line is drained every
   // imu.read_interval_ms, a loaded host adds scheduling delay): wait until one stamped at or
   // after t1 is in, or half a second at most (a stall is then judged by the count below).
@@ -386,6 +503,7 @@ SessionRunner::MaybeHalt SessionRunner::wait_confirm(const std::string& prompt) 
 }
 
 SessionRunner::MaybeHalt SessionRunner::stop_and_wait_still() {
+  watch_all(Motion::braking);
   if (auto ok = table_.stop_all(); !ok)
     return Halt{SessionState::failed, "stop after rate step: " + ok.error().message};
   drivers::TableState state;
@@ -403,6 +521,7 @@ SessionRunner::MaybeHalt SessionRunner::stop_and_wait_still() {
     if (monotonic_now_ns() > deadline)
       return Halt{SessionState::failed, "table did not stop after the rate step"};
   }
+  watch_all(Motion::still);
   commanded_deg_ = encoder_deg_;
   return std::nullopt;
 }
@@ -411,19 +530,14 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
                                                  calibration::Position& p,
                                                  std::vector<drivers::ImuSample>& samples) {
   const size_t n_axes = config_.table.axes.size();
-  std::vector<double> target = commanded_deg_;
-  for (size_t i = 0; i < n_axes && i < step.angles_deg.size(); ++i)
-    if (step.angles_deg[i]) target[i] = *step.angles_deg[i];
+  // Travel planning's absolute targets (plan_travel_from_here filled them for every step left).
+  const std::vector<std::optional<double>>& target = step.target_deg;
 
   std::vector<std::vector<double>> reads;
   int64_t t0 = 0, t1 = 0;
   double duration_s = step.dwell_s;
   if (step.kind == ProgramStep::Kind::prompt_step) {
-    const bool moves = std::any_of(step.angles_deg.begin(), step.angles_deg.end(),
-                                   [](const auto& a) { return a.has_value(); });
-    if (moves) {
-      if (auto h = move_to(target)) return h;
-    }
+    if (auto h = move_to(target)) return h;
     if (auto h = wait_confirm(step.prompt)) return h;
     if (auto h = settle(step.settle_s, true)) return h;
   } else {
@@ -434,7 +548,8 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
     }
     if (auto h = settle(step.settle_s, step.kind == ProgramStep::Kind::static_step)) return h;
   }
-  if (auto h = acquire(duration_s, reads, samples, t0, t1)) return h;
+  if (auto h = acquire(duration_s, step.kind == ProgramStep::Kind::rate_step, reads, samples, t0, t1))
+    return h;
 
   // Encoder angles: the mean of the reads during the dwell; on a rate step the spinning axis
   // takes its first read (the attitude at the step's start, SPEC §3).

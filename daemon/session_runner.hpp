@@ -10,9 +10,21 @@
 // the step and goes out with every later update; a plan's [stop_early] ends the session
 // (`done`, remaining steps skipped, "stopped_early" in result.json and record.json) once its
 // targets are met. At the end: solve the steps taken, judge, write result.json and record.json.
-// Every wait polls the table at poll_interval_ms, services the heartbeat, and checks abort,
-// interrupt (SIGTERM), the fault bits, the interlock, the table link and the IMU stream; any of
-// them stops the table (stop_all) before the session leaves the step.
+// Every wait polls the table at poll_interval_ms and checks abort, interrupt (SIGTERM), the
+// fault bits, the interlock, the table link, the IMU stream and the travel guard; any of
+// them stops the table (stop_all) before the session leaves the step. The heartbeat has its
+// own thread (HeartbeatKeeper); a fault that comes with the heartbeat missing for longer than
+// the drive's watchdog time, or with the drive's watchdog bit, says so.
+//
+// Travel: at the start the steps still to run are planned again (plans/travel_plan.hpp)
+// from the angles the encoders read, and each move goes to the planned absolute angle
+// (continuous axes: the equivalent nearest to where the axis is). The travel guard watches
+// every limited axis that moves or spins: from its encoder's rate it predicts where the axis
+// would stop if commanded now (the reaction time of two polls plus braking at max_accel_dps2)
+// and stops the table before that passes a soft limit; the session then fails naming the
+// axis. A move heading for its (checked) target is left to the drive; one that heads
+// elsewhere or overshoots is judged like a spin. On a rate step the table is commanded to stop
+// as soon as the revolutions are recorded.
 // Updates go out through `publish` (the caller posts them to the io_context).
 
 #include <functional>
@@ -30,6 +42,8 @@
 #include "drivers/table_driver.hpp"
 
 namespace calstand::daemon {
+
+class HeartbeatKeeper;
 
 struct RunnerOptions {
   double imu_stall_s = 2.0;             // no sample for this long → stop, fail
@@ -54,7 +68,8 @@ class SessionRunner {
 
   SessionRunner(const config::StandConfig& config, const calibration::StandChain& chain,
                 drivers::TableDriver& table, SampleBuffer& samples, SessionControl& control,
-                Publish publish, PublishTable publish_table, RunnerOptions options = {});
+                Publish publish, PublishTable publish_table, RunnerOptions options = {},
+                const HeartbeatKeeper* heartbeat = nullptr);
 
   // Runs to a terminal state and returns it. Never throws.
   SessionState run(SessionJob job);
@@ -69,16 +84,21 @@ class SessionRunner {
   MaybeHalt preflight();
   MaybeHalt run_step(int index, const ProgramStep& step, calibration::Position& out,
                      std::vector<drivers::ImuSample>& samples);
-  MaybeHalt move_to(const std::vector<double>& target_deg);
+  MaybeHalt move_to(const std::vector<std::optional<double>>& target_deg);
   MaybeHalt spin(int axis, double rate_dps);
   MaybeHalt settle(double settle_s, bool encoders_still);
-  MaybeHalt acquire(double duration_s, std::vector<std::vector<double>>& encoder_reads,
+  MaybeHalt acquire(double duration_s, bool stop_at_end,
+                    std::vector<std::vector<double>>& encoder_reads,
                     std::vector<drivers::ImuSample>& samples, int64_t& t0, int64_t& t1);
   MaybeHalt wait_confirm(const std::string& prompt);
   MaybeHalt stop_and_wait_still();
   // One poll: heartbeat, read, safety checks. `state` is filled on success.
   MaybeHalt poll(drivers::TableState& state);
   MaybeHalt check_flags();
+  MaybeHalt check_axes(const drivers::TableState& state);
+  MaybeHalt guard(const drivers::TableState& state, int64_t t_ns);
+  MaybeHalt plan_travel_from_here();
+  std::string fault_reason(size_t axis, const drivers::AxisState& s) const;
   void sleep_poll();
   Result<void> command_with_retry(const std::function<Result<void>()>& command);
   void stop_table(const std::string& why);
@@ -96,7 +116,20 @@ class SessionRunner {
   PublishTable publish_table_;
   RunnerOptions options_;
 
+  // What the travel guard knows of each axis: what it was told to do, and its last read.
+  enum class Motion { still, moving, spinning, braking };
+  struct AxisWatch {
+    Motion mode = Motion::still;
+    double target_deg = 0.0;  // moving
+    double rate_dps = 0.0;    // spinning
+    double last_deg = 0.0;
+    int64_t last_t_ns = 0;
+  };
+  void watch_all(Motion mode);
+
+  const HeartbeatKeeper* heartbeat_;
   SessionJob job_;
+  std::vector<AxisWatch> watch_;
   std::vector<double> commanded_deg_;  // last commanded angle per axis
   std::vector<double> encoder_deg_;    // last read
   int consecutive_read_errors_ = 0;
@@ -106,8 +139,9 @@ class SessionRunner {
   nlohmann::json live_json_;  // live_->to_json() after the last step added
 };
 
-// Seconds the rest of the program (from step `next`) should take on this stand, moving at
-// each axis's max_rate_dps from `from_deg`; prompt steps count only their settle and dwell.
+// Seconds the rest of the program (from step `next`) should take on this stand, moving to the
+// planned targets at each axis's max_rate_dps and max_accel_dps2 from `from_deg`, spins with
+// their spin-up and braking; prompt steps count only their move, settle and dwell.
 double estimate_remaining_s(const StepProgram& program, int next,
                             const std::vector<double>& from_deg, const config::TableConfig& table);
 

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <cstdio>
 #include <ctime>
 #include <random>
@@ -35,10 +36,11 @@ StanddBackend::StanddBackend(boost::asio::io_context& io, const config::StandCon
       config_sha256_(std::move(config_sha256)) {}
 
 void StanddBackend::attach(TableWorker* worker, const drivers::ImuSource* imu,
-                           const SampleBuffer* samples) {
+                           const SampleBuffer* samples, const ImuSupervisor* imu_link) {
   worker_ = worker;
   imu_ = imu;
   samples_ = samples;
+  imu_link_ = imu_link;
 }
 
 Result<void> StanddBackend::save(const View& v) {
@@ -155,30 +157,93 @@ void StanddBackend::on_update(const SessionUpdate& u) {
   }
 }
 
+bool StanddBackend::imu_streaming() const {
+  if (!samples_ || samples_->last_sample_t_ns() == 0) return false;
+  const double age_s = static_cast<double>(monotonic_now_ns() - samples_->last_sample_t_ns()) * 1e-9;
+  return age_s < imu_stall_s_;
+}
+
+std::optional<std::string> StanddBackend::held_fault() const {
+  for (size_t i = 0; i < table_.state.axes.size() && i < config_.table.axes.size(); ++i) {
+    const auto& a = table_.state.axes[i];
+    if (!a.fault) continue;
+    const auto& ax = config_.table.axes[i];
+    return "axis " + ax.name + " holds a latched fault" +
+           (a.watchdog ? " (the drive's communication watchdog tripped)" : "") +
+           (ax.command.reset ? ": POST /v1/stand/reset (standctl reset) clears it"
+                             : ": it has no command.reset value, clear it at the drive");
+  }
+  return std::nullopt;
+}
+
+// What keeps the stand from being ready, one sentence each; empty: ready.
+std::vector<std::string> StanddBackend::stand_problems() const {
+  std::vector<std::string> out;
+  if (!table_.connected)
+    out.push_back("table: link down" + (table_.error.empty() ? "" : ": " + table_.error));
+  bool waiting = false;  // an operator at a prompt may have the door open
+  for (const auto& [id, v] : sessions_) waiting = waiting || v.row.state == SessionState::waiting;
+  for (size_t i = 0; i < table_.state.axes.size() && i < config_.table.axes.size(); ++i) {
+    const auto& a = table_.state.axes[i];
+    const std::string& name = config_.table.axes[i].name;
+    if (a.fault)
+      out.push_back("axis " + name + ": fault latched" +
+                    (a.watchdog ? " (the drive's communication watchdog)" : ""));
+    if (!a.interlock_ok && !waiting) out.push_back("axis " + name + ": interlock open");
+  }
+  if (!imu_streaming()) {
+    std::string why = "IMU: not streaming";
+    if (imu_link_ && imu_link_->state() == ImuSupervisor::State::reopening) why += ", reopening";
+    if (samples_ && samples_->last_sample_t_ns() != 0)
+      why += " (no sample for " +
+             std::to_string(static_cast<int>(
+                 static_cast<double>(monotonic_now_ns() - samples_->last_sample_t_ns()) * 1e-9)) +
+             " s)";
+    out.push_back(why);
+  }
+  return out;
+}
+
 ApiReply StanddBackend::health() {
-  const bool imu_ok = samples_ && samples_->last_sample_t_ns() != 0 &&
-                      monotonic_now_ns() - samples_->last_sample_t_ns() < 2'000'000'000;
-  return ApiReply::json(200, {{"status", "ok"},
-                              {"version", software_version()},
-                              {"station", config_.daemon.station},
-                              {"table_connected", table_.connected},
-                              {"imu_streaming", imu_ok},
-                              {"busy", busy()}});
+  const std::vector<std::string> problems = stand_problems();
+  nlohmann::json faults = nlohmann::json::array();
+  bool interlock_ok = true;
+  for (size_t i = 0; i < table_.state.axes.size() && i < config_.table.axes.size(); ++i) {
+    const auto& a = table_.state.axes[i];
+    if (a.fault) faults.push_back({{"axis", config_.table.axes[i].name}, {"watchdog", a.watchdog}});
+    interlock_ok = interlock_ok && a.interlock_ok;
+  }
+  const bool ready = problems.empty();
+  return ApiReply::json(ready ? 200 : 503, {{"status", ready ? "ok" : "degraded"},
+                                            {"ready", ready},
+                                            {"problems", problems},
+                                            {"version", software_version()},
+                                            {"station", config_.daemon.station},
+                                            {"table_connected", table_.connected},
+                                            {"faults", faults},
+                                            {"interlock_ok", interlock_ok},
+                                            {"imu_streaming", imu_streaming()},
+                                            {"busy", busy()}});
 }
 
 ApiReply StanddBackend::stand() {
   nlohmann::json axes = nlohmann::json::object();
   for (size_t i = 0; i < config_.table.axes.size(); ++i) {
-    nlohmann::json a = {{"min_deg", config_.table.axes[i].min_deg},
-                        {"max_deg", config_.table.axes[i].max_deg}};
+    const config::TableAxis& ax = config_.table.axes[i];
+    nlohmann::json a = {{"continuous", ax.continuous}, {"max_accel_dps2", ax.max_accel_dps2}};
+    if (!ax.continuous) {
+      a["min_deg"] = ax.min_deg;
+      a["max_deg"] = ax.max_deg;
+    }
     if (i < table_.state.axes.size()) {
       const auto& s = table_.state.axes[i];
       a["encoder_deg"] = s.encoder_deg;
       a["in_position"] = s.in_position;
       a["fault"] = s.fault;
+      a["watchdog"] = s.watchdog;
       a["interlock_ok"] = s.interlock_ok;
     }
-    axes[config_.table.axes[i].name] = a;
+    axes[ax.name] = a;
   }
   nlohmann::json imu = nlohmann::json::object();
   if (imu_) {
@@ -186,6 +251,7 @@ ApiReply StanddBackend::stand() {
     imu = {{"source", imu_->describe()}, {"rate_hz", st.rate_hz}, {"frames", st.frames},
            {"samples", st.samples},      {"errors", st.errors},   {"lost", st.lost}};
   }
+  if (imu_link_) imu["link"] = imu_link_->to_json();
   if (samples_) {
     const int64_t last = samples_->last_sample_t_ns();
     imu["last_sample_age_s"] =
@@ -199,6 +265,14 @@ ApiReply StanddBackend::stand() {
                                 {"modbus_errors", table_.modbus_errors},
                                 {"axes", axes}}},
                               {"imu", imu}});
+}
+
+// Travel is planned from where the table was last read (0° where it never was).
+TravelStart StanddBackend::travel_start(int first_step) const {
+  TravelStart t;
+  t.first_step = first_step;
+  for (const auto& a : table_.state.axes) t.table_deg.push_back(a.encoder_deg);
+  return t;
 }
 
 ApiReply StanddBackend::start(View& v, SessionJob job) {
@@ -218,7 +292,8 @@ ApiReply StanddBackend::create_session(const nlohmann::json& body) {
     if (k != "plan" && k != "dut" && k != "label")
       return ApiReply::error(400, k + ": unknown key");
   if (busy()) return ApiReply::error(409, "a session is already running");
-  Admission a = admit_plan(body["plan"], config_, chain_);
+  if (auto fault = held_fault()) return ApiReply::error(409, *fault);
+  Admission a = admit_plan(body["plan"], config_, chain_, travel_start(0));
   if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
 
   View v;
@@ -280,13 +355,15 @@ ApiReply StanddBackend::session_action(const std::string& id, std::string_view a
       return ApiReply::error(409, "only an interrupted session can be resumed; " + id + " is " +
                                       std::string(to_string(v.row.state)));
     if (busy()) return ApiReply::error(409, "a session is already running");
+    if (auto fault = held_fault()) return ApiReply::error(409, *fault);
     SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, id));
     auto text = dir.read("plan.toml");
     if (!text) return ApiReply::error(500, text.error().message);
-    Admission a = admit_plan_text(*text, dir.path() + "/plan.toml", config_, chain_);
-    if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
     auto positions = dir.read_positions();
     if (!positions) return ApiReply::error(500, positions.error().message);
+    Admission a = admit_plan_text(*text, dir.path() + "/plan.toml", config_, chain_,
+                                  travel_start(static_cast<int>(positions->size())));
+    if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
     v.row.state = SessionState::queued;
     v.row.step = static_cast<int>(positions->size());
     v.row.error.clear();
@@ -389,6 +466,73 @@ ApiReply StanddBackend::metrics() {
                                     "standd_last_move_seconds "
     << table_.last_move_s << "\n";
   return {200, "text/plain; version=0.0.4", m.str()};
+}
+
+namespace {
+
+// The reply to POST /v1/stand/reset: what cleared and what did not (docs/api.md).
+ApiReply reset_reply(const ResetReport& r) {
+  if (!r.error.empty())
+    return ApiReply::error(r.error.rfind("table link down", 0) == 0 ? 503 : 409, r.error);
+  nlohmann::json cleared = nlohmann::json::array(), still = nlohmann::json::array();
+  nlohmann::json axes = nlohmann::json::object();
+  for (const AxisReset& a : r.axes) {
+    axes[a.axis] = {{"fault_before", a.fault_before}, {"watchdog_before", a.watchdog_before},
+                    {"reset_written", a.reset_written}, {"fault_after", a.fault_after}};
+    if (!a.error.empty()) axes[a.axis]["error"] = a.error;
+    if (a.fault_before && !a.fault_after) cleared.push_back(a.axis);
+    if (a.fault_after)
+      still.push_back({{"axis", a.axis},
+                       {"reason", a.error.empty() ? "the fault came back or did not clear within 2 s"
+                                                  : a.error}});
+  }
+  return ApiReply::json(still.empty() ? 200 : 409,
+                        {{"cleared", cleared}, {"still_faulted", still}, {"axes", axes}});
+}
+
+std::string names_of(const nlohmann::json& list) {
+  std::string out;
+  for (const auto& e : list)
+    out += (out.empty() ? "" : ", ") + (e.is_string() ? e.get<std::string>() : e.value("axis", "?"));
+  return out.empty() ? "none" : out;
+}
+
+}  // namespace
+
+void StanddBackend::stand_reset(const std::string& who, ReplyHandler done) {
+  const std::string by = who.empty() ? "a client" : who;
+  if (busy() || !worker_) {
+    spdlog::warn("audit: stand reset by {} refused: a session is running", by);
+    return done(ApiReply::error(409, "a session is running: a reset is for an idle stand"));
+  }
+  // One answer, whichever comes first: the table thread's report or the deadline.
+  auto reply = std::make_shared<ReplyHandler>(std::move(done));
+  auto timer = std::make_shared<boost::asio::steady_timer>(io_, std::chrono::seconds(10));
+  auto answer = [reply, timer, by](ApiReply r) {
+    if (!*reply) return;
+    timer->cancel();
+    const auto doc = nlohmann::json::parse(r.body, nullptr, false);
+    if (r.status == 200 || doc.contains("cleared"))
+      spdlog::warn("audit: stand reset by {}: cleared {}; still faulted {}", by,
+                   names_of(doc.value("cleared", nlohmann::json::array())),
+                   names_of(doc.value("still_faulted", nlohmann::json::array())));
+    else
+      spdlog::warn("audit: stand reset by {} failed: {}", by, doc.value("error", r.body));
+    auto handler = std::move(*reply);
+    *reply = nullptr;
+    handler(std::move(r));
+  };
+  timer->async_wait([answer](const boost::system::error_code& ec) {
+    if (!ec) answer(ApiReply::error(504, "the table thread did not answer within 10 s"));
+  });
+  std::weak_ptr<bool> alive = alive_;
+  spdlog::warn("audit: stand reset requested by {}", by);
+  const bool queued = worker_->submit_reset([&io = io_, alive, answer](const ResetReport& r) {
+    boost::asio::post(io, [alive, answer, r] {
+      if (!alive.expired()) answer(reset_reply(r));
+    });
+  });
+  if (!queued) answer(ApiReply::error(409, "the table is busy (a session or another reset)"));
 }
 
 std::shared_ptr<void> StanddBackend::subscribe_events(const std::string& id, EventSink sink,

@@ -11,17 +11,28 @@
 // At startup recover() turns every session the index shows non-terminal into `interrupted`
 // (or into its recorded outcome when record.json made it to disk), with `step` re-read from
 // positions.csv.
+//
+// The stand's condition (from the last table snapshot and the IMU stream) decides: while an
+// axis holds a latched fault, POST /v1/sessions and …/resume answer 409 naming the axis and
+// the fault; /v1/health answers 200 "ok" only when the stand is ready (table link up, no
+// fault, interlocks closed, IMU streaming), else 503 "degraded" with the problems;
+// POST /v1/stand/reset has the table thread write command.reset to every faulted axis (never
+// automatic) and answers what cleared, with an audit line in the log. docs/api.md.
 
 #include <boost/asio/io_context.hpp>
 #include <functional>
 #include <list>
 #include <map>
 #include <memory>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
 #include "daemon/api_backend.hpp"
+#include "daemon/imu_supervisor.hpp"
+#include "daemon/plan_admission.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
 #include "daemon/session_store.hpp"
@@ -36,9 +47,12 @@ class StanddBackend final : public ApiBackend {
                 const calibration::StandChain& chain, SessionStore& store,
                 std::string config_sha256);
 
-  // Wiring, before the first request.
-  void attach(TableWorker* worker, const drivers::ImuSource* imu, const SampleBuffer* samples);
+  // Wiring, before the first request. `imu_link` (optional) reports the IMU's reopening.
+  void attach(TableWorker* worker, const drivers::ImuSource* imu, const SampleBuffer* samples,
+              const ImuSupervisor* imu_link = nullptr);
   void recover();
+  // The IMU counts as streaming while its last sample is younger than this (RunnerOptions).
+  void set_imu_stall_s(double s) { imu_stall_s_ = s; }
 
   // Posted from the table thread.
   void on_update(const SessionUpdate& u);
@@ -59,6 +73,7 @@ class StanddBackend final : public ApiBackend {
   ApiReply positions_csv(const std::string& id) override;
   ApiReply samples_npy(const std::string& id, int index) override;
   ApiReply metrics() override;
+  void stand_reset(const std::string& who, ReplyHandler done) override;
   std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
                                          ApiReply& error) override;
 
@@ -77,6 +92,11 @@ class StanddBackend final : public ApiBackend {
   };
   nlohmann::json view_json(const View& v) const;
   ApiReply start(View& v, SessionJob job);
+  // The first latched fault, as a 409 message; nullopt when no axis holds one.
+  std::optional<std::string> held_fault() const;
+  std::vector<std::string> stand_problems() const;
+  bool imu_streaming() const;
+  TravelStart travel_start(int first_step) const;
   void emit(const std::string& id, const std::string& event, const nlohmann::json& data);
   Result<void> save(const View& v);
 
@@ -88,6 +108,8 @@ class StanddBackend final : public ApiBackend {
   TableWorker* worker_ = nullptr;
   const drivers::ImuSource* imu_ = nullptr;
   const SampleBuffer* samples_ = nullptr;
+  const ImuSupervisor* imu_link_ = nullptr;
+  double imu_stall_s_ = 2.0;
   std::map<std::string, View> sessions_;
   std::list<std::shared_ptr<Subscriber>> subscribers_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);

@@ -4,6 +4,9 @@
 // session is created, so the table thread never looks a name up and never meets an unknown
 // axis. A static step's axis without an angle stays where the previous step left it.
 // Limits are kept as in the plan: triad → parameter group → absolute limit (SI).
+// Travel (plans/travel_plan.hpp) fills target_deg: the absolute angle, in the table's
+// continuous frame, each axis moves to before the step (k·360° equivalents chosen so that the
+// plan stays within the soft limits), and the envelope the step may sweep.
 
 #include <Eigen/Core>
 #include <map>
@@ -25,10 +28,16 @@ struct ProgramStep {
   double dwell_s = 10.0;                          // static and prompt steps
   Eigen::Vector3d mount_ek_deg = Eigen::Vector3d::Zero();  // IMU mount in force (prompts may change it)
   bool allan_record = false;  // record = "allan": samples kept, left out of solve and live estimate
+  int line = 0;               // where the step starts in plan.toml, for messages
+  // Travel planning's choice: per axis the move before the step (nullopt: the axis stays),
+  // and the lowest/highest angle the step may take it to.
+  std::vector<std::optional<double>> target_deg;
+  std::vector<double> low_deg, high_deg;
 };
 
 struct StepProgram {
   std::string name;
+  std::string source_name;  // plan.toml's path, for located messages
   std::vector<ProgramStep> steps;
   // "accelerometer" | "gyroscope" → "bias" | "scale_error" | "nonorthogonality" → limit.
   std::map<std::string, std::map<std::string, double>> limits;

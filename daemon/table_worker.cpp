@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <thread>
 
 #include "daemon/clock.hpp"
 
@@ -22,22 +23,85 @@ TableWorker::TableWorker(const config::StandConfig& config, const calibration::S
       samples_(samples),
       on_update_(std::move(on_update)),
       on_table_(std::move(on_table)),
-      options_(options) {}
+      options_(options),
+      heartbeat_(config.table, *driver_) {}
 
 TableWorker::~TableWorker() {
   request_shutdown();
   join();
 }
 
-void TableWorker::start() { thread_ = std::thread([this] { loop(); }); }
+void TableWorker::start() {
+  heartbeat_.start();
+  thread_ = std::thread([this] { loop(); });
+}
 
 bool TableWorker::submit(SessionJob job, std::shared_ptr<SessionControl> control) {
   std::lock_guard lock(mutex_);
-  if (busy_ || pending_ || stop_) return false;
+  if (busy_ || pending_ || pending_reset_ || stop_) return false;
   pending_ = std::move(job);
   pending_control_ = std::move(control);
   cv_.notify_all();
   return true;
+}
+
+bool TableWorker::submit_reset(OnReset done) {
+  std::lock_guard lock(mutex_);
+  if (busy_ || pending_ || pending_reset_ || stop_) return false;
+  pending_reset_ = std::move(done);
+  cv_.notify_all();
+  return true;
+}
+
+// A deliberate act (never automatic): command.reset to every faulted axis, then read until
+// the faults clear or 2 s pass.
+ResetReport TableWorker::run_reset() {
+  ResetReport report;
+  if (!driver_->connected()) {
+    if (auto ok = driver_->connect(); !ok) {
+      report.error = "table link down: " + ok.error().message;
+      return report;
+    }
+  }
+  auto before = driver_->read_state();
+  if (!before) {
+    report.error = "table: " + before.error().message;
+    return report;
+  }
+  for (size_t i = 0; i < config_.table.axes.size() && i < before->axes.size(); ++i) {
+    AxisReset r;
+    r.axis = config_.table.axes[i].name;
+    r.fault_before = r.fault_after = before->axes[i].fault;
+    r.watchdog_before = before->axes[i].watchdog;
+    if (r.fault_before) {
+      if (!config_.table.axes[i].command.reset) {
+        r.error = "no command.reset value configured: clear it at the drive";
+      } else if (auto ok = driver_->reset_axis(static_cast<int>(i)); !ok) {
+        r.error = ok.error().message;
+      } else {
+        r.reset_written = true;
+      }
+    }
+    report.axes.push_back(r);
+  }
+  const int64_t deadline = monotonic_now_ns() + 2'000'000'000;
+  for (;;) {
+    auto after = driver_->read_state();
+    bool pending = false;
+    if (after) {
+      snapshot_.state = *after;
+      snapshot_.connected = true;
+      for (size_t i = 0; i < report.axes.size() && i < after->axes.size(); ++i) {
+        report.axes[i].fault_after = after->axes[i].fault;
+        pending = pending || (report.axes[i].reset_written && after->axes[i].fault);
+      }
+    }
+    if (!pending || monotonic_now_ns() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::max(10, config_.table.poll_interval_ms)));
+  }
+  snapshot_.modbus_errors = driver_->error_count();
+  on_table_(snapshot_);
+  return report;
 }
 
 void TableWorker::request_shutdown() {
@@ -68,8 +132,6 @@ void TableWorker::idle_tick(int64_t now) {
     spdlog::info("table {}: connected", driver_->describe());
     read_errors_ = 0;
   }
-  if (auto hb = driver_->service_heartbeat(now); !hb)
-    spdlog::warn("table heartbeat: {}", hb.error().message);
   if (now - last_read_ns_ < kIdleReadPeriod_ns) return;
   last_read_ns_ = now;
   auto state = driver_->read_state();
@@ -92,18 +154,32 @@ void TableWorker::loop() {
   while (!stop_) {
     std::optional<SessionJob> job;
     std::shared_ptr<SessionControl> control;
+    OnReset reset;
     {
       std::unique_lock lock(mutex_);
       cv_.wait_for(lock, std::chrono::milliseconds(std::max(10, config_.table.poll_interval_ms)),
-                   [this] { return stop_ || pending_.has_value(); });
+                   [this] { return stop_ || pending_.has_value() || pending_reset_; });
       if (stop_) break;
-      if (pending_) {
+      if (pending_reset_ && !pending_) {
+        reset = std::move(pending_reset_);
+        pending_reset_ = nullptr;
+        busy_ = true;
+      } else if (pending_) {
         job = std::move(pending_);
         pending_.reset();
         control = std::move(pending_control_);
         running_control_ = control;
         busy_ = true;
       }
+    }
+    if (reset) {
+      const ResetReport report = run_reset();
+      {
+        std::lock_guard lock(mutex_);
+        busy_ = false;
+      }
+      reset(report);
+      continue;
     }
     if (job) {
       SessionRunner session(
@@ -112,7 +188,7 @@ void TableWorker::loop() {
             snapshot_ = s;
             on_table_(s);
           },
-          options_);
+          options_, &heartbeat_);
       session.run(std::move(*job));
       std::lock_guard lock(mutex_);
       running_control_.reset();
@@ -123,11 +199,15 @@ void TableWorker::loop() {
   }
   // A pending job never started: report it interrupted so the index stays truthful.
   std::optional<SessionJob> left;
+  OnReset left_reset;
   {
     std::lock_guard lock(mutex_);
     left = std::move(pending_);
     pending_.reset();
+    left_reset = std::move(pending_reset_);
+    pending_reset_ = nullptr;
   }
+  if (left_reset) left_reset(ResetReport{"standd is stopping", {}});
   if (left) {
     SessionUpdate u;
     u.id = left->id;
@@ -137,6 +217,7 @@ void TableWorker::loop() {
     u.error = "standd stopped before the session started";
     on_update_(u);
   }
+  heartbeat_.stop();  // before the last commands: it would reconnect a link closed below
   if (driver_->connected()) {
     if (auto ok = driver_->stop_all(); !ok)
       spdlog::error("table stop at shutdown: {}", ok.error().message);

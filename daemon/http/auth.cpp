@@ -34,7 +34,8 @@ std::optional<std::string_view> bearer_token(std::string_view value) {
 
 bool BearerAuth::allows(std::string_view path, std::string_view authorization) const {
   if (!token_) return true;
-  if (path == "/v1/health") return true;  // liveness probes carry no secret (SPEC §7)
+  // Health and liveness probes carry no secret (SPEC §7).
+  if (path == "/v1/health" || path == "/v1/health/live") return true;
   const auto presented = bearer_token(authorization);
   return presented && constant_time_equal(*presented, *token_);
 }

@@ -149,12 +149,19 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     // keeps any other exception (a bad_alloc, a bug) from unwinding out of io_context::run.
     RouteResult r;
     try {
-      r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body()});
+      r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body(), peer_});
     } catch (const std::exception& e) {
       spdlog::error("http: {} {} {}: {}", peer_, method_, target_, e.what());
-      r = RouteResult{daemon::ApiReply::error(500, "internal error"), {}, std::nullopt};
+      r = RouteResult{daemon::ApiReply::error(500, "internal error"), {}, std::nullopt, {}};
     }
     if (r.events_for) return start_events(*r.events_for);
+    if (r.deferred) {
+      // The reply comes later (the backend answers within its own deadline); the handler
+      // keeps the connection alive until then. No read is pending meanwhile.
+      return r.deferred([self = this->shared_from_this()](daemon::ApiReply reply) {
+        if (!self->closed_) self->send(std::move(reply), {});
+      });
+    }
     send(std::move(r.reply), std::move(r.headers));
   }
 

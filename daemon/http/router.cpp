@@ -36,7 +36,7 @@ std::vector<std::string_view> split_path(std::string_view path) {
   return parts;
 }
 
-RouteResult reply(ApiReply r) { return RouteResult{std::move(r), {}, std::nullopt}; }
+RouteResult reply(ApiReply r) { return RouteResult{std::move(r), {}, std::nullopt, {}}; }
 
 RouteResult not_found(std::string_view path) {
   return reply(ApiReply::error(404, "no route " + printable(path)));
@@ -84,9 +84,28 @@ RouteResult Router::route(const RouteRequest& request) {
     if (!get) return method_not_allowed(m, path, "GET");
     return reply(guarded("health", [&] { return backend_.health(); }));
   }
+  // Liveness: the event loop answers. Readiness (is the stand fit to run) is /v1/health.
+  if (parts.size() == 3 && parts[1] == "health" && parts[2] == "live") {
+    if (!get) return method_not_allowed(m, path, "GET");
+    return reply(ApiReply::json(200, {{"status", "alive"}}));
+  }
   if (parts.size() == 2 && parts[1] == "stand") {
     if (!get) return method_not_allowed(m, path, "GET");
     return reply(guarded("stand", [&] { return backend_.stand(); }));
+  }
+  if (parts.size() == 3 && parts[1] == "stand" && parts[2] == "reset") {
+    if (!post) return method_not_allowed(m, path, "POST");
+    RouteResult r;
+    auto& backend = backend_;
+    r.deferred = [&backend, who = std::string(request.peer)](daemon::ApiBackend::ReplyHandler done) {
+      try {
+        backend.stand_reset(who, std::move(done));
+      } catch (const std::exception& e) {
+        spdlog::error("http: backend stand_reset threw: {}", e.what());
+        done(ApiReply::error(500, std::string("internal error in stand_reset: ") + e.what()));
+      }
+    };
+    return r;
   }
   if (parts[1] != "sessions") return not_found(path);
 

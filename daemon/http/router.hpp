@@ -5,6 +5,7 @@
 // a malformed body 400 located by byte or field; the backend is not called in those cases.
 // A backend that throws gets 500 (logged); the daemon carries on.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,6 +20,7 @@ struct RouteRequest {
   std::string_view method;  // as sent, e.g. "GET"
   std::string_view target;  // origin form, "/v1/sessions?x=1"; the query is ignored
   std::string_view body;
+  std::string_view peer = {};  // who is asking ("unix:pid=…,uid=…"), for audit lines
 };
 
 struct RouteResult {
@@ -27,6 +29,10 @@ struct RouteResult {
   // Set for GET /v1/sessions/{id}/events: the connection opens an event stream for this id
   // (through Router::subscribe) instead of sending `reply`.
   std::optional<std::string> events_for;
+  // Set for a route whose answer comes later (POST /v1/stand/reset: the table thread does
+  // the work): the connection calls it with a handler that sends the reply, instead of
+  // sending `reply`. The handler may be called once, on the io_context thread.
+  std::function<void(daemon::ApiBackend::ReplyHandler)> deferred;
 };
 
 // A session id as it may appear in a path: 1..128 of [A-Za-z0-9._-], not "." or "..".

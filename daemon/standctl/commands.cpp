@@ -88,8 +88,11 @@ std::string cell(const json& j, const char* key) {
 
 int cmd_status(Ctx& c) {
   int code = 0;
-  const auto health = call(c, "GET", "/v1/health", code);
-  if (!health) return code;
+  // 503 from /v1/health is an answer: the stand is degraded, and status says why.
+  auto health = c.client->request("GET", "/v1/health");
+  if (!health) return fail(c, health.error().message);
+  if (health->status >= 400 && health->status != 503)
+    return fail(c, "GET /v1/health: " + error_text(*health));
   const auto stand = call(c, "GET", "/v1/stand", code);
   if (!stand) return code;
   const json h = parse_body(*health);
@@ -99,7 +102,9 @@ int cmd_status(Ctx& c) {
     return 0;
   }
   c.out << "standd " << cell(h, "version") << " at " << c.client->address() << ", station " << cell(h, "station")
-        << ", " << (h.value("busy", false) ? "busy" : "idle") << "\n";
+        << ", " << (h.value("busy", false) ? "busy" : "idle") << ", " << cell(h, "status") << "\n";
+  for (const auto& p : h.value("problems", json::array()))
+    if (p.is_string()) c.out << "  problem: " << p.get<std::string>() << "\n";
   const json table = s.value("table", json::object());
   c.out << "table: " << (table.value("connected", false) ? "connected" : "not connected");
   if (const auto e = cell(table, "error"); e != "-") c.out << " (" << e << ")";
@@ -290,6 +295,23 @@ int cmd_action(Ctx& c, const std::string& action) {
   return 0;
 }
 
+// POST /v1/stand/reset: 200 every fault cleared, 409 some remain (listed), 503 no table.
+int cmd_reset(Ctx& c) {
+  auto r = c.client->request("POST", "/v1/stand/reset");
+  if (!r) return fail(c, r.error().message);
+  const json j = parse_body(*r);
+  if (c.o.json) c.out << j.dump(2) << "\n";
+  if (!j.is_object() || !j.contains("cleared")) return fail(c, "POST /v1/stand/reset: " + error_text(*r));
+  if (!c.o.json) {
+    std::string cleared;
+    for (const auto& a : j["cleared"]) cleared += (cleared.empty() ? "" : ", ") + a.get<std::string>();
+    c.out << "reset: cleared " << (cleared.empty() ? "nothing (no axis held a fault)" : cleared) << "\n";
+    for (const auto& a : j.value("still_faulted", json::array()))
+      c.out << "still faulted: " << cell(a, "axis") << ": " << cell(a, "reason") << "\n";
+  }
+  return r->status == 200 ? 0 : 1;
+}
+
 bool write_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   f << text;
@@ -463,6 +485,7 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   result->add_option("--junit", o.junit, "also write a JUnit XML report, one test case a parameter");
   for (auto* sub : {show, abort, resume, confirm, result}) sub->add_option("ID", o.id, "session id")->required();
   auto* ports = app.add_subcommand("ports", "serial ports of this machine (USB VID:PID, serial number)");
+  auto* reset = app.add_subcommand("reset", "clear the drives' latched faults (command.reset, audit-logged)");
 
   try {
     app.parse(argc, argv);
@@ -501,6 +524,7 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   if (resume->parsed()) return cmd_action(c, "resume");
   if (confirm->parsed()) return cmd_action(c, "confirm");
   if (result->parsed()) return cmd_result(c);
+  if (reset->parsed()) return cmd_reset(c);
   return 2;
 }
 

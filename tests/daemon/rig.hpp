@@ -36,8 +36,19 @@ inline config::StandConfig test_config(const std::string& state_dir) {
   cfg.daemon.plans_dirs = {state_dir + "/plans"};
   cfg.table.poll_interval_ms = 10;
   cfg.table.move_timeout_s = 10.0;
-  for (auto& a : cfg.table.axes) a.max_rate_dps = 720.0;  // fast fake: tests stay short
+  for (auto& a : cfg.table.axes) {
+    a.max_rate_dps = 720.0;     // fast fake: tests stay short
+    a.max_accel_dps2 = 3600.0;  // 600 °/s in 0.17 s
+  }
   return cfg;
+}
+
+// The reference stand with a cable wrap on the outer axis (±limit_deg instead of slip rings).
+inline void limit_outer(config::StandConfig& cfg, double limit_deg) {
+  auto& outer = cfg.table.axes[0];
+  outer.continuous = false;
+  outer.min_deg = -limit_deg;
+  outer.max_deg = limit_deg;
 }
 
 // Truth of the tests: symmetric M (so the polar factor P is I + M and the scalar method's
@@ -56,10 +67,12 @@ inline drivers::FakeStandTruth default_truth() {
 
 class Rig {
  public:
+  using Adjust = std::function<void(config::StandConfig&)>;
   explicit Rig(drivers::FakeTableFaults faults = {}, drivers::FakeImuOptions imu_options = {},
-               drivers::FakeStandTruth truth = default_truth(), std::string state_dir = {})
+               drivers::FakeStandTruth truth = default_truth(), std::string state_dir = {},
+               const Adjust& adjust = {})
       : state_dir_(state_dir.empty() ? make_temp_dir() : std::move(state_dir)),
-        cfg_(test_config(state_dir_)),
+        cfg_(adjusted(test_config(state_dir_), adjust)),
         chain_(config::make_stand_chain(cfg_)),
         stand_(std::make_shared<drivers::FakeStand>(cfg_, truth)),
         imu_(stand_, imu_options) {
@@ -93,6 +106,11 @@ class Rig {
     table_stops_at_shutdown_ = table_->stops();  // the worker owns the driver: gone below
     worker_.reset();
     table_ = nullptr;
+  }
+
+  static config::StandConfig adjusted(config::StandConfig cfg, const Adjust& adjust) {
+    if (adjust) adjust(cfg);
+    return cfg;
   }
 
   static std::string make_temp_dir() {

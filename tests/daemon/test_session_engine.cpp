@@ -89,9 +89,19 @@ TEST(SessionEngine, StaticPlanRunsToDoneAndWritesEveryFile) {
     EXPECT_NEAR(static_cast<double>(npy.rows()), 60.0, 2.0);
   }
   // Encoder angles are the table's; the fake has no angle error, so they equal the commands
-  // to the fake's integration step.
-  EXPECT_NEAR(positions[4].enc_deg.at("outer"), 90.0, 1e-6);
-  EXPECT_NEAR(positions[4].enc_deg.at("inner"), 150.0, 1e-6);
+  // to the fake's integration step. The axes have slip rings: each target is the equivalent
+  // nearest to where the axis stood (k·360° away from the plan's angle), and the inner
+  // axis's single-turn encoder is unwrapped into that continuous angle.
+  EXPECT_NEAR(std::remainder(positions[4].enc_deg.at("outer") - 90.0, 360.0), 0.0, 1e-6);
+  EXPECT_NEAR(std::remainder(positions[4].enc_deg.at("inner") - 150.0, 360.0), 0.0, 1e-6);
+  EXPECT_NEAR(positions[4].enc_deg.at("inner"), positions[4].cmd_deg.at("inner"), 1e-6);
+  double inner_travel = 0.0;  // least motion: no step moves the inner axis more than 180°
+  for (size_t i = 1; i < positions.size(); ++i) {
+    const double d = std::abs(positions[i].enc_deg.at("inner") - positions[i - 1].enc_deg.at("inner"));
+    EXPECT_LE(d, 180.0 + 1e-6) << i;
+    inner_travel += d;
+  }
+  EXPECT_GT(inner_travel, 0.0);
 
   const auto result = nlohmann::json::parse(read_text(dir + "/result.json"));
   EXPECT_EQ(result["method"], "nonlinear");
@@ -255,9 +265,9 @@ TEST(SessionEngine, AdmissionErrors) {
   Rig rig;
   rig.write_plan("static12", static_plan("static12", 0.3));
   rig.write_plan("six", read_text(std::string(CALSTAND_SOURCE_DIR) + "/plans/six-position.toml"));
-  std::string too_far = static_plan("far", 0.3);
-  too_far += "[[step]]\nangles_deg = {outer = 0.0, inner = 190.0}\n";
-  rig.write_plan("far", too_far);
+  std::string too_fast = static_plan("far", 0.3);
+  too_fast += "[[step]]\nangles_deg = {outer = 0.0}\nrate_dps = {inner = 900.0}\nrevolutions = 1\n";
+  rig.write_plan("far", too_fast);
 
   auto status = [&](const nlohmann::json& body) { return rig.backend_->create_session(body).status; };
   EXPECT_EQ(status(nlohmann::json::array()), 400);
