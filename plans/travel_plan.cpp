@@ -89,7 +89,7 @@ TravelRefusal refuse(const TravelRequest& r, int step, int axis, double from_deg
     const double up = v * v / (2 * a);
     what = "axis " + ax.name + ": the spin turns " + num(std::abs(delta_deg)) + "° (spin-up " +
            num(up) + "° at max_accel_dps2 " + num(a) + ", " +
-           num(s.settle_s + r.options.rate_margin_s) + " s at " + num(v) + "°/s settling, " +
+           num(s.settle_s + r.options.rate_margin_s) + " s at " + num(v) + "°/s for settling and margin, " +
            num(s.revolutions) + " revolutions, braking " + num(up) + "°)";
     if (std::abs(delta_deg) > ax.max_deg - ax.min_deg)
       what += ", more than the whole travel " + travel + " allows";
@@ -143,22 +143,30 @@ std::vector<Node> next_layer(const TravelRequest& r, int axis, const TravelStep&
     return next;
   }
   // x and x + delta within [min, max]  ⇔  x within [lo, hi]
-  const double lo = ax.min_deg - std::min(0.0, delta) - kLimitSlack_deg;
-  const double hi = ax.max_deg - std::max(0.0, delta) + kLimitSlack_deg;
+  const double lo_deg = ax.min_deg - std::min(0.0, delta), hi_deg = ax.max_deg - std::max(0.0, delta);
+  const double lo = lo_deg - kLimitSlack_deg, hi = hi_deg + kLimitSlack_deg;
   std::map<long long, size_t> by_angle;  // merge equal choices reached from several parents
   for (size_t p = 0; p < prev.size(); ++p) {
     const double base = given ? *given : prev[p].end_deg;
+    std::vector<double> starts;
     const auto k0 = static_cast<long long>(std::ceil((lo - base) / kTurn_deg));
     const auto k1 = static_cast<long long>(std::floor((hi - base) / kTurn_deg));
-    for (long long k = k0; k <= k1; ++k) {
+    for (long long k = k0; k <= k1; ++k) starts.push_back(base + static_cast<double>(k) * kTurn_deg);
+    // A spin whose start the plan leaves open may start anywhere that fits: where the axis
+    // is (an equivalent, above) or, when that does not fit, the nearest end of the window.
+    if (!given && lo_deg <= hi_deg) {
+      starts.push_back(lo_deg);
+      starts.push_back(hi_deg);
+    }
+    for (const double x : starts) {
       Node n;
-      n.target_deg = base + static_cast<double>(k) * kTurn_deg;
-      n.end_deg = *n.target_deg + delta;
-      n.low_deg = std::min({prev[p].end_deg, *n.target_deg, n.end_deg});
-      n.high_deg = std::max({prev[p].end_deg, *n.target_deg, n.end_deg});
-      n.cost_deg = prev[p].cost_deg + std::abs(*n.target_deg - prev[p].end_deg);
+      n.target_deg = x;
+      n.end_deg = x + delta;
+      n.low_deg = std::min({prev[p].end_deg, x, n.end_deg});
+      n.high_deg = std::max({prev[p].end_deg, x, n.end_deg});
+      n.cost_deg = prev[p].cost_deg + std::abs(x - prev[p].end_deg);
       n.parent = static_cast<int>(p);
-      const auto key = std::llround(*n.target_deg * 1e6);
+      const auto key = std::llround(x * 1e6);
       auto [it, fresh] = by_angle.emplace(key, next.size());
       if (fresh) {
         next.push_back(n);
@@ -170,8 +178,9 @@ std::vector<Node> next_layer(const TravelRequest& r, int axis, const TravelStep&
   return next;
 }
 
-// A limited axis: a dynamic programme over the equivalent angles of every step. All the
-// choices of one step are congruent modulo 360°, so a layer holds at most travel/360 + 1.
+// A limited axis: a dynamic programme over the equivalent angles of every step. The choices
+// of one step fall in few classes modulo 360° (the plan's angle's, and the window ends of
+// spins whose start is open), each with at most travel/360 + 1 members.
 AxisPlan plan_limited(const TravelRequest& r, int axis, double start_deg) {
   AxisPlan out;
   const int first = std::max(0, r.first_step);

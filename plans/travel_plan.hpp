@@ -10,8 +10,10 @@
 // the equivalent angle that keeps the rest of the plan inside the limits with the least total
 // motion (a dynamic programme over the equivalents, exact: the sum of the moves' distances is
 // minimal among all choices that fit), and refuses, naming step, axis and angle, what no choice
-// can fit. A continuous axis (slip rings) has no limits: each target is the equivalent nearest
-// to where the axis is, and a spin starts where the axis stands.
+// can fit. A rate step that leaves its spinning axis's start open (the start angle does not
+// change the mean rate) may also start at either end of the window that fits the spin, when
+// no equivalent of where the axis is does. A continuous axis (slip rings) has no limits: each
+// target is the equivalent nearest to where the axis is, and a spin starts where it stands.
 //
 // Conventions: angles in degrees in the table's continuous frame (what the encoders read after
 // unwrapping), rates in deg/s (sign = direction, right-handed about the axis), accelerations

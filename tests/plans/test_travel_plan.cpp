@@ -84,7 +84,8 @@ TEST(TravelPlan, MoveDurationIsTrapezoidOrTriangle) {
 }
 
 // The smallest total motion over every choice of equivalents, by brute force (for checking
-// the dynamic programme): each step's target may be any k·360° equivalent within ±4 turns.
+// the dynamic programme): each step's target may be any k·360° equivalent within ±4 turns;
+// an open spin start also either end of the window that fits the spin.
 double brute_force_cost(const TravelRequest& r, int axis) {
   const TravelAxis& ax = r.axes[static_cast<size_t>(axis)];
   double best = std::numeric_limits<double>::infinity();
@@ -102,8 +103,13 @@ double brute_force_cost(const TravelRequest& r, int axis) {
     const std::optional<double> given = s.angles_deg[static_cast<size_t>(axis)];
     if (!given && !spins) return go(i + 1, at, cost);
     const double base = given ? *given : at;
-    for (int k = -4; k <= 4; ++k) {
-      const double x = base + 360.0 * k;
+    std::vector<double> starts;
+    for (int k = -4; k <= 4; ++k) starts.push_back(base + 360.0 * k);
+    if (!given) {
+      starts.push_back(ax.min_deg - std::min(0.0, d));
+      starts.push_back(ax.max_deg - std::max(0.0, d));
+    }
+    for (const double x : starts) {
       const double lo = std::min(x, x + d), hi = std::max(x, x + d);
       if (lo < ax.min_deg - 1e-9 || hi > ax.max_deg + 1e-9) continue;
       go(i + 1, x + d, cost + std::abs(x - at));
@@ -257,6 +263,31 @@ TEST(TravelPlan, SpinThatFitsOnlyFromAnotherStartThanTheGivenOneIsRefused) {
       << p.refusal->error.what();
 }
 
+// A spin with an open start whose window is narrower than a turn: no equivalent of where the
+// axis is may fall in it; the window's nearest end does.
+TEST(TravelPlan, OpenSpinStartTakesTheWindowWhenNoEquivalentFits) {
+  TravelRequest r;
+  r.source_name = "p.toml";
+  r.axes = {limited("yaw", -720, 720)};
+  const double d = spin_travel_deg(60, 3, 1.0, 120, 1.0);  // 1,230°: a window of 210°
+  ASSERT_NEAR(d, 1230.0, 1e-9);
+  r.steps = {spin(0, 60, 3, {std::nullopt})};
+  r.start_deg = {-60.0};  // −420 and −780 miss [−720, −510]
+  const TravelPlan p = plan_travel(r);
+  expect_inside(p, r);
+  EXPECT_NEAR(*p.steps[0].target_deg[0], 720.0 - d, 1e-9);
+  r.start_deg = {-600.0};  // inside the window already: it starts where it is
+  EXPECT_NEAR(*plan_travel(r).steps[0].target_deg[0], -600.0, 1e-9);
+  r.start_deg = {120.0};  // 120 − 720 = −600 is inside, −510 (the window's end) is nearer
+  EXPECT_NEAR(*plan_travel(r).steps[0].target_deg[0], -510.0, 1e-9);
+  // With a static step before it, the two choices together: the least total motion.
+  r.start_deg = {0.0};
+  r.steps.insert(r.steps.begin(), static_at({100.0}));
+  const TravelPlan q = plan_travel(r);
+  expect_inside(q, r);
+  EXPECT_NEAR(planned_cost(q, r, 0), brute_force_cost(r, 0), 1e-9);
+}
+
 TEST(TravelPlan, ContinuousAxisTakesTheNearestEquivalentAndHasNoLimits) {
   TravelRequest r;
   r.source_name = "p.toml";
@@ -285,7 +316,8 @@ TEST(TravelPlan, ResumePlansOnlyTheStepsLeftFromWhereTheTableStands) {
   EXPECT_TRUE(p.steps[0].target_deg.empty());
   EXPECT_TRUE(p.steps[1].target_deg.empty());
   ASSERT_TRUE(p.steps[2].target_deg[0].has_value());
-  EXPECT_NEAR(*p.steps[2].target_deg[0], 650.0 - 720.0, 1e-9);  // two turns back: the least
+  // The spin needs a start within [−720°, 720° − 510°]: its upper end is the least motion.
+  EXPECT_NEAR(*p.steps[2].target_deg[0], 720.0 - spin_travel_deg(60, 1, 1.0, 120, 1.0), 1e-9);
 }
 
 TEST(TravelPlan, DurationCountsMovesSettlingAcquisitionAndSpins) {
