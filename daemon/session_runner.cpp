@@ -240,18 +240,24 @@ SessionRunner::MaybeHalt SessionRunner::guard(const drivers::TableState& state, 
   for (size_t i = 0; i < state.axes.size(); ++i) {
     AxisWatch& w = watch_[i];
     const double theta = state.axes[i].encoder_deg;
-    const double dt_s = static_cast<double>(t_ns - w.last_t_ns) * 1e-9;
+    // The time of this axis's encoder read: a poll's reads spread over several transactions.
+    const int64_t t = state.axes[i].encoder_t_ns != 0 ? state.axes[i].encoder_t_ns : t_ns;
+    const double dt_s = static_cast<double>(t - w.last_t_ns) * 1e-9;
     const double v = w.last_t_ns != 0 && dt_s > 0 ? (theta - w.last_deg) / dt_s : 0.0;
     w.last_deg = theta;
-    w.last_t_ns = t_ns;
+    w.last_t_ns = t;
     const config::TableAxis& ax = config_.table.axes[i];
     if (ax.continuous || w.mode == Motion::braking) continue;
     double vg = v;
     if (w.mode == Motion::spinning && std::abs(w.rate_dps) > std::abs(v)) vg = w.rate_dps;
     if (std::abs(vg) < kMinRate_dps) continue;
-    const bool toward_target = w.mode == Motion::moving && (w.target_deg - theta) * vg > 0 &&
-                               std::abs(w.target_deg - theta) > kSlack_deg;
-    if (toward_target) continue;
+    // A move that heads for its (checked) target, or that the drive reports finished (the
+    // rate from the last two reads lags behind a stop, and a stand's angle error puts the
+    // axis a little off the commanded angle), is the drive's to finish; one that has passed
+    // the target or heads away from it is judged like a spin.
+    const bool on_course = w.mode == Motion::moving &&
+                           ((w.target_deg - theta) * vg > 0 || state.axes[i].in_position);
+    if (on_course) continue;
     const double a = ax.max_accel_dps2;
     const double reach = theta + vg * react_s + std::copysign(vg * vg / (2 * a), vg);
     const bool past_max = vg > 0 && reach > ax.max_deg + kSlack_deg;
@@ -485,7 +491,8 @@ SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s, bool stop_at_
   samples.clear();
   for (const auto& s : all)
     if (s.t_ns >= t0 && s.t_ns <= t1) samples.push_back(s);
-  if (samples.size() < 2) return Halt{SessionState::failed, "no IMU samples during the dwell"};
+  if (samples.size() < 2)
+    return Halt{SessionState::failed, "IMU stalled: no samples during the dwell"};
   return std::nullopt;
 }
 

@@ -52,9 +52,11 @@ Result<TableState> FakeTableDriver::read_state() {
   }
   if (faults_.fault_bit_at && n == *faults_.fault_bit_at) stand_->raise_fault(0, monotonic_now_ns());
   TableState state;
-  const auto readings = stand_->read(monotonic_now_ns());
+  const int64_t t_read = monotonic_now_ns();
+  const auto readings = stand_->read(t_read);
   for (size_t i = 0; i < readings.size(); ++i) {
     AxisState a;
+    a.encoder_t_ns = t_read;
     auto& unwrap = unwrap_[i];
     a.encoder_deg = unwrap ? unwrap->unwrap(unwrap->wrap(readings[i].angle_deg)) : readings[i].angle_deg;
     a.in_position = readings[i].in_position;

@@ -215,6 +215,7 @@ Result<AxisState> ModbusTable::read_axis(int axis) {
   AxisState s;
   auto enc = read_value(a.encoder);
   if (!enc) return Error{a.name + " encoder: " + enc.error().message};
+  s.encoder_t_ns = monotonic_ns();
   auto& unwrap = unwrap_[static_cast<size_t>(axis)];
   s.encoder_deg = unwrap ? unwrap->unwrap(*enc) : *enc;
   auto st = read_status(axis);

@@ -25,6 +25,7 @@ namespace calstand::drivers {
 
 struct AxisState {
   double encoder_deg = 0.0;
+  int64_t encoder_t_ns = 0;  // CLOCK_MONOTONIC when the encoder was read (0: unknown)
   bool in_position = false;
   bool fault = false;
   bool interlock_ok = true;  // true where the axis has no interlock bit

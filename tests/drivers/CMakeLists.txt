@@ -9,3 +9,4 @@ calstand_test(test_serial_port SOURCES test_serial_port.cpp DEPS calstand_driver
 # Not a test: measures SlcanImu's CPU share while acquiring (docs/performance.md).
 add_executable(measure_slcan_acquisition measure_slcan_acquisition.cpp)
 target_link_libraries(measure_slcan_acquisition PRIVATE calstand_drivers)
+calstand_test(test_stream_recovery SOURCES test_stream_recovery.cpp DEPS calstand_drivers)
