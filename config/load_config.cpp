@@ -142,9 +142,7 @@ RegisterSpec required_register(TomlTable& parent, std::string_view key, const Re
 // A written register may share an address with nothing else of its kind: a heartbeat on a
 // rate register would make the idle daemon spin the table.
 void check_register_overlaps(const std::vector<RegisterUse>& uses, const std::string& source) {
-  auto name = [](const RegisterUse& u) {
-    return u.key + (u.who.empty() ? "" : " (" + u.who + ")");
-  };
+  auto name = [](const RegisterUse& u) { return u.key + (u.who.empty() ? "" : " of " + u.who); };
   for (size_t j = 0; j < uses.size(); ++j) {
     for (size_t i = 0; i < j; ++i) {
       const RegisterUse& a = uses[i];
@@ -157,10 +155,9 @@ void check_register_overlaps(const std::vector<RegisterUse>& uses, const std::st
       const int shared = std::max(a0, b0);
       throw LocatedError(source, b.line, b.key + ".register",
                          protocol::to_string(b.spec.kind) + " register " + std::to_string(shared) +
-                             " of " + name(b) + " is also used by " + name(a) + " (line " +
-                             std::to_string(a.line) + "); standd " +
-                             (b.written ? "writes " + name(b) : "writes " + name(a)) +
-                             ", so the two must not overlap");
+                             " of " + name(b) + " is also " + name(a) + " (line " +
+                             std::to_string(a.line) + "): standd writes " +
+                             (b.written ? name(b) : name(a)) + ", the two must not share a register");
     }
   }
 }

@@ -2,6 +2,7 @@
 // fail with "FILE:LINE: key: what" pointing at the offending line and key.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -288,4 +289,129 @@ TEST(LoadConfig, EveryMutationOfTheExampleIsParsedOrLocated) {
   }
   EXPECT_GT(located, 100);  // most mutations are caught
   EXPECT_GT(accepted, 10);  // comments, blank lines and optional keys may go
+}
+
+// ---- motion envelope and drive keys (continuous, max_accel_dps2, modulo_deg, reset,
+// watchdog_bit, watchdog_ms) and the register cross-checks
+
+TEST(LoadConfig, ExampleStatesTheMotionKeys) {
+  const auto c = parse_stand_config(example_text(), "standd.example.toml");
+  for (const auto& a : c.table.axes) {
+    EXPECT_TRUE(a.continuous) << a.name;  // slip rings: no limits at all
+    EXPECT_TRUE(std::isinf(a.min_deg) && a.min_deg < 0) << a.name;
+    EXPECT_TRUE(std::isinf(a.max_deg) && a.max_deg > 0) << a.name;
+    EXPECT_DOUBLE_EQ(a.max_accel_dps2, 120.0);
+    ASSERT_TRUE(a.command.reset.has_value());
+    EXPECT_EQ(*a.command.reset, 3);
+    EXPECT_EQ(a.status.watchdog_bit, 3);
+  }
+  EXPECT_FALSE(c.table.axes[0].encoder_modulo_deg.has_value());
+  EXPECT_EQ(c.table.axes[1].encoder_modulo_deg, 360.0);
+  EXPECT_EQ(c.table.heartbeat->watchdog_ms, 1000);
+}
+
+TEST(LoadConfig, MotionKeysHaveTheirDocumentedDefaults) {
+  const auto c = parse_stand_config(kMinimal, "t.toml");
+  const auto& a = c.table.axes[0];
+  EXPECT_FALSE(a.continuous);
+  EXPECT_DOUBLE_EQ(a.min_deg, -180.0);
+  EXPECT_DOUBLE_EQ(a.max_deg, 180.0);
+  EXPECT_DOUBLE_EQ(a.max_accel_dps2, calstand::config::kDefaultMaxAccel_dps2);
+  EXPECT_FALSE(a.command.reset.has_value());
+  EXPECT_FALSE(a.status.watchdog_bit.has_value());
+  EXPECT_FALSE(a.encoder_modulo_deg.has_value());
+  const std::string hb = std::string(kMinimal) + "\n[table.heartbeat]\nregister = 100\nperiod_ms = 300\n";
+  const auto h = parse_stand_config(hb, "t.toml");
+  // 5 periods unless given; the default timeout_ms (1000) + 300 is below 1500.
+  EXPECT_EQ(h.table.heartbeat->watchdog_ms, 1500);
+}
+
+TEST(LoadConfig, MotionKeysAreChecked) {
+  const std::vector<BadCase> cases = {
+      {"continuous with limits", "axis = [0, 0, 1]", "axis = [0, 0, 1]\ncontinuous = true\nmax_deg = 90.0",
+       11, "table.axis.max_deg", "no travel limits"},
+      {"acceleration not positive", "axis = [0, 0, 1]", "axis = [0, 0, 1]\nmax_accel_dps2 = 0", 10,
+       "table.axis.max_accel_dps2", "greater than 0"},
+      {"reset equal to stop", "command = {register = 4}", "command = {register = 4, reset = 0}", 12,
+       "table.axis.command.reset", "differ"},
+      {"watchdog bit on the fault bit", "fault_bit = 1}", "fault_bit = 1, watchdog_bit = 1}", 13,
+       "table.axis.status.watchdog_bit", "differ"},
+      {"modulo out of range", "encoder = {register = 0, type = \"int32\"}",
+       "encoder = {register = 0, type = \"int32\", modulo_deg = 0}", 11,
+       "table.axis.encoder.modulo_deg", "0..3600"},
+      {"single-turn encoder on a wide travel", "axis = [0, 0, 1]",
+       "axis = [0, 0, 1]\nmin_deg = -720.0\nmax_deg = 720.0", 13, "table.axis.encoder",
+       "single-turn"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::string text = replace(kMinimal, c.from, c.to);
+    if (std::string(c.name) == "single-turn encoder on a wide travel")
+      text = replace(text, "encoder = {register = 0, type = \"int32\"}",
+                     "encoder = {register = 0, type = \"int32\", modulo_deg = 360.0}");
+    const LocatedError e = error_of(text);
+    EXPECT_EQ(e.line(), c.line) << e.what();
+    EXPECT_EQ(e.key(), c.key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.what_contains), std::string::npos) << e.what();
+  }
+  // A single-turn encoder is fine on a continuous axis and on a travel of at most one turn.
+  EXPECT_NO_THROW(parse_stand_config(
+      replace(replace(kMinimal, "axis = [0, 0, 1]", "axis = [0, 0, 1]\ncontinuous = true"),
+              "encoder = {register = 0, type = \"int32\"}",
+              "encoder = {register = 0, type = \"int32\", modulo_deg = 360.0}"),
+      "t.toml"));
+}
+
+// What the issue met on a foreign stand: a heartbeat on a rate register made the idle daemon
+// spin the table; two axes sharing a target; a command register on a target. Each is refused
+// with the line of the second key and the name and line of the first.
+TEST(LoadConfig, WrittenRegistersMustNotOverlapAnother) {
+  const std::string two_axes = replace(replace(
+      kMinimal, "\n[imu]",
+      "rate = {register = 6, type = \"int32\"}\nmax_rate_dps = 10.0\n\n[[table.axis]]\nname = \"pitch\"\n"
+      "axis = [1, 0, 0]\ntarget = {register = 20, type = \"int32\"}\nencoder = {register = 20, type = "
+      "\"int32\"}\ncommand = {register = 24}\nstatus = {register = 22, in_position_bit = 0, fault_bit = 1}\n"
+      "\n[table.heartbeat]\nregister = 100\nperiod_ms = 200\n\n[imu]"),
+      "transport = \"modbus-tcp\"", "transport = \"modbus-tcp\"\ntimeout_ms = 500");
+  ASSERT_NO_THROW(parse_stand_config(two_axes, "t.toml"));
+  struct Case {
+    const char* name;
+    std::string from, to;
+    const char* key;
+    const char* first;
+  };
+  const std::vector<Case> cases = {
+      {"heartbeat on a rate register", "[table.heartbeat]\nregister = 100", "[table.heartbeat]\nregister = 7",
+       "table.heartbeat.register", "table.heartbeat is also table.axis.rate of axis \"yaw\" (line 15)"},
+      {"two axes share a target", "target = {register = 20, type", "target = {register = 1, type",
+       "table.axis.target.register", "is also table.axis.target of axis \"yaw\" (line 11)"},
+      {"command on a target", "command = {register = 24}", "command = {register = 21}",
+       "table.axis.command.register", "is also table.axis.target of axis \"pitch\""},
+      {"written over a holding status", "status = {register = 22, in_position_bit",
+       "status = {register = 24, kind = \"holding\", in_position_bit", "table.axis.status.register",
+       "is also table.axis.command of axis \"pitch\""},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    const LocatedError e = error_of(replace(two_axes, c.from, c.to));
+    EXPECT_EQ(e.key(), c.key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.first), std::string::npos) << e.what();
+    EXPECT_GT(e.line(), 0);
+  }
+  // Reading one register twice is no conflict, and a holding and an input register of the
+  // same address are different registers.
+  EXPECT_NO_THROW(parse_stand_config(
+      replace(two_axes, "status = {register = 22, in_position_bit", "status = {register = 2, in_position_bit"),
+      "t.toml"));
+}
+
+TEST(LoadConfig, HeartbeatMustFitTheDrivesWatchdog) {
+  const std::string hb = replace(kMinimal, "\n[imu]",
+                                 "\n[table.heartbeat]\nregister = 100\nperiod_ms = 200\nwatchdog_ms = 1000\n\n[imu]");
+  // timeout_ms defaults to 1000: 1000 + 200 ≥ 1000.
+  const LocatedError e = error_of(hb);
+  EXPECT_EQ(e.key(), "table.heartbeat.watchdog_ms") << e.what();
+  EXPECT_NE(std::string(e.what()).find("table.timeout_ms (1000)"), std::string::npos) << e.what();
+  EXPECT_NO_THROW(parse_stand_config(replace(hb, "transport = \"modbus-tcp\"", "transport = \"modbus-tcp\"\ntimeout_ms = 500"),
+                                     "t.toml"));
 }
