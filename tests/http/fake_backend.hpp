@@ -69,6 +69,21 @@ class FakeBackend : public daemon::ApiBackend {
     return r;
   }
 
+  // Answers later, from the io_context, like standd's (the table thread does the work).
+  void stand_reset(const std::string& who, ReplyHandler done) override {
+    {
+      std::lock_guard lock(m_);
+      last_reset_by_ = who;
+    }
+    ApiReply r = answer("stand_reset", {{"cleared", nlohmann::json::array({"outer"})},
+                                        {"still_faulted", nlohmann::json::array()}});
+    boost::asio::post(io_, [r = std::move(r), done = std::move(done)] { done(r); });
+  }
+  std::string last_reset_by() const {
+    std::lock_guard lock(m_);
+    return last_reset_by_;
+  }
+
   std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink, ApiReply& error) override {
     record("subscribe " + id);
     if (id == "nope") {
@@ -114,6 +129,7 @@ class FakeBackend : public daemon::ApiBackend {
   }
 
  private:
+  std::string last_reset_by_;
   void record(const std::string& call) {
     std::lock_guard lock(m_);
     calls_.push_back(call);

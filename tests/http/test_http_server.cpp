@@ -223,6 +223,24 @@ TEST_P(OnBothSockets, GarbageGets400AndNoCall) {
   EXPECT_EQ(curl(s, "/v1/health").status, 200);
 }
 
+// POST /v1/stand/reset's reply comes from the backend later (the table thread): the
+// connection waits for it and sends it, and names the client to the backend for the audit log.
+TEST_P(OnBothSockets, DeferredResetReplyReachesTheClient) {
+  TestServer s(GetParam());
+  std::vector<std::string> args = {"-X", "POST"};
+  if (s.token()) args.insert(args.end(), {"-H", "Authorization: Bearer " + *s.token()});
+  const auto r = curl(s, "/v1/stand/reset", args);
+  EXPECT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(nlohmann::json::parse(r.body)["cleared"][0], "outer");
+  EXPECT_EQ(s.backend().calls(), (std::vector<std::string>{"stand_reset"}));
+  EXPECT_EQ(s.backend().last_reset_by().rfind(GetParam() == "tcp" ? "tcp:" : "unix:pid=", 0), 0u)
+      << s.backend().last_reset_by();
+  // Without the token a TCP client is refused before the backend hears of it.
+  if (s.token()) {
+    EXPECT_EQ(curl(s, "/v1/stand/reset", {"-X", "POST"}).status, 401);
+  }
+}
+
 TEST_P(OnBothSockets, KeepAliveServesPipelinedRequestsOnOneConnection) {
   TestServer s(GetParam());
   std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";

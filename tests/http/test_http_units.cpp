@@ -260,6 +260,31 @@ INSTANTIATE_TEST_SUITE_P(
                       RouteCase{"POST", "/v1/sessions", "{\"plan\": \xff\xfe", 400, ""},
                       RouteCase{"POST", "/v1/sessions", "{\"plan\": \"\xff\"", 400, ""}));
 
+TEST(Router, StandResetAnswersLaterAndLivenessAlways) {
+  boost::asio::io_context io;
+  FakeBackend backend(io);
+  http::Router router(backend);
+  const auto r = router.route({"POST", "/v1/stand/reset", "", "unix:pid=7,uid=0"});
+  ASSERT_TRUE(r.deferred);
+  EXPECT_TRUE(backend.calls().empty());  // nothing happens until the connection asks
+  std::optional<daemon::ApiReply> got;
+  r.deferred([&](daemon::ApiReply reply) { got = std::move(reply); });
+  EXPECT_FALSE(got.has_value());  // the reply comes from the io_context, later
+  io.run();
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->status, 200);
+  EXPECT_EQ(nlohmann::json::parse(got->body)["cleared"][0], "outer");
+  EXPECT_EQ(backend.last_reset_by(), "unix:pid=7,uid=0");
+  EXPECT_EQ(router.route({"GET", "/v1/stand/reset", ""}).reply.status, 405);
+  const auto live = router.route({"GET", "/v1/health/live", ""});
+  EXPECT_EQ(live.reply.status, 200);
+  EXPECT_EQ(nlohmann::json::parse(live.reply.body)["status"], "alive");
+  EXPECT_EQ(backend.calls(), (std::vector<std::string>{"stand_reset"}));
+  http::BearerAuth auth(std::string("secret"));
+  EXPECT_TRUE(auth.allows("/v1/health/live", ""));
+  EXPECT_FALSE(auth.allows("/v1/stand/reset", ""));
+}
+
 TEST(Router, EventsRouteAsksForAStream) {
   boost::asio::io_context io;
   FakeBackend backend(io);

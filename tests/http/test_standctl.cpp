@@ -232,6 +232,34 @@ TEST_P(StandctlOnBoth, SessionsShowAndActions) {
   EXPECT_EQ(s.backend().calls(), expected);
 }
 
+TEST_P(StandctlOnBoth, ResetSaysWhatClearedAndExitsOneWhenAFaultStays) {
+  TestServer s(GetParam());
+  auto r = standctl(s, api(s, {"reset"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("reset: cleared outer"), std::string::npos) << r.out;
+  s.backend().set_reply("stand_reset",
+                        daemon::ApiReply::json(409, {{"cleared", json::array()},
+                                                     {"still_faulted", json::array({{{"axis", "inner"},
+                                                                                     {"reason", "no command.reset"}}})}}));
+  r = standctl(s, api(s, {"reset"}));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("still faulted: inner: no command.reset"), std::string::npos) << r.out;
+  s.backend().set_reply("stand_reset", daemon::ApiReply::error(409, "a session is running"));
+  r = standctl(s, api(s, {"reset"}));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("HTTP 409: a session is running"), std::string::npos) << r.err;
+}
+
+TEST_P(StandctlOnBoth, StatusShowsADegradedStand) {
+  TestServer s(GetParam());
+  s.backend().set_reply("health", daemon::ApiReply::json(503, {{"status", "degraded"}, {"version", "0.1.0"},
+                                                               {"problems", json::array({"axis outer: fault latched"})}}));
+  const auto r = standctl(s, api(s, {"status"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("degraded"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("problem: axis outer: fault latched"), std::string::npos) << r.out;
+}
+
 TEST_P(StandctlOnBoth, ErrorRepliesExitOneWithTheMessage) {
   TestServer s(GetParam());
   s.backend().set_reply("resume", daemon::ApiReply::error(409, "session s-1 is done, not interrupted"));
