@@ -10,7 +10,8 @@ if(TARGET standd AND TARGET sim_stand)
   set(_e2e_cases session_tcp session_rtu session_demo_both_triads kill9_resume
     sigterm_stops_table fault_axis fault_never_in_position fault_modbus_timeout
     fault_modbus_exception fault_drop_connection fault_can_loss fault_can_corrupt
-    fault_imu_stall notify_watchdog bad_config probe)
+    fault_imu_stall notify_watchdog bad_config probe envelope power_cycle backlog_probe
+    heartbeat_on_command faults_12_steps)
   foreach(_case ${_e2e_cases})
     add_test(NAME standd_e2e_${_case}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_standd.py
@@ -20,16 +21,24 @@ if(TARGET standd AND TARGET sim_stand)
   endforeach()
 endif()
 
-# Issue 6 acceptance: standd against a stand that is not sim_stand (a pymodbus table and a
-# python-can SLCAN IMU over a socat pty, written from SPEC in the script), the demo plan with
-# 1 s dwells: about 90 s. Python does the stand's work, so ASan adds little but time: plain
-# build only (no_sanitize; the sanitizer pass still runs the e2e sessions above).
-if(TARGET standd)
-  add_test(NAME standd_foreign_stand
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/foreign_stand.py
-            --standd $<TARGET_FILE:standd> --source ${PROJECT_SOURCE_DIR})
-  set_tests_properties(standd_foreign_stand PROPERTIES TIMEOUT 300
-    LABELS "daemon;e2e;no_sanitize")
+# Issue 6 and 10 acceptance: standd against a stand that is not sim_stand (a pymodbus table and
+# a python-can SLCAN IMU over a socat pty, written from the contract in the script): the demo
+# plan with 1 s dwells (about 90 s), and the motion envelope, latched faults, power cycle, one
+# daemon per stand and the backlog probe. Python does the stand's work, so ASan adds little
+# but time: plain build only (no_sanitize; the sanitizer pass still runs the e2e sessions above).
+if(TARGET standd AND TARGET standcal)
+  foreach(_case demo envelope kill9_reset power_cycle one_daemon backlog_probe)
+    if(_case STREQUAL "demo")
+      set(_name standd_foreign_stand)
+    else()
+      set(_name standd_foreign_${_case})
+    endif()
+    add_test(NAME ${_name}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/foreign_stand.py
+              --standd $<TARGET_FILE:standd> --standcal $<TARGET_FILE:standcal>
+              --source ${PROJECT_SOURCE_DIR} ${_case})
+    set_tests_properties(${_name} PROPERTIES TIMEOUT 300 LABELS "daemon;e2e;no_sanitize")
+  endforeach()
 endif()
 
 # scripts/demo's pass/fail (scripts/demo_report.py) on fabricated results inside and outside
@@ -48,3 +57,6 @@ if(SYSTEMD_ANALYZE AND TARGET standd)
             ${PROJECT_SOURCE_DIR}/systemd/standd.service $<TARGET_FILE:standd>)
   set_tests_properties(systemd_unit_verify PROPERTIES LABELS "daemon")
 endif()
+
+# The motion envelope, latched faults and recovery (issue 10) against the in-process fakes.
+calstand_test(test_stand_safety SOURCES test_stand_safety.cpp DEPS calstand_daemon calstand_plans)

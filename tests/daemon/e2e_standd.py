@@ -60,12 +60,16 @@ def write(path, text):
 
 
 class Sim:
-    def __init__(self, text):
+    def __init__(self, text, links=False):
+        """links: sim_stand symlinks the config's device paths to its ptys (they then survive
+        a power cycle); otherwise standd gets the pty paths of the ready line."""
         self.text = text
+        self.links = links
         self.config = write(os.path.join(TMP, "sim.toml"), text)
+        self.stderr_path = os.path.join(TMP, "sim.stderr")
         self.proc = subprocess.Popen(
-            [ARGS.sim, "--config", self.config, "--port", "0", "--no-links"],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+            [ARGS.sim, "--config", self.config, "--port", "0"] + ([] if links else ["--no-links"]),
+            stdout=subprocess.PIPE, stderr=open(self.stderr_path, "wb"))
         ready, _, _ = select.select([self.proc.stdout], [], [], 10)
         assert ready, "sim_stand: no ready line within 10 s"
         self.ready = json.loads(self.proc.stdout.readline().decode())
@@ -82,9 +86,18 @@ class Sim:
             text = re.sub(r"^port = 1502$", "port = %d" % self.port, text, count=1, flags=re.M)
         else:
             text = text.replace('device = "%s/table-rtu"' % TMP, 'device = "%s"' % self.rtu_path)
-        text = re.sub(r'^device = "/tmp/calstand-sim/imu-slcan".*$', 'device = "%s"' % self.imu_path,
-                      text, count=1, flags=re.M)
+        if not self.links:
+            text = re.sub(r'^device = "/tmp/calstand-sim/imu-slcan".*$', 'device = "%s"' % self.imu_path,
+                          text, count=1, flags=re.M)
         return write(os.path.join(TMP, "standd.toml"), text)
+
+    def travelled(self):
+        """Each axis's lowest and highest true angle, from sim_stand's report at its exit."""
+        self.stop()
+        with open(self.stderr_path, encoding="utf-8", errors="replace") as f:
+            err = f.read()
+        return {m.group(1): (float(m.group(2)), float(m.group(3)))
+                for m in re.finditer(r"axis (\w+) travelled (-?[\d.]+)\.\.(-?[\d.]+) deg", err)}
 
     def truth(self):
         out = subprocess.run([ARGS.sim, "--config", self.config, "--print-truth"], check=True,
@@ -104,7 +117,7 @@ class Sim:
 
 
 class Standd:
-    def __init__(self, config, env_extra=None):
+    def __init__(self, config, env_extra=None, ready=True):
         env = dict(os.environ)
         env.update(env_extra or {})
         self.log = open(os.path.join(TMP, "standd.log"), "ab")
@@ -118,6 +131,8 @@ class Standd:
                 status, body = self.api("GET", "/v1/health")
                 if status == 200 and body.get("table_connected") and body.get("imu_streaming"):
                     return
+                if not ready and status == 503 and body.get("table_connected"):
+                    return  # a stand that is up but degraded (a latched fault), as asked
             time.sleep(0.2)
         raise AssertionError("standd not up within 15 s: %s" % self.log_text())
 
@@ -300,6 +315,9 @@ def case_session_demo_both_triads():
 
 
 def case_kill9_resume():
+    """kill -9 mid-session; the drives' watchdog latches a fault (the restart comes after the
+    watchdog time, as under systemd's RestartSec): health is degraded, resume answers 409 naming
+    the fault, POST /v1/stand/reset clears it, resume runs to done within 4σ."""
     with Sim(sim_text()) as sim:
         config = sim.standd_config()
         with Standd(config) as st:
@@ -308,10 +326,19 @@ def case_kill9_resume():
             st.kill()  # SIGKILL: no chance to clean up
         done_before = positions_rows(sid)
         assert done_before >= 3, done_before
-        with Standd(config) as st:
+        time.sleep(1.5)  # the drives' watchdog: 5 missed heartbeats of 200 ms
+        with Standd(config, ready=False) as st:
+            code, h = st.api("GET", "/v1/health")
+            assert code == 503 and h["status"] == "degraded", (code, h)
+            assert {f["axis"] for f in h["faults"]} == {"outer", "inner"}, h
             s = st.session(sid)
             assert s["state"] == "interrupted", s
             assert s["step"] == done_before, (s, done_before)
+            code, body = st.api("POST", "/v1/sessions/%s/resume" % sid)
+            assert code == 409 and "latched fault" in body["error"] and "watchdog" in body["error"], (code, body)
+            code, body = st.api("POST", "/v1/stand/reset")
+            assert code == 200 and sorted(body["cleared"]) == ["inner", "outer"], (code, body)
+            print("  after the restart: health 503, resume 409, reset cleared %s" % body["cleared"])
             code, body = st.api("POST", "/v1/sessions/%s/resume" % sid)
             assert code == 202, (code, body)
             s = st.wait_end(sid)
@@ -319,8 +346,125 @@ def case_kill9_resume():
             assert positions_rows(sid) == 12
             code, result = st.api("GET", "/v1/sessions/%s/result" % sid)
             worst = within_sigma(result, sim.truth(), "accelerometer")
-            print("  after kill -9 and resume: worst %.2f σ" % worst)
+            print("  after kill -9, reset and resume: worst %.2f σ" % worst)
             st.terminate()
+
+
+def limited_outer(text, limit=720.0):
+    """The reference stand with a cable wrap on the outer axis instead of slip rings."""
+    old = ("continuous = true\nmax_rate_dps = 200.0       # rate steps above this are refused by plan "
+           "validation\nmax_accel_dps2 = 120.0")
+    assert old in text, "config/sim.toml changed"
+    return text.replace(old, "min_deg = %g\nmax_deg = %g\nmax_rate_dps = 200.0\nmax_accel_dps2 = 100.0"
+                        % (-limit, limit), 1)
+
+
+def spins_plan(name, rate=120.0):
+    """The motion-envelope issue's plan: the twelve attitudes, then spins of +1, −1, +2, −2
+    revolutions of the outer axis from 300°."""
+    static_plan(name, dwell_s=0.3, settle_s=0.2)
+    lines = ["[[step]]", "angles_deg = {outer = 300.0, inner = 0.0}"]
+    for sign, revs in ((1, 1), (-1, 1), (1, 2), (-1, 2)):
+        lines += ["[[step]]", "angles_deg = {inner = 0.0}", "rate_dps = {outer = %g}" % (sign * rate),
+                  "revolutions = %d" % revs]
+    with open(os.path.join(TMP, "plans", name + ".toml"), "a", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    return name
+
+
+def case_envelope():
+    # A brisk drive (400 °/s², the config says 300: planned with margin) keeps the test short.
+    text = limited_outer(sim_text()).replace("max_accel_dps2 = 100.0", "max_accel_dps2 = 300.0", 1)
+    sim_line = "max_accel_dps2 = 120.0      # the trapezoid"
+    assert sim_line in text, "config/sim.toml changed"
+    text = text.replace(sim_line, "max_accel_dps2 = 400.0      # the trapezoid", 1)
+    with Sim(text) as sim:
+        with Standd(sim.standd_config()) as st:
+            sid = create(st, spins_plan("spins", rate=180.0))
+            s = st.wait_end(sid, 180)
+            assert s["state"] == "done", s
+            st.terminate()
+        ext = sim.travelled()
+        print("  the outer axis travelled %.1f..%.1f° (limits ±720°)" % ext["outer"])
+        assert -720.0 <= ext["outer"][0] and ext["outer"][1] <= 720.0, ext
+        assert ext["outer"][1] - ext["outer"][0] > 1000.0, ext
+
+
+def case_power_cycle():
+    """SIGUSR1: sim_stand loses power for 2 s (its Modbus server and IMU pty go and come back,
+    at the same port and device link): standd recovers by itself, the next session is done."""
+    text = sim_text().replace('device = "/tmp/calstand-sim/imu-slcan"', 'device = "%s/imu-slcan"' % TMP, 1)
+    with Sim(text, links=True) as sim:
+        with Standd(sim.standd_config()) as st:
+            sim.proc.send_signal(signal.SIGUSR1)
+            deadline, off = time.monotonic() + 10, None
+            while time.monotonic() < deadline and off is None:
+                code, h = st.api("GET", "/v1/health")
+                if code == 503:
+                    off = h
+                time.sleep(0.1)
+            assert off is not None, "standd never noticed the power cut"
+            print("  power off: %s" % off["problems"])
+            t0 = time.monotonic()
+            while time.monotonic() < t0 + 30:
+                code, h = st.api("GET", "/v1/health")
+                if code == 200:
+                    break
+                time.sleep(0.2)
+            assert code == 200, h
+            _, stand = st.api("GET", "/v1/stand")
+            print("  back by itself %.1f s after the power came back; imu link %s" % (
+                time.monotonic() - t0, stand["imu"]["link"]))
+            assert stand["imu"]["link"]["reopens"] >= 1, stand
+            sid = create(st, static_plan("static12", dwell_s=0.3, settle_s=0.2))
+            s = st.wait_end(sid)
+            assert s["state"] == "done", s
+            st.terminate()
+
+
+def case_backlog_probe():
+    """3 s of frames that nobody read wait in the adapter (beyond tcflush's reach) and arrive
+    in a burst after the probe opens the line: the probe's rate is the true one within 5 %."""
+    with Sim(sim_text({"backlog_s": "3.0"})) as sim:
+        time.sleep(3.5)
+        r = subprocess.run([ARGS.standd, "--config", sim.standd_config(), "--probe"],
+                           capture_output=True, text=True, timeout=30)
+        assert r.returncode == 0, r
+        imu = json.loads(r.stdout)["imu"]
+        print("  probe after a 3 s backlog: %.1f Hz (true 1000 Hz); %d samples in %.0f s" % (
+            imu["rate_hz"], imu["samples"], imu["listen_s"]))
+        assert imu["samples"] > (imu["listen_s"] + 1.5) * 1000, imu  # the burst came
+        assert abs(imu["rate_hz"] - 1000.0) <= 50.0, imu
+
+
+def case_heartbeat_on_command():
+    text = sim_text()  # the heartbeat on the inner axis's command register
+    text = re.sub(r"^register = 100$", "register = 14", text, count=1, flags=re.M)
+    path = write(os.path.join(TMP, "bad.toml"), text)
+    r = subprocess.run([ARGS.standd, "--config", path], capture_output=True, text=True, timeout=10)
+    print("  " + r.stderr.strip())
+    assert r.returncode == 1, r
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if l == "register = 14")
+    assert re.search(r"%s:%d: table.heartbeat.register: holding register 14 of table.heartbeat is also "
+                     r"table.axis.command of axis \"inner\"" % (re.escape(path), line), r.stderr), r.stderr
+
+
+def case_faults_12_steps():
+    """3 % Modbus timeouts and every connection dropped every 4 s: the heartbeat keeps the
+    drives' watchdog fed and a 12-step session completes."""
+    overrides = {"modbus_timeout_percent": "3.0", "drop_connection_every_s": "4.0"}
+    with Sim(sim_text(overrides)) as sim:
+        with Standd(sim.standd_config()) as st:
+            sid = create(st, static_plan("static12", dwell_s=0.5, settle_s=0.3))
+            s = st.wait_end(sid)
+            assert s["state"] == "done", s
+            st.terminate()
+        sim.stop()
+        with open(sim.stderr_path, encoding="utf-8", errors="replace") as f:
+            report = f.read()
+        m = re.search(r"(\d+) requests, \d+ replies, (\d+) swallowed.*?(\d+) dropped", report)
+        print("  done; sim_stand: %s requests, %s swallowed, %s connections dropped" % m.groups())
+        assert int(m.group(2)) > 0 and int(m.group(3)) > 0, report
 
 
 def case_sigterm_stops_table():
@@ -451,10 +595,16 @@ def main():
     p.add_argument("--source", required=True)
     p.add_argument("case")
     ARGS = p.parse_args()
-    with tempfile.TemporaryDirectory(prefix="standd-e2e-") as tmp:
-        TMP = tmp
+    if os.environ.get("E2E_KEEP"):  # keep the configs and logs for a look afterwards
+        TMP = tempfile.mkdtemp(prefix="standd-e2e-")
+        print("keeping", TMP)
         os.makedirs(os.path.join(TMP, "plans"))
         globals()["case_" + ARGS.case]()
+    else:
+        with tempfile.TemporaryDirectory(prefix="standd-e2e-") as tmp:
+            TMP = tmp
+            os.makedirs(os.path.join(TMP, "plans"))
+            globals()["case_" + ARGS.case]()
     print("ok", ARGS.case)
 
 
