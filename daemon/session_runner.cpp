@@ -228,13 +228,15 @@ SessionRunner::MaybeHalt SessionRunner::check_axes(const drivers::TableState& st
 }
 
 void SessionRunner::watch_all(Motion mode) {
-  for (AxisWatch& w : watch_) w.mode = mode;
+  for (AxisWatch& w : watch_) w.set(mode);
 }
 
 // The travel guard (header): where each limited axis would stop if the stop went out now.
 SessionRunner::MaybeHalt SessionRunner::guard(const drivers::TableState& state, int64_t t_ns) {
   constexpr double kMinRate_dps = 1.0;   // slower is a ring or a creep, not a runaway
   constexpr double kSlack_deg = 0.05;    // encoder noise and a settling ring at a limit
+  constexpr double kOvershoot_deg = 2.0;
+  constexpr int64_t kBaseline_ns = 250'000'000, kMinBaseline_ns = 100'000'000;
   const double react_s = 2.0 * std::max(1, config_.table.poll_interval_ms) * 1e-3 + 0.02;
   watch_.resize(state.axes.size());
   for (size_t i = 0; i < state.axes.size(); ++i) {
@@ -242,22 +244,27 @@ SessionRunner::MaybeHalt SessionRunner::guard(const drivers::TableState& state, 
     const double theta = state.axes[i].encoder_deg;
     // The time of this axis's encoder read: a poll's reads spread over several transactions.
     const int64_t t = state.axes[i].encoder_t_ns != 0 ? state.axes[i].encoder_t_ns : t_ns;
-    const double dt_s = static_cast<double>(t - w.last_t_ns) * 1e-9;
-    const double v = w.last_t_ns != 0 && dt_s > 0 ? (theta - w.last_deg) / dt_s : 0.0;
-    w.last_deg = theta;
-    w.last_t_ns = t;
+    // The rate over the last kBaseline (or what there is of it): two reads a poll apart can
+    // be stamped tens of ms off on a loaded host, which alone would fake a runaway.
+    while (w.reads.size() > 1 && t - w.reads[1].first >= kBaseline_ns) w.reads.pop_front();
+    double v = 0.0;  // unknown until the reads span kMinBaseline
+    if (!w.reads.empty() && t - w.reads.front().first >= kMinBaseline_ns)
+      v = (theta - w.reads.front().second) / (static_cast<double>(t - w.reads.front().first) * 1e-9);
+    w.reads.emplace_back(t, theta);
     const config::TableAxis& ax = config_.table.axes[i];
     if (ax.continuous || w.mode == Motion::braking) continue;
     double vg = v;
     if (w.mode == Motion::spinning && std::abs(w.rate_dps) > std::abs(v)) vg = w.rate_dps;
     if (std::abs(vg) < kMinRate_dps) continue;
-    // A move that heads for its (checked) target, or that the drive reports finished (the
-    // rate from the last two reads lags behind a stop, and a stand's angle error puts the
-    // axis a little off the commanded angle), is the drive's to finish; one that has passed
-    // the target or heads away from it is judged like a spin.
-    const bool on_course = w.mode == Motion::moving &&
-                           ((w.target_deg - theta) * vg > 0 || state.axes[i].in_position);
-    if (on_course) continue;
+    // A move that goes the way it was told and has not passed its (checked) target by more
+    // than kOvershoot (a stand's angle error: the drive's idea of the target is not the
+    // encoder's), or that the drive reports finished, is the drive's to finish; one that heads
+    // the other way or runs on past its target is judged like a spin.
+    if (w.mode == Motion::moving) {
+      const double dir = w.target_deg > w.from_deg ? 1.0 : w.target_deg < w.from_deg ? -1.0 : 0.0;
+      const bool on_course = vg * dir > 0 && (w.target_deg - theta) * dir > -kOvershoot_deg;
+      if (on_course || state.axes[i].in_position) continue;
+    }
     const double a = ax.max_accel_dps2;
     const double reach = theta + vg * react_s + std::copysign(vg * vg / (2 * a), vg);
     const bool past_max = vg > 0 && reach > ax.max_deg + kSlack_deg;
@@ -380,7 +387,8 @@ SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<std::optional<
         !ok)
       return Halt{SessionState::failed, "move " + config_.table.axes[i].name + ": " + ok.error().message};
     commanded_deg_[i] = *to[i];
-    watch_[i].mode = Motion::moving;
+    watch_[i].set(Motion::moving);
+    watch_[i].from_deg = encoder_deg_[i];
     watch_[i].target_deg = *to[i];
   }
   const int64_t deadline = t0 + static_cast<int64_t>(config_.table.move_timeout_s * 1e9);
@@ -407,7 +415,7 @@ SessionRunner::MaybeHalt SessionRunner::spin(int axis, double rate_dps) {
   const auto& ax = config_.table.axes[axis];
   if (std::abs(rate_dps) > ax.max_rate_dps)
     return Halt{SessionState::failed, "axis " + ax.name + ": rate above max_rate_dps"};
-  watch_[static_cast<size_t>(axis)].mode = Motion::spinning;
+  watch_[static_cast<size_t>(axis)].set(Motion::spinning);
   watch_[static_cast<size_t>(axis)].rate_dps = rate_dps;
   if (auto ok = command_with_retry([&] { return table_.start_rate(axis, rate_dps); }); !ok)
     return Halt{SessionState::failed, "spin " + ax.name + ": " + ok.error().message};

@@ -27,6 +27,7 @@
 // as soon as the revolutions are recorded.
 // Updates go out through `publish` (the caller posts them to the io_context).
 
+#include <deque>
 #include <functional>
 #include <string>
 #include <vector>
@@ -120,10 +121,15 @@ class SessionRunner {
   enum class Motion { still, moving, spinning, braking };
   struct AxisWatch {
     Motion mode = Motion::still;
-    double target_deg = 0.0;  // moving
-    double rate_dps = 0.0;    // spinning
-    double last_deg = 0.0;
-    int64_t last_t_ns = 0;
+    double from_deg = 0.0, target_deg = 0.0;  // moving
+    double rate_dps = 0.0;                     // spinning
+    // The encoder's recent reads (t_ns, deg), for a rate over a baseline long enough that the
+    // scheduling jitter of two reads does not count (docs/stand.md "The runtime guard").
+    std::deque<std::pair<int64_t, double>> reads;
+    void set(Motion m) {
+      mode = m;
+      reads.clear();
+    }
   };
   void watch_all(Motion mode);
 

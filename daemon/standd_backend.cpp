@@ -457,6 +457,17 @@ ApiReply StanddBackend::metrics() {
   m << "# HELP standd_table_connected 1 while the table link is up.\n# TYPE "
        "standd_table_connected gauge\nstandd_table_connected "
     << (table_.connected ? 1 : 0) << "\n";
+  m << "# HELP standd_ready 1 while the stand is ready (GET /v1/health answers ok).\n# TYPE "
+       "standd_ready gauge\nstandd_ready "
+    << (stand_problems().empty() ? 1 : 0) << "\n";
+  m << "# HELP standd_axis_fault 1 while the axis's drive holds a fault.\n# TYPE standd_axis_fault gauge\n";
+  for (size_t i = 0; i < table_.state.axes.size() && i < config_.table.axes.size(); ++i)
+    m << "standd_axis_fault{axis=\"" << config_.table.axes[i].name << "\"} "
+      << (table_.state.axes[i].fault ? 1 : 0) << "\n";
+  if (imu_link_)
+    m << "# HELP standd_imu_reopens_total IMU reopenings since start.\n# TYPE "
+         "standd_imu_reopens_total counter\nstandd_imu_reopens_total "
+      << imu_link_->reopens() << "\n";
   m << "# HELP standd_moves_total Table moves completed.\n# TYPE standd_moves_total "
        "counter\nstandd_moves_total "
     << table_.moves << "\n# HELP standd_move_seconds_total Time spent moving.\n# TYPE "

@@ -171,6 +171,7 @@ class Simulator {
     imu_pty_.reset();
     out_.clear();
     slcan_ = SlcanCommands(!sim_.slcan_wait_open);
+    opened_once_ = false;  // a fresh adapter keeps a backlog again
     core_.table().power_cycle();
     powered_ = false;
     off_port_ = port;

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <exception>
+#include <memory>
 
 #include "daemon/http/json_body.hpp"
 #include "daemon/http/printable.hpp"
@@ -66,20 +67,11 @@ ApiReply guarded(std::string_view what, F&& call) {
 
 }  // namespace
 
-RouteResult Router::route(const RouteRequest& request) {
-  std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
-  if (!path.starts_with("/")) return reply(ApiReply::error(400, "request target must be an absolute path"));
-  const auto parts = split_path(path);
+// /v1/health, /v1/health/live, /v1/stand and /v1/stand/reset; nullopt: no such route.
+std::optional<RouteResult> Router::route_stand(const std::vector<std::string_view>& parts,
+                                               const RouteRequest& request, std::string_view path) {
   const std::string_view m = request.method;
   const bool get = m == "GET";
-  const bool post = m == "POST";
-
-  if (parts.size() == 1 && parts[0] == "metrics") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("metrics", [&] { return backend_.metrics(); }));
-  }
-  if (parts.size() < 2 || parts[0] != "v1") return not_found(path);
-
   if (parts.size() == 2 && parts[1] == "health") {
     if (!get) return method_not_allowed(m, path, "GET");
     return reply(guarded("health", [&] { return backend_.health(); }));
@@ -94,18 +86,47 @@ RouteResult Router::route(const RouteRequest& request) {
     return reply(guarded("stand", [&] { return backend_.stand(); }));
   }
   if (parts.size() == 3 && parts[1] == "stand" && parts[2] == "reset") {
-    if (!post) return method_not_allowed(m, path, "POST");
+    if (m != "POST") return method_not_allowed(m, path, "POST");
     RouteResult r;
     auto& backend = backend_;
     r.deferred = [&backend, who = std::string(request.peer)](daemon::ApiBackend::ReplyHandler done) {
+      // The handler is called once, whether the backend answers or throws.
+      auto pending = std::make_shared<daemon::ApiBackend::ReplyHandler>(std::move(done));
+      auto answer = [pending](ApiReply reply) {
+        if (!*pending) return;
+        auto handler = std::move(*pending);
+        *pending = nullptr;
+        handler(std::move(reply));
+      };
       try {
-        backend.stand_reset(who, std::move(done));
+        backend.stand_reset(who, answer);
       } catch (const std::exception& e) {
         spdlog::error("http: backend stand_reset threw: {}", e.what());
-        done(ApiReply::error(500, std::string("internal error in stand_reset: ") + e.what()));
+        answer(ApiReply::error(500, std::string("internal error in stand_reset: ") + e.what()));
       }
     };
     return r;
+  }
+  return std::nullopt;
+}
+
+RouteResult Router::route(const RouteRequest& request) {
+  std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
+  if (!path.starts_with("/")) return reply(ApiReply::error(400, "request target must be an absolute path"));
+  const auto parts = split_path(path);
+  const std::string_view m = request.method;
+  const bool get = m == "GET";
+  const bool post = m == "POST";
+
+  if (parts.size() == 1 && parts[0] == "metrics") {
+    if (!get) return method_not_allowed(m, path, "GET");
+    return reply(guarded("metrics", [&] { return backend_.metrics(); }));
+  }
+  if (parts.size() < 2 || parts[0] != "v1") return not_found(path);
+
+  if (parts[1] == "health" || parts[1] == "stand") {
+    if (auto r = route_stand(parts, request, path)) return std::move(*r);
+    return not_found(path);
   }
   if (parts[1] != "sessions") return not_found(path);
 

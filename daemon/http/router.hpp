@@ -49,6 +49,8 @@ class Router {
                                   daemon::ApiReply& error);
 
  private:
+  std::optional<RouteResult> route_stand(const std::vector<std::string_view>& parts,
+                                         const RouteRequest& request, std::string_view path);
   daemon::ApiBackend& backend_;
 };
 

@@ -66,6 +66,7 @@ RNG = np.random.default_rng(424242)
 ARGS = None
 TMP = None
 IMU_RATE_HZ = 200.0
+CHILDREN = []  # every process started, killed at the end whatever happened
 
 
 def rot(axis, deg):
@@ -365,7 +366,8 @@ class ImuSide:
             if os.path.islink(link):
                 os.unlink(link)
         self.socat = subprocess.Popen(["socat", "pty,raw,echo=0,link=" + self.a, "pty,raw,echo=0,link=" + self.b],
-                                      stderr=subprocess.DEVNULL)
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        CHILDREN.append(self.socat)
         for _ in range(100):
             if os.path.exists(self.a) and os.path.exists(self.b):
                 break
@@ -463,6 +465,7 @@ class Standd:
         self.log_path = os.path.join(TMP, "standd.log")
         self.proc = subprocess.Popen([ARGS.standd, "--config", config], stdout=open(self.log_path, "ab"),
                                      stderr=subprocess.STDOUT)
+        CHILDREN.append(self.proc)
         deadline = time.monotonic() + 20
         while time.monotonic() < deadline:
             assert self.proc.poll() is None, "standd exited: " + self.log()
@@ -499,8 +502,10 @@ class Standd:
                 last = (s["state"], s["step"])
             if pred(s):
                 return s
+            if s["state"] in ("done", "failed", "aborted", "interrupted"):
+                break  # it will not come now
             time.sleep(0.25)
-        raise AssertionError("timeout waiting for %s: %s\n%s" % (what, s, self.log()))
+        raise AssertionError("no %s: %s\n%s" % (what, s, self.log()))
 
     def wait_end(self, sid, timeout_s=240):
         return self.wait(sid, lambda s: s["state"] in ("done", "failed", "aborted", "interrupted"), timeout_s, "the end")
@@ -658,10 +663,15 @@ def case_kill9_reset():
     config = fs.standd_config()
     write_plan("envelope", statics() + spins())
     st = Standd(config)
-    code, body = st.api("POST", "/v1/sessions", {"plan": "envelope"})
-    assert code == 201, (code, body)
-    sid = body["id"]
-    st.wait(sid, lambda s: s["step"] >= 14 and s["state"] == "acquiring", 120, "a spin")
+    try:
+        code, body = st.api("POST", "/v1/sessions", {"plan": "envelope"})
+        assert code == 201, (code, body)
+        sid = body["id"]
+        st.wait(sid, lambda s: s["step"] >= 14 and s["state"] == "acquiring", 120, "a spin")
+    except BaseException:
+        st.terminate()
+        fs.close()
+        raise
     st.proc.kill()  # kill -9 during the spin
     st.proc.wait()
     time.sleep(1.5)  # longer than the drives' 1 s watchdog
@@ -780,6 +790,10 @@ def main():
         globals()["case_" + ARGS.case]()
         print("ok foreign stand", ARGS.case)
     finally:
+        for child in CHILDREN:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
         if not os.environ.get("E2E_KEEP"):
             shutil.rmtree(TMP, ignore_errors=True)
         else:
