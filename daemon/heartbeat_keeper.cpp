@@ -50,10 +50,16 @@ void HeartbeatKeeper::loop() {
     lock.unlock();
     const int64_t now = monotonic_now_ns();
     if (driver_.connected()) {
+      const int64_t accepted = driver_.last_heartbeat_ok_ns();
       auto ok = driver_.service_heartbeat(now);
-      if (!ok && ok.error().message != last_error)
-        spdlog::warn("table heartbeat: {}", ok.error().message);
-      last_error = ok ? "" : ok.error().message;
+      if (!ok) {
+        // Once per kind of failure, until a heartbeat gets through again.
+        if (ok.error().message != last_error) spdlog::warn("table heartbeat: {}", ok.error().message);
+        last_error = ok.error().message;
+      } else if (driver_.last_heartbeat_ok_ns() != accepted && !last_error.empty()) {
+        spdlog::info("table heartbeat: accepted again");
+        last_error.clear();
+      }
       observe(monotonic_now_ns());
     } else {
       started_ns_ = now;  // no link, no watchdog to feed: the gap counts from the reconnect

@@ -204,8 +204,14 @@ SessionRunner::MaybeHalt SessionRunner::check_flags() {
 std::string SessionRunner::fault_reason(size_t axis, const drivers::AxisState& s) const {
   std::string why = "axis " + config_.table.axes[axis].name + ": fault bit set";
   if (s.watchdog) return why + " (the drive's communication watchdog tripped: its watchdog bit is set)";
-  if (heartbeat_ && config_.table.heartbeat) {
-    if (auto gap = heartbeat_->watchdog_gap_s(monotonic_now_ns(), 5.0)) {
+  if (config_.table.heartbeat) {
+    // Now (the drive may have just tripped), or lately (the heartbeat may have recovered).
+    const int64_t now = monotonic_now_ns(), last = table_.last_heartbeat_ok_ns();
+    std::optional<double> gap;
+    if (last != 0 && now - last > int64_t{config_.table.heartbeat->watchdog_ms} * 1'000'000)
+      gap = static_cast<double>(now - last) * 1e-9;
+    if (!gap && heartbeat_) gap = heartbeat_->watchdog_gap_s(now, 5.0);
+    if (gap) {
       char buf[200];
       std::snprintf(buf, sizeof buf,
                     " (the drive's communication watchdog, most likely: no heartbeat reached it "

@@ -12,6 +12,7 @@ FakeImuSource::~FakeImuSource() { stop(); }
 Result<void> FakeImuSource::start(boost::asio::io_context& io, SampleHandler on_sample,
                                   ErrorHandler on_error) {
   if (options_.fail_start) return Error{"fake imu: device not found (injected)"};
+  if (monotonic_now_ns() < off_until_ns_) return Error{"fake imu: device not found (powered off)"};
   timer_ = std::make_unique<boost::asio::steady_timer>(io);
   on_sample_ = std::move(on_sample);
   on_error_ = std::move(on_error);
@@ -19,6 +20,14 @@ Result<void> FakeImuSource::start(boost::asio::io_context& io, SampleHandler on_
   next_ns_ = monotonic_now_ns();
   arm();
   return success();
+}
+
+void FakeImuSource::power_off_for(int64_t off_ms) {
+  off_until_ns_ = monotonic_now_ns() + off_ms * 1'000'000;
+  if (!running_) return;
+  running_ = false;
+  if (timer_) timer_->cancel();
+  if (on_error_) on_error_(Error{"fake imu: end of stream (powered off)"});
 }
 
 void FakeImuSource::stop() {

@@ -1,7 +1,9 @@
 #pragma once
 // FakeImuSource: an ImuSource that samples a FakeStand at a fixed rate on the io_context (a
 // steady_timer), with an injected stall (no samples after the Nth) for the daemon's stall
-// detection. Timestamps are CLOCK_MONOTONIC like the real sources.
+// detection, and a power cut (power_off_for: the stream ends with an error, and start() fails
+// until the power is back) for its recovery. Timestamps are CLOCK_MONOTONIC like the real
+// sources. stop() then start() again resumes the stream.
 
 #include <boost/asio/steady_timer.hpp>
 #include <memory>
@@ -28,6 +30,8 @@ class FakeImuSource final : public ImuSource {
   void stop() override;
   ImuStats stats() const override { return stats_; }
   std::string describe() const override { return "fake imu"; }
+  // io_context thread: the device goes away for off_ms.
+  void power_off_for(int64_t off_ms);
 
  private:
   void arm();
@@ -40,6 +44,7 @@ class FakeImuSource final : public ImuSource {
   ErrorHandler on_error_;
   ImuStats stats_;
   int64_t next_ns_ = 0;
+  int64_t off_until_ns_ = 0;
   bool running_ = false;
 };
 

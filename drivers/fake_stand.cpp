@@ -150,6 +150,17 @@ void FakeStand::raise_fault(int axis, int64_t now_ns) {
   fault_axis(axes_.at(axis), false);
 }
 
+void FakeStand::power_cycle(int64_t now_ns) {
+  std::lock_guard lock(mutex_);
+  advance(now_ns);
+  for (Axis& a : axes_) {
+    a.mode = Mode::hold;
+    a.rate_dps = 0.0;
+    a.fault = a.watchdog = false;
+  }
+  last_heartbeat_ns_ = 0;
+}
+
 std::vector<FakeAxisReading> FakeStand::read(int64_t now_ns) {
   std::lock_guard lock(mutex_);
   advance(now_ns);

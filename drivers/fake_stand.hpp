@@ -61,6 +61,8 @@ class FakeStand {
   void command_reset(int axis, int64_t now_ns);  // clears a latched fault
   void heartbeat(int64_t now_ns);
   void raise_fault(int axis, int64_t now_ns);
+  // Power lost and back: the drives hold where they are, without a fault, watchdog unarmed.
+  void power_cycle(int64_t now_ns);
   std::vector<FakeAxisReading> read(int64_t now_ns);
   // The lowest and highest true angle each axis reached since construction.
   std::vector<std::pair<double, double>> extremes_deg();

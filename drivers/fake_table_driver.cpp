@@ -18,7 +18,16 @@ FakeTableDriver::FakeTableDriver(const config::TableConfig& config,
   }
 }
 
+void FakeTableDriver::power_off_for(int64_t off_ms) {
+  power_cycled_ = false;
+  off_until_ns_ = monotonic_now_ns() + off_ms * 1'000'000;
+}
+
 Result<void> FakeTableDriver::connect() {
+  if (monotonic_now_ns() < off_until_ns_) {
+    ++errors_;
+    return Error{"fake table: connection refused (powered off)"};
+  }
   if (faults_.fail_connect) {
     ++errors_;
     return Error{"fake table: connection refused"};
@@ -35,6 +44,11 @@ void FakeTableDriver::disconnect() {
 
 Result<void> FakeTableDriver::link_check() {
   if (!connected_) return Error{"fake table: not connected"};
+  if (monotonic_now_ns() < off_until_ns_) {
+    ++errors_;
+    return Error{"fake table: no answer (powered off)"};
+  }
+  if (!power_cycled_.exchange(true)) stand_->power_cycle(monotonic_now_ns());
   if (link_lost_) {
     ++errors_;
     return Error{"fake table: link lost (injected)"};

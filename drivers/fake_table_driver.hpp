@@ -58,6 +58,9 @@ class FakeTableDriver final : public TableDriver {
   uint64_t resets() const { return resets_; }
   void set_interlock_open(bool open) { interlock_open_ = open; }
   void set_heartbeat_lost(bool lost) { heartbeat_lost_ = lost; }
+  // The stand loses power for `off_ms`: every call fails meanwhile (connect included); the
+  // first call after it finds the drives power-cycled (FakeStand::power_cycle).
+  void power_off_for(int64_t off_ms);
 
  private:
   Result<void> link_check();
@@ -72,6 +75,8 @@ class FakeTableDriver final : public TableDriver {
   std::atomic<int64_t> last_heartbeat_ok_ns_{0};
   std::atomic<bool> interlock_open_;
   std::atomic<bool> heartbeat_lost_{false};
+  std::atomic<int64_t> off_until_ns_{0};
+  std::atomic<bool> power_cycled_{true};
   std::vector<std::optional<EncoderUnwrap>> unwrap_;
   std::atomic<uint64_t> reads_{0}, stops_{0}, moves_{0}, heartbeats_{0}, errors_{0}, resets_{0};
 };

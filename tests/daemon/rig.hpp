@@ -1,8 +1,9 @@
 #pragma once
 // A standd without sockets for the engine tests: the reference stand of
 // config/standd.example.toml (outer axis East, inner skewed 20°) over a FakeTableDriver and a
-// FakeImuSource, the real StanddBackend and TableWorker, and the io_context run by the test's
-// thread. Truth is set by the test; the fake computes the IMU output from its own kinematics.
+// FakeImuSource (kept open by the real ImuSupervisor, as in standd), the real StanddBackend and
+// TableWorker, and the io_context run by the test's thread. Truth is set by the test; the fake
+// computes the IMU output from its own kinematics.
 
 #include <gtest/gtest.h>
 
@@ -16,6 +17,7 @@
 
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
+#include "daemon/imu_supervisor.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_store.hpp"
 #include "daemon/standd_backend.hpp"
@@ -74,8 +76,7 @@ class Rig {
       : state_dir_(state_dir.empty() ? make_temp_dir() : std::move(state_dir)),
         cfg_(adjusted(test_config(state_dir_), adjust)),
         chain_(config::make_stand_chain(cfg_)),
-        stand_(std::make_shared<drivers::FakeStand>(cfg_, truth)),
-        imu_(stand_, imu_options) {
+        stand_(std::make_shared<drivers::FakeStand>(cfg_, truth)) {
     std::filesystem::create_directories(state_dir_ + "/plans");
     std::filesystem::create_directories(state_dir_ + "/sessions");
     auto table = std::make_unique<drivers::FakeTableDriver>(cfg_.table, stand_, faults);
@@ -87,10 +88,13 @@ class Rig {
         cfg_, chain_, std::move(table), samples_,
         [this](const SessionUpdate& u) { boost::asio::post(io_, [this, u] { backend_->on_update(u); }); },
         [this](const TableSnapshot& s) { boost::asio::post(io_, [this, s] { backend_->on_table(s); }); });
-    backend_->attach(worker_.get(), &imu_, &samples_);
-    EXPECT_TRUE(imu_.start(io_, [this](const drivers::ImuSample& s) { samples_.push(s); },
-                           [this](const Error& e) { samples_.report_error(e.message); })
-                    .ok());
+    auto imu = std::make_unique<drivers::FakeImuSource>(stand_, imu_options);
+    fake_imu_ = imu.get();
+    imu_ = std::make_unique<ImuSupervisor>(
+        io_, std::move(imu), [this](const drivers::ImuSample& s) { samples_.push(s); },
+        [this](const Error& e) { samples_.report_error(e.message); }, 5.0);
+    backend_->attach(worker_.get(), &imu_->source(), &samples_, imu_.get());
+    imu_->start();
     worker_->start();
   }
   ~Rig() { shutdown(); }
@@ -102,7 +106,7 @@ class Rig {
     while (!worker_->finished()) io_.run_for(std::chrono::milliseconds(10));
     worker_->join();
     io_.run_for(std::chrono::milliseconds(20));
-    imu_.stop();
+    imu_->stop();
     table_stops_at_shutdown_ = table_->stops();  // the worker owns the driver: gone below
     worker_.reset();
     table_ = nullptr;
@@ -160,7 +164,8 @@ class Rig {
   uint64_t table_stops_at_shutdown_ = 0;
   boost::asio::io_context io_;
   SampleBuffer samples_;
-  drivers::FakeImuSource imu_;
+  std::unique_ptr<ImuSupervisor> imu_;        // owns the fake IMU below
+  drivers::FakeImuSource* fake_imu_ = nullptr;
   std::optional<SessionStore> store_;
   std::unique_ptr<StanddBackend> backend_;
   std::unique_ptr<TableWorker> worker_;

@@ -267,6 +267,33 @@ TEST(StandSafety, HealthIsReadyOnlyWithTableAndImu) {
   EXPECT_NE(j["problems"].dump().find("IMU: not streaming"), std::string::npos) << j.dump();
 }
 
+// The stand loses power while standd is idle: the table link and the IMU stream go, and come
+// back by themselves (the supervisor reopens the IMU, the worker reconnects); the next
+// session runs.
+TEST(StandSafety, PowerCycleWhileIdleRecoversByItself) {
+  Rig rig;
+  auto health = [&] { return rig.backend_->health().status; };
+  const auto wait_health = [&](int want, double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (health() != want && std::chrono::steady_clock::now() < end) rig.io_.run_for(std::chrono::milliseconds(20));
+    return health() == want;
+  };
+  ASSERT_TRUE(wait_health(200, 10));
+  rig.table_->power_off_for(1500);
+  rig.fake_imu_->power_off_for(1500);
+  ASSERT_TRUE(wait_health(503, 5));
+  EXPECT_EQ(rig.imu_->state(), ImuSupervisor::State::reopening);
+  ASSERT_TRUE(wait_health(200, 20)) << rig.backend_->health().body;
+  EXPECT_GE(rig.imu_->reopens(), 1u);
+  std::string p = "name = \"s\"\nsettle_s = 0.05\ndwell_s = 0.2\ncalibrate = [\"accelerometer\"]\n";
+  for (double o : {0.0, 90.0, 180.0, -90.0})
+    for (double i : {30.0, 150.0, -90.0})
+      p += "[[step]]\nangles_deg = {outer = " + std::to_string(o) + ", inner = " + std::to_string(i) + "}\n";
+  rig.write_plan("s", p);
+  const std::string id = rig.create({{"plan", "s"}});
+  EXPECT_EQ(rig.run_to_end(id)["state"], "done");
+}
+
 // An ImuSource whose stream ends after a number of samples, for the supervisor.
 class EndingImu final : public drivers::ImuSource {
  public:
