@@ -4,6 +4,7 @@
 
 #include <array>
 #include <exception>
+#include <memory>
 
 #include "daemon/http/json_body.hpp"
 #include "daemon/http/printable.hpp"
@@ -36,7 +37,7 @@ std::vector<std::string_view> split_path(std::string_view path) {
   return parts;
 }
 
-RouteResult reply(ApiReply r) { return RouteResult{std::move(r), {}, std::nullopt}; }
+RouteResult reply(ApiReply r) { return RouteResult{std::move(r), {}, std::nullopt, {}}; }
 
 RouteResult not_found(std::string_view path) {
   return reply(ApiReply::error(404, "no route " + printable(path)));
@@ -66,6 +67,49 @@ ApiReply guarded(std::string_view what, F&& call) {
 
 }  // namespace
 
+// /v1/health, /v1/health/live, /v1/stand and /v1/stand/reset; nullopt: no such route.
+std::optional<RouteResult> Router::route_stand(const std::vector<std::string_view>& parts,
+                                               const RouteRequest& request, std::string_view path) {
+  const std::string_view m = request.method;
+  const bool get = m == "GET";
+  if (parts.size() == 2 && parts[1] == "health") {
+    if (!get) return method_not_allowed(m, path, "GET");
+    return reply(guarded("health", [&] { return backend_.health(); }));
+  }
+  // Liveness: the event loop answers. Readiness (is the stand fit to run) is /v1/health.
+  if (parts.size() == 3 && parts[1] == "health" && parts[2] == "live") {
+    if (!get) return method_not_allowed(m, path, "GET");
+    return reply(ApiReply::json(200, {{"status", "alive"}}));
+  }
+  if (parts.size() == 2 && parts[1] == "stand") {
+    if (!get) return method_not_allowed(m, path, "GET");
+    return reply(guarded("stand", [&] { return backend_.stand(); }));
+  }
+  if (parts.size() == 3 && parts[1] == "stand" && parts[2] == "reset") {
+    if (m != "POST") return method_not_allowed(m, path, "POST");
+    RouteResult r;
+    auto& backend = backend_;
+    r.deferred = [&backend, who = std::string(request.peer)](daemon::ApiBackend::ReplyHandler done) {
+      // The handler is called once, whether the backend answers or throws.
+      auto pending = std::make_shared<daemon::ApiBackend::ReplyHandler>(std::move(done));
+      auto answer = [pending](ApiReply reply) {
+        if (!*pending) return;
+        auto handler = std::move(*pending);
+        *pending = nullptr;
+        handler(std::move(reply));
+      };
+      try {
+        backend.stand_reset(who, answer);
+      } catch (const std::exception& e) {
+        spdlog::error("http: backend stand_reset threw: {}", e.what());
+        answer(ApiReply::error(500, std::string("internal error in stand_reset: ") + e.what()));
+      }
+    };
+    return r;
+  }
+  return std::nullopt;
+}
+
 RouteResult Router::route(const RouteRequest& request) {
   std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
   if (!path.starts_with("/")) return reply(ApiReply::error(400, "request target must be an absolute path"));
@@ -80,13 +124,9 @@ RouteResult Router::route(const RouteRequest& request) {
   }
   if (parts.size() < 2 || parts[0] != "v1") return not_found(path);
 
-  if (parts.size() == 2 && parts[1] == "health") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("health", [&] { return backend_.health(); }));
-  }
-  if (parts.size() == 2 && parts[1] == "stand") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("stand", [&] { return backend_.stand(); }));
+  if (parts[1] == "health" || parts[1] == "stand") {
+    if (auto r = route_stand(parts, request, path)) return std::move(*r);
+    return not_found(path);
   }
   if (parts[1] != "sessions") return not_found(path);
 
