@@ -1,8 +1,10 @@
 #pragma once
 // Connection: one accepted socket of the API, from the first request byte to the close.
-// Reads requests with Beast's parser under HttpLimits (header and body caps, a deadline per
-// request), authenticates, hands the request to the Router and writes the reply; keeps the
-// connection alive when the client asks for it. GET …/events turns the connection into a
+// Reads requests with Beast's parser under HttpLimits (header and body caps, a deadline for the
+// headers and one for the whole request), authenticates, hands the request to the Router and
+// writes the reply; keeps the connection alive when the client asks for it. It tells the
+// server's ConnectionSlots whether it is waiting for a request (its slot may then go to a
+// newcomer) or answering one; refusals are logged through the rate-limited RefusalLog. GET …/events turns the connection into a
 // Server-Sent Events stream (sse.hpp) fed by the backend's subscription until event "end".
 // Templated on the stream protocol so TCP and the Unix socket share every line; everything
 // runs on the one io_context thread, so no state here is locked.
@@ -10,9 +12,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <memory>
@@ -22,8 +26,10 @@
 #include <unordered_map>
 
 #include "daemon/http/auth.hpp"
+#include "daemon/http/connection_slots.hpp"
 #include "daemon/http/limits.hpp"
 #include "daemon/http/printable.hpp"
+#include "daemon/http/refusal_log.hpp"
 #include "daemon/http/router.hpp"
 #include "daemon/http/sse.hpp"
 
@@ -37,16 +43,36 @@ class ConnectionBase {
  public:
   virtual ~ConnectionBase() = default;
   virtual void close() = 0;
+  // Gives the slot to a newcomer: a canned 408 (what a server says to a connection it closes
+  // for sending no request; a client that was just about to send one may retry), then close.
+  virtual void evict() = 0;
 };
+
+inline constexpr std::string_view kEvictedReply =
+    "HTTP/1.1 408 Request Timeout\r\n"
+    "Server: standd\r\n"
+    "Content-Type: application/json\r\n"
+    "Content-Length: 61\r\n"
+    "Connection: close\r\n"
+    "\r\n"
+    "{\"error\":\"no request on this connection; closed for another\"}";
+static_assert(std::string_view("{\"error\":\"no request on this connection; closed for another\"}").size() == 61);
 
 // What the server and its connections share; owned jointly so that a handler still queued
 // after the server object is gone finds it alive.
 struct ServerContext {
-  ServerContext(daemon::ApiBackend& backend, std::optional<std::string> token, HttpLimits l)
-      : router(backend), auth(std::move(token)), limits(l) {}
+  ServerContext(daemon::ApiBackend& backend, std::optional<std::string> token, HttpLimits l,
+                net::any_io_executor executor)
+      : router(backend),
+        auth(std::move(token)),
+        limits(l),
+        slots(l.max_connections, l.max_connections_per_peer),
+        refusals(std::move(executor)) {}
   Router router;
   BearerAuth auth;
   HttpLimits limits;
+  ConnectionSlots slots;
+  RefusalLog refusals;
   std::unordered_map<std::uint64_t, std::weak_ptr<ConnectionBase>> connections;
   std::uint64_t next_id = 1;
   bool stopping = false;
@@ -68,9 +94,29 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
         keepalive_timer_(stream_.get_executor()) {}
 
   // Whatever path ended the last handler, the server must not count this connection.
-  ~Connection() override { ctx_->connections.erase(id_); }
+  ~Connection() override {
+    ctx_->connections.erase(id_);
+    ctx_->slots.remove(id_);
+  }
 
   void start() { do_read(); }
+
+  void evict() override {
+    if (closed_) return;
+    beast::error_code ec;
+    auto& socket = stream_.socket();
+    socket.non_blocking(true, ec);
+    net::write(socket, net::buffer(kEvictedReply.data(), kEvictedReply.size()), ec);
+    socket.shutdown(Protocol::socket::shutdown_send, ec);
+    // Read what the client has already sent: closing over unread bytes would send a reset,
+    // which can destroy the 408 before the client reads it.
+    for (std::size_t drained = 0; drained < 64 * 1024;) {
+      const std::size_t n = socket.read_some(net::buffer(scratch_), ec);
+      if (ec) break;
+      drained += n;
+    }
+    close();
+  }
 
   void close() override {
     if (closed_) return;
@@ -81,16 +127,29 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     stream_.socket().shutdown(Protocol::socket::shutdown_both, ec);
     stream_.close();
     ctx_->connections.erase(id_);
+    ctx_->slots.remove(id_);
   }
 
  private:
   const HttpLimits& limits() const { return ctx_->limits; }
+  void refused(std::string_view kind, const std::string& line) { ctx_->refusals.refused(kind, line); }
 
   void do_read() {
+    ctx_->slots.set_idle(id_);  // nothing complete to answer: the slot may go to a newcomer
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(limits().max_header_bytes));
     parser_->body_limit(limits().max_body_bytes);
-    stream_.expires_after(limits().request_timeout);
+    read_started_ = std::chrono::steady_clock::now();
+    stream_.expires_after(std::min(limits().header_timeout, limits().request_timeout));
+    bhttp::async_read_header(stream_, buffer_, *parser_,
+                             beast::bind_front_handler(&Connection::on_header, this->shared_from_this()));
+  }
+
+  void on_header(beast::error_code ec, std::size_t /*bytes*/) {
+    if (closed_) return;
+    if (ec) return on_read_error(ec);
+    if (parser_->is_done()) return handle_request();
+    stream_.expires_at(read_started_ + limits().request_timeout);
     bhttp::async_read(stream_, buffer_, *parser_,
                       beast::bind_front_handler(&Connection::on_read, this->shared_from_this()));
   }
@@ -113,19 +172,23 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     }
     keep_alive_ = false;
     if (ec == bhttp::error::body_limit) {
-      spdlog::warn("http: {} request body over {} bytes refused", peer_, limits().max_body_bytes);
+      refused("413 body too large",
+              "http: " + peer_ + " request body over " + std::to_string(limits().max_body_bytes) +
+                  " bytes refused");
       return send(daemon::ApiReply::error(
                       413, "request body over " + std::to_string(limits().max_body_bytes) + " bytes"),
                   {}, /*linger=*/true);
     }
     if (ec == bhttp::error::header_limit) {
-      spdlog::warn("http: {} request header over {} bytes refused", peer_, limits().max_header_bytes);
+      refused("431 header too large",
+              "http: " + peer_ + " request header over " + std::to_string(limits().max_header_bytes) +
+                  " bytes refused");
       return send(daemon::ApiReply::error(
                       431, "request header over " + std::to_string(limits().max_header_bytes) + " bytes"),
                   {}, /*linger=*/true);
     }
     if (ec.category() == bhttp::make_error_code(bhttp::error::bad_method).category()) {
-      spdlog::warn("http: {} malformed request: {}", peer_, ec.message());
+      refused("400 malformed request", "http: " + peer_ + " malformed request: " + ec.message());
       return send(daemon::ApiReply::error(400, "malformed HTTP request: " + ec.message()), {},
                   /*linger=*/true);
     }
@@ -134,6 +197,7 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
   }
 
   void handle_request() {
+    ctx_->slots.set_busy(id_);  // a complete request: this slot is in use until the reply is out
     auto& req = parser_->get();
     keep_alive_ = req.keep_alive();
     const std::string_view target = req.target();
@@ -141,7 +205,8 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     method_ = printable(req.method_string(), 32);
     target_ = printable(target, 256);
     if (!ctx_->auth.allows(path, req[bhttp::field::authorization])) {
-      spdlog::warn("http: {} {} {}: missing or wrong bearer token", peer_, method_, target_);
+      refused("401 unauthorized",
+              "http: " + peer_ + " " + method_ + " " + target_ + ": missing or wrong bearer token");
       return send(daemon::ApiReply::error(401, "authentication required: Authorization: Bearer <token>"),
                   {{"WWW-Authenticate", "Bearer realm=\"standd\""}});
     }
@@ -162,7 +227,8 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
             bool linger = false) {
     if (reply.status < 100 || reply.status > 599) reply = daemon::ApiReply::error(500, "backend gave an invalid status");
     if (reply.status >= 500) {
-      spdlog::warn("http: {} {} {} -> {}", peer_, method_, target_, reply.status);
+      refused(std::to_string(reply.status) + " reply",
+              "http: " + peer_ + " " + method_ + " " + target_ + " -> " + std::to_string(reply.status));
     } else {
       spdlog::debug("http: {} {} {} -> {}", peer_, method_, target_, reply.status);
     }
@@ -198,6 +264,7 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
   // the client still sends for a moment, so that its kernel does not turn our close into a
   // reset that destroys the reply before the client reads it (the "lingering close").
   void linger_close() {
+    ctx_->slots.set_idle(id_);  // answered: only draining, the slot may go
     beast::error_code ec;
     stream_.socket().shutdown(Protocol::socket::shutdown_send, ec);
     stream_.expires_after(std::chrono::seconds(1));
@@ -264,7 +331,7 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     if (closed_ || sse_end_) return false;
     std::string text = format_sse_event(event, data);
     if (queued_bytes_ + text.size() > limits().max_sse_queue_bytes) {
-      spdlog::warn("http: {} reads events too slowly, dropped", peer_);
+      refused("slow event reader dropped", "http: " + peer_ + " reads events too slowly, dropped");
       defer_close();
       return false;
     }
@@ -339,6 +406,7 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
   std::string peer_;
   beast::flat_buffer buffer_;
   std::optional<bhttp::request_parser<bhttp::string_body>> parser_;
+  std::chrono::steady_clock::time_point read_started_;
   bhttp::response<bhttp::string_body> res_;
   std::string method_;
   std::string target_;

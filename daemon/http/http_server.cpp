@@ -45,13 +45,36 @@ std::string peer_name(unix_stream::socket& s) {
   return "unix:pid=" + std::to_string(cred.pid) + ",uid=" + std::to_string(cred.uid);
 }
 
+// Who a connection belongs to for its share of the slots: the address on TCP (its ports are
+// one client's many connections), the user on the Unix socket.
+std::string peer_key(tcp::socket& s) {
+  beast::error_code ec;
+  const auto ep = s.remote_endpoint(ec);
+  return ec ? "tcp:?" : "tcp:" + ep.address().to_string();
+}
+std::string peer_key(unix_stream::socket& s) {
+  ucred cred{};
+  socklen_t len = sizeof cred;
+  if (::getsockopt(s.native_handle(), SOL_SOCKET, SO_PEERCRED, &cred, &len) != 0) return "uid:?";
+  return "uid:" + std::to_string(cred.uid);
+}
+
+template <class Socket>
+void refuse_busy(Socket& socket) {
+  beast::error_code ignored;
+  socket.non_blocking(true, ignored);
+  net::write(socket, net::buffer(kBusyReply.data(), kBusyReply.size()), ignored);
+  socket.shutdown(net::socket_base::shutdown_both, ignored);
+  socket.close(ignored);
+}
+
 }  // namespace
 
 struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   Impl(net::io_context& io_, daemon::ApiBackend& backend, std::string listen_,
        std::optional<std::string> token, HttpLimits limits)
       : io(io_), listen(std::move(listen_)), has_token(token.has_value() && !token->empty()),
-        ctx(std::make_shared<ServerContext>(backend, std::move(token), limits)) {}
+        ctx(std::make_shared<ServerContext>(backend, std::move(token), limits, io_.get_executor())) {}
 
   net::io_context& io;
   std::string listen;
@@ -154,26 +177,42 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
       });
       return;
     }
-    if (ctx->connections.size() >= ctx->limits.max_connections) {
-      spdlog::warn("http: {} connections open, refusing one more", ctx->connections.size());
-      beast::error_code ignored;
-      socket.non_blocking(true, ignored);
-      net::write(socket, net::buffer(kBusyReply.data(), kBusyReply.size()), ignored);
-      socket.shutdown(net::socket_base::shutdown_both, ignored);
-      socket.close(ignored);
-    } else {
-      using Protocol = typename Acceptor::protocol_type;
-      const auto id = ctx->next_id++;
-      std::string peer = peer_name(socket);
-      auto conn = std::make_shared<Connection<Protocol>>(std::move(socket), ctx, id, std::move(peer));
-      ctx->connections.emplace(id, conn);
-      conn->start();
+    std::string peer = peer_name(socket);
+    const std::string key = peer_key(socket);
+    const auto decision = ctx->slots.admit(key);
+    if (decision.verdict == ConnectionSlots::Verdict::refuse) {
+      ctx->refusals.refused("503 no free connection",
+                            "http: " + peer + ": all " + std::to_string(ctx->slots.size()) +
+                                " connections are answering requests or streaming; refused with 503");
+      refuse_busy(socket);
+      return accept(acceptor);
     }
+    if (decision.verdict == ConnectionSlots::Verdict::evict) evict(decision.evict_id, peer);
+    using Protocol = typename Acceptor::protocol_type;
+    const auto id = ctx->next_id++;
+    auto conn = std::make_shared<Connection<Protocol>>(std::move(socket), ctx, id, std::move(peer));
+    ctx->connections.emplace(id, conn);
+    ctx->slots.add(id, key);
+    conn->start();
     accept(acceptor);
+  }
+
+  // The oldest connection still waiting for a request gives its slot to a newcomer.
+  void evict(std::uint64_t id, const std::string& newcomer) {
+    const auto it = ctx->connections.find(id);
+    const auto victim = it == ctx->connections.end() ? nullptr : it->second.lock();
+    if (victim) {
+      victim->evict();
+    } else {
+      ctx->slots.remove(id);
+    }
+    ctx->refusals.refused("idle connection closed for a newcomer",
+                          "http: " + newcomer + ": slots full, closed the oldest idle connection");
   }
 
   void stop() {
     ctx->stopping = true;
+    ctx->refusals.flush();
     beast::error_code ec;
     if (retry_timer) retry_timer->cancel();
     if (tcp_acceptor) tcp_acceptor->close(ec);

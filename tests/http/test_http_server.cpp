@@ -3,7 +3,11 @@
 // bytes. Checks every route, every error status, that refused requests reach no backend
 // call, SSE order and end, limits on size, time and connection count, and clean stop.
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -357,47 +361,172 @@ TEST_P(OnBothSockets, SlowClientIsCutOffAfterTheRequestTimeout) {
   EXPECT_TRUE(s.backend().calls().empty());
 }
 
-TEST_P(OnBothSockets, ConnectionCountIsBounded) {
-  http::HttpLimits limits = test_limits();
-  limits.max_connections = 8;
-  limits.request_timeout = 3000ms;
-  TestServer s(GetParam(), std::string("t0ken-123"), limits);
-  namespace net = boost::asio;
-  net::io_context io;
-  auto a = http::parse_listen_address(s.endpoint());
-  // 24 idle connections at once: 8 are held, the rest get 503 at once.
-  std::vector<std::unique_ptr<net::ip::tcp::socket>> tcp_socks;
-  std::vector<std::unique_ptr<net::local::stream_protocol::socket>> unix_socks;
-  int refused = 0;
-  auto check_503 = [&](auto& sock) {
-    // A held connection sends nothing until asked; a refused one gets 503 and EOF.
-    sock.non_blocking(false);
-    struct timeval tv{0, 300000};
-    ::setsockopt(sock.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    char buf[256];
-    const auto n = ::recv(sock.native_handle(), buf, sizeof buf, 0);
-    if (n > 0 && std::string(buf, static_cast<std::size_t>(n)).starts_with("HTTP/1.1 503")) ++refused;
-  };
+// A raw client socket on the server's endpoint; on TCP bound to `from` when given (any
+// 127.0.0.0/8 address is this host, so a test can be two peers).
+int connect_raw(const std::string& endpoint, const char* from = nullptr) {
+  const auto a = http::parse_listen_address(endpoint);
+  int fd = -1;
+  if (a->kind == http::ListenAddress::Kind::tcp) {
+    fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    if (from) {
+      ::inet_pton(AF_INET, from, &sa.sin_addr);
+      if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) throw std::runtime_error("bind");
+    }
+    ::inet_pton(AF_INET, a->host.c_str(), &sa.sin_addr);
+    sa.sin_port = htons(a->port);
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) throw std::runtime_error("connect");
+  } else {
+    fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_un su{};
+    su.sun_family = AF_UNIX;
+    std::snprintf(su.sun_path, sizeof su.sun_path, "%s", a->path.c_str());
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&su), sizeof su) != 0) throw std::runtime_error("connect");
+  }
+  return fd;
+}
+
+// What the server did with a socket within `wait`: "open" (sent nothing, still connected),
+// "closed" (EOF without a byte), or the bytes it sent.
+std::string fate(int fd, std::chrono::milliseconds wait) {
+  pollfd p{fd, POLLIN, 0};
+  if (::poll(&p, 1, static_cast<int>(wait.count())) == 0) return "open";
+  char buf[512];
+  const auto n = ::recv(fd, buf, sizeof buf, 0);
+  return n <= 0 ? "closed" : std::string(buf, static_cast<std::size_t>(n));
+}
+
+void send_all(int fd, const std::string& bytes) {
+  ASSERT_EQ(::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL), static_cast<ssize_t>(bytes.size()));
+}
+
+http::HttpLimits slot_limits(std::size_t total, std::size_t per_peer) {
+  http::HttpLimits l = test_limits();
+  l.max_connections = total;
+  l.max_connections_per_peer = per_peer;
+  l.header_timeout = 30s;  // idle connections stay until evicted, not timed out
+  l.request_timeout = 30s;
+  return l;
+}
+
+TEST_P(OnBothSockets, IdleConnectionsGiveTheirSlotsToNewcomers) {
+  TestServer s(GetParam(), std::string("t0ken-123"), slot_limits(8, 8));
+  // One client holds 24 idle connections on 8 slots: the 16 oldest get 408 and are closed, the
+  // 8 newest are held, and a new client is answered at once.
+  std::vector<int> fds;
+  for (int i = 0; i < 24; ++i) fds.push_back(connect_raw(s.endpoint()));
+  int evicted = 0;
   for (int i = 0; i < 24; ++i) {
-    if (a->kind == http::ListenAddress::Kind::tcp) {
-      auto sock = std::make_unique<net::ip::tcp::socket>(io);
-      sock->connect({net::ip::make_address(a->host), a->port});
-      tcp_socks.push_back(std::move(sock));
+    const std::string f = fate(fds[static_cast<std::size_t>(i)], i < 16 ? 5000ms : 200ms);
+    if (i < 16) {
+      EXPECT_TRUE(f.starts_with("HTTP/1.1 408 Request Timeout")) << "connection " << i << ": " << f;
+      evicted += f.starts_with("HTTP/1.1 408");
     } else {
-      auto sock = std::make_unique<net::local::stream_protocol::socket>(io);
-      sock->connect(net::local::stream_protocol::endpoint(a->path));
-      unix_socks.push_back(std::move(sock));
+      EXPECT_EQ(f, "open") << "connection " << i;
     }
   }
-  for (auto& sock : tcp_socks) check_503(*sock);
-  for (auto& sock : unix_socks) check_503(*sock);
-  EXPECT_EQ(refused, 16);
-  EXPECT_LE(s.connection_count(), 8u);
-  // The held ones time out; then the server serves again without anyone closing them.
-  const auto deadline = std::chrono::steady_clock::now() + 20s;
-  while (s.connection_count() > 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(50ms);
-  EXPECT_EQ(s.connection_count(), 0u);
+  EXPECT_EQ(evicted, 16);
+  EXPECT_EQ(s.connection_count(), 8u);
   EXPECT_EQ(curl(s, "/v1/health").status, 200);
+  EXPECT_EQ(s.backend().calls(), std::vector<std::string>{"health"});
+  for (int fd : fds) ::close(fd);
+}
+
+TEST_P(OnBothSockets, WhenEverySlotIsAnsweringTheNewcomerGets503) {
+  TestServer s(GetParam(), std::string("t0ken-123"), slot_limits(4, 4));
+  const std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  std::vector<int> streams;
+  for (int i = 0; i < 4; ++i) {
+    streams.push_back(connect_raw(s.endpoint()));
+    send_all(streams.back(), "GET /v1/sessions/s-" + std::to_string(i) + "/events HTTP/1.1\r\nHost: x\r\n" +
+                                 auth + "\r\n");
+  }
+  ASSERT_TRUE(s.backend().wait_subscribers(4));
+  const int late = connect_raw(s.endpoint());
+  EXPECT_TRUE(fate(late, 5000ms).starts_with("HTTP/1.1 503")) << "an event stream lost its slot";
+  ::close(late);
+  for (int fd : streams) ::close(fd);
+  EXPECT_TRUE(s.backend().wait_subscribers(0));
+  EXPECT_EQ(curl(s, "/v1/health").status, 200);
+}
+
+TEST(HttpSlots, APeerBeyondItsShareCannotCrowdOutOthers) {
+  TestServer s("tcp", std::string("t0ken-123"), slot_limits(8, 4));
+  const std::string auth = "Authorization: Bearer t0ken-123\r\n";
+  std::vector<int> streams;
+  for (int i = 0; i < 4; ++i) {
+    streams.push_back(connect_raw(s.endpoint(), "127.0.0.1"));
+    send_all(streams.back(), "GET /v1/sessions/s-" + std::to_string(i) + "/events HTTP/1.1\r\n" + auth + "\r\n");
+  }
+  ASSERT_TRUE(s.backend().wait_subscribers(4));
+  // 127.0.0.1 holds its share, all busy: its fifth connection is refused although slots are
+  // free; another address gets in.
+  const int fifth = connect_raw(s.endpoint(), "127.0.0.1");
+  EXPECT_TRUE(fate(fifth, 5000ms).starts_with("HTTP/1.1 503"));
+  const int other = connect_raw(s.endpoint(), "127.0.0.2");
+  send_all(other, "GET /v1/health HTTP/1.1\r\nConnection: close\r\n\r\n");
+  EXPECT_TRUE(fate(other, 5000ms).starts_with("HTTP/1.1 200")) << "a second peer was locked out";
+  for (int fd : streams) ::close(fd);
+  ::close(fifth);
+  ::close(other);
+}
+
+TEST_P(OnBothSockets, HeadersMustArriveWithinTheHeaderTimeout) {
+  http::HttpLimits limits = test_limits();
+  limits.header_timeout = 1000ms;
+  limits.request_timeout = 30s;
+  TestServer s(GetParam(), std::string("t0ken-123"), limits);
+  const auto t0 = std::chrono::steady_clock::now();
+  // Headers that never end: cut off by the header timeout (1 s), not the request timeout
+  // (30 s, beyond raw_exchange's own 20 s).
+  const auto reply = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nX-Slow: a", 20s);
+  EXPECT_TRUE(reply.empty()) << reply;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s) << "a client trickling headers held its slot";
+  // A body may take longer than the header timeout: it is bounded by the request timeout.
+  const int fd = connect_raw(s.endpoint());
+  const std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  send_all(fd, "POST /v1/sessions HTTP/1.1\r\nContent-Length: 15\r\nConnection: close\r\n" + auth + "\r\n");
+  std::this_thread::sleep_for(1500ms);
+  send_all(fd, R"({"plan":"q"}   )");
+  EXPECT_TRUE(fate(fd, 10000ms).starts_with("HTTP/1.1 201"));
+  ::close(fd);
+}
+
+// Collects what spdlog writes while it lives (the default logger is swapped back after).
+class LogCapture {
+ public:
+  LogCapture() : previous_(spdlog::default_logger()) {
+    auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(out_);
+    spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", sink));
+  }
+  ~LogCapture() { spdlog::set_default_logger(previous_); }
+  std::string text() {
+    spdlog::default_logger()->flush();
+    return out_.str();
+  }
+
+ private:
+  std::ostringstream out_;
+  std::shared_ptr<spdlog::logger> previous_;
+};
+
+TEST(HttpLog, RefusalsAreLoggedOnceAWindowNotOnceARequest) {
+  LogCapture log;
+  TestServer s("tcp", std::string("t0ken-123"));
+  std::string requests;
+  for (int i = 0; i < 300; ++i) requests += "GET /v1/stand HTTP/1.1\r\nAuthorization: Bearer nope\r\n\r\n";
+  requests += "GET /v1/stand HTTP/1.1\r\nConnection: close\r\n\r\n";
+  const auto reply = raw_exchange(s.endpoint(), requests, 20s);
+  std::size_t answered = 0;
+  for (auto p = reply.find("HTTP/1.1 401"); p != std::string::npos; p = reply.find("HTTP/1.1 401", p + 1)) ++answered;
+  EXPECT_EQ(answered, 301u);
+  ASSERT_TRUE(s.stop());  // flushes the count of the open window
+  const std::string text = log.text();
+  std::size_t lines = 0;
+  for (auto p = text.find("wrong bearer token"); p != std::string::npos; p = text.find("wrong bearer token", p + 1)) ++lines;
+  EXPECT_EQ(lines, 1u) << text.substr(0, 2000);
+  EXPECT_NE(text.find("300 more refusals in the last 5 s: 300 × 401 unauthorized"), std::string::npos) << text;
 }
 
 TEST_P(OnBothSockets, ManyConcurrentClientsAllGetAnAnswer) {
@@ -413,7 +542,7 @@ TEST_P(OnBothSockets, ManyConcurrentClientsAllGetAnAnswer) {
         const auto r = c.request("GET", "/v1/stand");
         if (!r.ok()) ++failed;
         else if (r->status == 200) ++ok;
-        else if (r->status == 503) ++busy;
+        else if (r->status == 503 || r->status == 408) ++busy;  // refused, or evicted before its request
         else ++failed;
       }
     });
