@@ -1,5 +1,6 @@
 #include "daemon/plan_admission.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <regex>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "plans/nominal_steps.hpp"
 #include "plans/plan.hpp"
 #include "plans/noise_from_config.hpp"
+#include "plans/plan_limits.hpp"
 #include "plans/plan_observability.hpp"
 #include "plans/validate_plan.hpp"
 
@@ -29,7 +31,12 @@ std::unique_ptr<toml::node> toml_from_json(const nlohmann::json& j, const std::s
   switch (j.type()) {
     case nlohmann::json::value_t::object: {
       auto t = std::make_unique<toml::table>();
-      for (const auto& [k, v] : j.items()) t->insert(k, *toml_from_json(v, key.empty() ? k : key + "." + k));
+      for (const auto& [k, v] : j.items()) {
+        // Plan keys and axis names are ASCII; toml++ 3.3 mis-reads others (toml_prescan.hpp).
+        if (std::any_of(k.begin(), k.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; }))
+          throw LocatedError("plan", 0, key.empty() ? k : key + "." + k, "keys are ASCII");
+        t->insert(k, *toml_from_json(v, key.empty() ? k : key + "." + k));
+      }
       return t;
     }
     case nlohmann::json::value_t::array:
@@ -74,6 +81,10 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
                           const config::StandConfig& config,
                           const calibration::StandChain& chain) {
   Admission a;
+  if (auto too_big = plans::check_plan_size(text.size(), source_name)) {
+    a.refusal = {422, too_big->what()};
+    return a;
+  }
   plans::Plan plan;
   try {
     plan = plans::parse_plan(text, source_name);
@@ -170,6 +181,12 @@ Admission admit_plan(const nlohmann::json& field, const config::StandConfig& con
     for (const auto& dir : config.daemon.plans_dirs) {
       const std::string path = (std::filesystem::path(dir) / (name + ".toml")).string();
       if (!std::filesystem::exists(path)) continue;
+      std::error_code ec;
+      const auto bytes = std::filesystem::file_size(path, ec);
+      if (!ec) {
+        if (auto too_big = plans::check_plan_size(bytes, path))
+          return {std::nullopt, {422, too_big->what()}};
+      }
       auto text = read_whole_file(path);
       if (!text) return {std::nullopt, {500, text.error().message}};
       return admit_plan_text(*text, path, config, chain);

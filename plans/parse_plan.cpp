@@ -127,11 +127,14 @@ Plan parse_plan(std::string_view toml_text, const std::string& source_name) {
   TomlTable root(doc, "", source_name);
   Plan p;
   p.source_name = source_name;
+  p.source_bytes = toml_text.size();
   p.name = root.string("name").value_or("");
   if (p.name.empty()) root.fail("name", "is required (the plan's name)");
   p.description = root.string("description").value_or("");
   p.settle_s = non_negative(root, "settle_s", p.settle_s);
   p.dwell_s = non_negative(root, "dwell_s", p.dwell_s);
+  if (root.has("settle_s")) p.settle_line = root.line_of("settle_s");
+  if (root.has("dwell_s")) p.dwell_line = root.line_of("dwell_s");
   if (!(p.dwell_s > 0)) root.fail("dwell_s", "must be greater than 0");
   if (auto c = root.strings("calibrate")) {
     p.calibrate_accelerometer = p.calibrate_gyroscope = false;

@@ -23,6 +23,7 @@
 // Times are seconds, angles degrees, rates deg/s. Limits are absolute, SI (m/s², rad/s, 1).
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <map>
 #include <optional>
 #include <string>
@@ -59,10 +60,12 @@ struct PlanLimits {
 
 struct Plan {
   std::string source_name;  // for messages
+  std::size_t source_bytes = 0;  // size of the text it was parsed from (plan_limits.hpp)
   std::string name;
   std::string description;
   double settle_s = 2.0;
   double dwell_s = 10.0;
+  int settle_line = 0, dwell_line = 0;  // where they are set in the source (0: defaults)
   bool calibrate_accelerometer = true;  // calibrate = ["accelerometer", "gyroscope"]
   bool calibrate_gyroscope = true;
   PlanLimits limits;

@@ -1,6 +1,8 @@
 #include "plans/validate_plan.hpp"
 
 #include <cmath>
+
+#include "plans/plan_limits.hpp"
 #include <sstream>
 
 namespace calstand::plans {
@@ -15,7 +17,8 @@ std::string num(double v) {
 
 std::vector<LocatedError> validate_plan_against_stand(const Plan& plan,
                                                       const config::StandConfig& stand) {
-  std::vector<LocatedError> out;
+  std::vector<LocatedError> out = check_plan_limits(plan, stand);
+  if (plan.steps.size() > kMaxPlanSteps) return out;
   const auto& axes = stand.table.axes;
   auto find = [&](const std::string& name) -> const config::TableAxis* {
     for (const auto& a : axes)

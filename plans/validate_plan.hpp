@@ -1,8 +1,9 @@
 #pragma once
 // Whether a plan can run on a stand (SPEC §6, §7 "422 … outside axis limits"): every axis a
 // step names exists, static steps give every axis, angles lie within [min_deg, max_deg], rates
-// within max_rate_dps on an axis that has a rate register and can turn freely. Observability
-// is a separate question (plans/plan_observability.hpp).
+// within max_rate_dps on an axis that has a rate register and can turn freely, and every
+// number within the bounds of plans/plan_limits.hpp. Observability is a separate question
+// (plans/plan_observability.hpp).
 
 #include <vector>
 
