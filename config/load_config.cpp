@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "config/axis_encoding.hpp"
 #include "config/read_text_file.hpp"
 #include "protocol/dbc.hpp"
 #include "config/toml_reader.hpp"
@@ -150,6 +151,7 @@ void read_daemon(TomlTable& root, DaemonConfig& d) {
     d.state_dir = *s;
   }
   if (auto v = t->strings("plans_dirs")) d.plans_dirs = *v;
+  if (auto mb = t->integer_in("min_free_mb", 0, int64_t{1} << 30)) d.min_free_mb = *mb;
   if (d.api.rfind("tcp:", 0) == 0 && d.token_file.empty())
     t->fail("token_file", "is required when api is tcp (every route but /v1/health needs a token)");
   t->finish();
@@ -251,6 +253,7 @@ TableAxis read_axis(TomlTable& t) {
       s->fail("fault_bit", "in_position_bit, fault_bit and interlock_ok_bit must differ");
     s->finish();
   }
+  check_axis_encoding(t, a);
   return a;
 }
 
@@ -530,7 +533,7 @@ namespace {
 
 // The union of the DBC's signals and [[imu.signal]] (the latter win per quantity) must carry
 // the six quantities, and sample_frame must be one of its frames.
-void check_dbc(StandConfig& c, const std::string& text) {
+void check_dbc(StandConfig& c, std::string_view text) {
   ImuConfig& imu = c.imu;
   const toml::table doc = parse_toml(text, c.source_path);
   const toml::node* dbc_node = doc.at_path("imu.dbc").node();
@@ -568,7 +571,10 @@ void check_dbc(StandConfig& c, const std::string& text) {
 }  // namespace
 
 StandConfig load_stand_config(const std::string& path) {
-  const std::string text = read_text_file(path);
+  return load_stand_config_text(read_text_file(path), path);
+}
+
+StandConfig load_stand_config_text(std::string_view text, const std::string& path) {
   StandConfig c = parse_stand_config(text, path);
   if (!c.imu.dbc.empty() && c.imu.transport != ImuTransport::serial) check_dbc(c, text);
   return c;

@@ -19,4 +19,9 @@ StandConfig parse_stand_config(std::string_view toml_text, const std::string& so
 // Reads the file and parses it; an unreadable file is a LocatedError with line 0.
 StandConfig load_stand_config(const std::string& path);
 
+// The same for the file's text, read by the caller: standd reads standd.toml once and hashes
+// exactly the bytes it parsed (a second read could see another file, and a pipe cannot be
+// read twice). `path` names the source and anchors a relative imu.dbc.
+StandConfig load_stand_config_text(std::string_view text, const std::string& path);
+
 }  // namespace calstand::config

@@ -3,6 +3,7 @@
 // the [sim] section belongs to sim_stand and is parsed there (sim_stand/sim_config.hpp).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,7 @@ struct DaemonConfig {
   std::string station = "stand-1";
   std::string token_file;  // required for tcp
   std::string state_dir = "/var/lib/standd";
+  int64_t min_free_mb = 100;  // POST /v1/sessions answers 507 below this much free in state_dir
   std::vector<std::string> plans_dirs = {"/etc/standd/plans", "/usr/share/standd/plans"};
 };
 

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "config/toml_prescan.hpp"
+
 namespace calstand::config {
 
 namespace {
@@ -21,6 +23,7 @@ const char* type_name(const toml::node& n) {
 int line_of(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
 
 toml::table parse_toml(std::string_view text, const std::string& source_name) {
+  if (auto hazard = toml_unicode_hazard(text, source_name)) throw *hazard;
   try {
     return toml::parse(text, source_name);
   } catch (const toml::parse_error& e) {

@@ -23,6 +23,7 @@
 namespace calstand::config {
 
 // Parses TOML text; a syntax error becomes a LocatedError with toml++'s line and message.
+// Text that would reach toml++ 3.3's undefined behaviour is refused first (toml_prescan.hpp).
 toml::table parse_toml(std::string_view text, const std::string& source_name);
 
 class TomlTable {

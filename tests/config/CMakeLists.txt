@@ -1,1 +1,2 @@
 calstand_test(test_load_config SOURCES test_load_config.cpp DEPS calstand_config)
+calstand_test(test_config_hardening SOURCES test_config_hardening.cpp DEPS calstand_config)

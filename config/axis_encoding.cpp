@@ -1,0 +1,45 @@
+#include "config/axis_encoding.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "protocol/register_codec.hpp"
+
+namespace calstand::config {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void check_value(TomlTable& t, std::string_view key, double value, const char* unit,
+                 const protocol::RegisterSpec& reg, const char* role) {
+  const auto encoded = protocol::encode_register_value(value, reg);
+  if (encoded) return;
+  t.fail(key, num(value) + unit + " does not fit the " + role + " register (" +
+                  protocol::to_string(reg.type) + " at scale " + num(reg.scale) +
+                  "): " + encoded.error().message);
+}
+
+}  // namespace
+
+void check_axis_encoding(TomlTable& t, const TableAxis& a) {
+  if (!std::isfinite(a.min_deg)) t.fail("min_deg", "must be a finite angle");
+  if (!std::isfinite(a.max_deg)) t.fail("max_deg", "must be a finite angle");
+  if (!std::isfinite(a.max_rate_dps)) t.fail("max_rate_dps", "must be a finite rate");
+  for (const auto& [key, value] :
+       {std::pair<std::string_view, double>{"min_deg", a.min_deg}, {"max_deg", a.max_deg}}) {
+    check_value(t, key, value, "°", a.target, "target");
+    check_value(t, key, value, "°", a.encoder, "encoder");
+  }
+  if (a.rate) {
+    check_value(t, "max_rate_dps", a.max_rate_dps, "°/s", *a.rate, "rate");
+    check_value(t, "max_rate_dps", -a.max_rate_dps, "°/s", *a.rate, "rate");
+  }
+}
+
+}  // namespace calstand::config
