@@ -6,7 +6,7 @@ file(GLOB _daemon_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER _daemon_src EXCLUDE REGEX "/main\\.cpp$")
 add_library(calstand_daemon STATIC ${_daemon_src})
 target_include_directories(calstand_daemon PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(calstand_daemon PUBLIC calstand_drivers calstand_calibration calstand_noise calstand_plans
+target_link_libraries(calstand_daemon PUBLIC calstand_common calstand_drivers calstand_calibration calstand_noise calstand_plans
   calstand_formats calstand_config SQLite::SQLite3 spdlog::spdlog nlohmann_json::nlohmann_json
   Boost::boost PkgConfig::SYSTEMD OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(calstand_daemon PRIVATE CALSTAND_VERSION="${PROJECT_VERSION}")

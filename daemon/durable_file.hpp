@@ -2,8 +2,11 @@
 // Durable writes for the session directory: a finished step must survive a crash or a power
 // cut (SPEC §7). Each file is written to NAME.tmp, fsync()ed, renamed over NAME, and the
 // directory is fsync()ed so that the rename itself is on disk. A reader therefore sees the old
-// or the new file, never a torn one.
+// or the new file, never a torn one. When any of it fails (ENOSPC, EIO, …) NAME.tmp is
+// removed and the error names the file and the errno's text ("No space left on device").
+// Files are created 0640 (the process umask, 0027 in standd, can only narrow that).
 
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -14,5 +17,12 @@ namespace calstand::daemon {
 Result<void> write_file_durably(const std::string& path, std::string_view bytes);
 Result<void> make_directory_durably(const std::string& path);  // mkdir -p, fsync of the parent
 Result<std::string> read_whole_file(const std::string& path);
+
+// Test seam: `fault(path)` returning an errno makes the write of that NAME.tmp (or the mkdir
+// of that directory) fail with it, as a full or failing disk would; 0 lets it through. An
+// empty function removes the seam. For in-process tests of the paths a tmpfs cannot reach
+// (EIO); the real-disk tests use a full tmpfs.
+using WriteFault = std::function<int(const std::string& path)>;
+void set_write_fault_for_testing(WriteFault fault);
 
 }  // namespace calstand::daemon

@@ -9,6 +9,9 @@ void SampleBuffer::push(const drivers::ImuSample& s) {
   if (recording_on_) recording_.push_back(s);
   last_t_ns_ = s.t_ns;
   ++total_;
+  // A source reports an error when its stream stops; a sample means it flows again (a
+  // reopened adapter), and the error is no longer the state of the IMU.
+  error_.reset();
 }
 
 void SampleBuffer::report_error(const std::string& message) {

@@ -6,7 +6,8 @@
 // The session asks for two things: a recent window (to judge whether the IMU has settled) and
 // every sample between begin_recording() and take_recording() (the dwell). The buffer also
 // remembers when the last sample came and whether the source reported an error, so the table
-// thread can stop the table on an IMU stall.
+// thread can stop the table on an IMU stall. The error is cleared by the next sample: it
+// describes a stream that stopped, and a sample means it flows again.
 
 #include <cstdint>
 #include <deque>

@@ -31,6 +31,9 @@ struct SessionUpdate {
   std::optional<nlohmann::json> step_row; // set once per finished step: that step's summary
   std::optional<nlohmann::json> summary;  // set at the end: outcome and headline figures
   std::optional<nlohmann::json> live;     // the live estimate (live_estimate.hpp), once it has a step
+  // At the end: record.json's text when the runner could not write it (disk full, EIO); the
+  // backend keeps it and writes it as soon as the disk allows (pending_writes.hpp).
+  std::optional<std::string> unwritten_record;
   std::string started_utc, ended_utc;
 };
 

@@ -59,8 +59,10 @@ Result<calibration::Positions> SessionDir::read_positions() const {
 }
 
 Result<void> SessionDir::write_json(const std::string& name, const nlohmann::json& doc) const {
-  return write_file_durably(path_ + "/" + name, doc.dump(2) + "\n");
+  return write_file_durably(path_ + "/" + name, json_text(doc));
 }
+
+std::string SessionDir::json_text(const nlohmann::json& doc) { return doc.dump(2) + "\n"; }
 
 Result<std::string> SessionDir::read(const std::string& name) const {
   return read_whole_file(path_ + "/" + name);

@@ -32,6 +32,7 @@ class SessionDir {
   // The finished steps (empty when no step finished). Errors name the file and line.
   Result<calibration::Positions> read_positions() const;
   Result<void> write_json(const std::string& name, const nlohmann::json& doc) const;
+  static std::string json_text(const nlohmann::json& doc);  // the bytes write_json writes
   Result<std::string> read(const std::string& name) const;
   bool exists(const std::string& name) const;
   const std::string& path() const { return path_; }

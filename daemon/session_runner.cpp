@@ -142,7 +142,8 @@ void SessionRunner::sleep_poll() {
   std::this_thread::sleep_for(std::chrono::milliseconds(std::max(1, config_.table.poll_interval_ms)));
 }
 
-void SessionRunner::publish(SessionState state, const std::string& error) {
+void SessionRunner::publish(SessionState state, const std::string& error,
+                            std::optional<std::string> unwritten_record) {
   SessionUpdate u;
   u.id = job_.id;
   u.state = state;
@@ -155,6 +156,7 @@ void SessionRunner::publish(SessionState state, const std::string& error) {
   u.prompt = state == SessionState::waiting ? prompt_ : "";
   u.started_utc = job_.started_utc;
   if (!live_json_.is_null()) u.live = live_json_;
+  u.unwritten_record = std::move(unwritten_record);
   publish_(u);
 }
 
@@ -483,17 +485,21 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
 
 SessionState SessionRunner::finish(const Halt& halt) {
   if (halt.state != SessionState::done) stop_table(halt.reason);
+  std::optional<std::string> unwritten;
   if (halt.state == SessionState::failed || halt.state == SessionState::aborted) {
     RecordInfo info{job_.id, job_.dut, job_.label, job_.station, job_.config_sha256,
                     job_.program.name, job_.started_utc, utc_now_iso(),
                     halt.state == SessionState::aborted ? "aborted" : "error", halt.reason,
                     static_cast<int>(job_.finished.size()),
                     static_cast<int>(job_.program.steps.size())};
-    if (auto ok = job_.dir.write_json("record.json", make_record(info, nullptr)); !ok)
-      spdlog::error("session {}: {}", job_.id, ok.error().message);
+    const auto record = make_record(info, nullptr);
+    if (auto ok = job_.dir.write_json("record.json", record); !ok) {
+      spdlog::error("session {}: {} (kept, written when the disk allows)", job_.id, ok.error().message);
+      unwritten = SessionDir::json_text(record);
+    }
   }
   if (halt.state != SessionState::done) spdlog::warn("session {}: {}: {}", job_.id, to_string(halt.state), halt.reason);
-  publish(halt.state, halt.state == SessionState::done ? "" : halt.reason);
+  publish(halt.state, halt.state == SessionState::done ? "" : halt.reason, std::move(unwritten));
   return halt.state;
 }
 

@@ -82,7 +82,8 @@ class SessionRunner {
   void sleep_poll();
   Result<void> command_with_retry(const std::function<Result<void>()>& command);
   void stop_table(const std::string& why);
-  void publish(SessionState state, const std::string& error = {});
+  void publish(SessionState state, const std::string& error = {},
+               std::optional<std::string> unwritten_record = std::nullopt);
   double eta_s(int next_step) const;
   SessionState finish(const Halt& halt);
   void add_to_live(const calibration::Position& p);

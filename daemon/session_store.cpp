@@ -1,5 +1,7 @@
 #include "daemon/session_store.hpp"
 
+#include <sys/stat.h>
+
 namespace calstand::daemon {
 
 namespace {
@@ -69,6 +71,12 @@ constexpr const char* kColumns =
 }  // namespace
 
 Result<SessionStore> SessionStore::open(const std::string& path) {
+  // A database created by an older standd under a looser umask is narrowed to 0640; SQLite
+  // gives its WAL and shared-memory files the database's mode.
+  for (const std::string& f : {path, path + "-wal", path + "-shm"}) {
+    struct stat st {};
+    if (::stat(f.c_str(), &st) == 0 && (st.st_mode & 0137) != 0) ::chmod(f.c_str(), 0640);
+  }
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
@@ -115,6 +123,14 @@ Result<void> SessionStore::upsert(const SessionRow& r) {
   st.bind(11, r.ended_utc);
   st.bind(12, r.summary_json);
   if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "upsert " + r.id);
+  return success();
+}
+
+Result<void> SessionStore::remove(const std::string& id) {
+  Statement st(db_, "DELETE FROM sessions WHERE id = ?;");
+  if (!st.get()) return sql_error(db_, "prepare delete");
+  st.bind(1, id);
+  if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "delete " + id);
   return success();
 }
 

@@ -3,7 +3,8 @@
 // that readers never wait for the writer and a crash loses at most the last transaction; the
 // session directory stays the source of truth for the data (positions.csv, record.json), the
 // index only says which sessions exist, their state and a summary. Used from the io_context
-// thread only (one connection, no sharing).
+// thread only (one connection, no sharing). Mode 0640, its WAL and shared-memory files too
+// (standd's umask 0027; an older, wider file is narrowed at open).
 
 #include <sqlite3.h>
 
@@ -41,6 +42,7 @@ class SessionStore {
   ~SessionStore();
 
   Result<void> upsert(const SessionRow& row);
+  Result<void> remove(const std::string& id);  // a session refused before it started
   Result<std::vector<SessionRow>> list() const;  // oldest first
   Result<std::optional<SessionRow>> get(const std::string& id) const;
 

@@ -3,14 +3,20 @@
 #include <spdlog/spdlog.h>
 
 #include <boost/asio/post.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <ctime>
 #include <random>
 #include <sstream>
 
 #include "daemon/clock.hpp"
+#include "daemon/durable_file.hpp"
+#include "daemon/free_space.hpp"
 #include "daemon/plan_admission.hpp"
 #include "daemon/session_dir.hpp"
+#include "daemon/session_recovery.hpp"
 #include "daemon/session_result.hpp"
 
 namespace calstand::daemon {
@@ -32,7 +38,14 @@ StanddBackend::StanddBackend(boost::asio::io_context& io, const config::StandCon
                              const calibration::StandChain& chain, SessionStore& store,
                              std::string config_sha256)
     : io_(io), config_(config), chain_(chain), store_(store),
-      config_sha256_(std::move(config_sha256)) {}
+      config_sha256_(std::move(config_sha256)), retry_timer_(io) {}
+
+StanddBackend::~StanddBackend() {
+  if (pending_.empty()) return;
+  if (auto ok = pending_.retry(store_); !ok)
+    spdlog::error("standd stops with {} writes the disk did not take: {}", pending_.size(),
+                  ok.error().message);
+}
 
 void StanddBackend::attach(TableWorker* worker, const drivers::ImuSource* imu,
                            const SampleBuffer* samples) {
@@ -43,8 +56,36 @@ void StanddBackend::attach(TableWorker* worker, const drivers::ImuSource* imu,
 
 Result<void> StanddBackend::save(const View& v) {
   auto ok = store_.upsert(v.row);
-  if (!ok) spdlog::error("{}", ok.error().message);
+  if (ok) {
+    pending_.row_written(v.row.id);
+    return ok;
+  }
+  spdlog::error("{} (kept, written when the disk allows)", ok.error().message);
+  pending_.row(v.row);
+  retry_pending();
   return ok;
+}
+
+void StanddBackend::keep_file(const std::string& path, std::string bytes) {
+  if (auto ok = write_file_durably(path, bytes); ok) return;
+  pending_.file(path, std::move(bytes));
+  retry_pending();
+}
+
+// Arms the once-a-second retry while anything is pending (the first call only arms).
+void StanddBackend::retry_pending() {
+  if (retry_armed_ || pending_.empty()) return;
+  retry_armed_ = true;
+  retry_timer_.expires_after(std::chrono::seconds(1));
+  retry_timer_.async_wait([this, alive = std::weak_ptr<bool>(alive_)](const boost::system::error_code& ec) {
+    if (ec || alive.expired()) return;
+    retry_armed_ = false;
+    const std::size_t before = pending_.size();
+    (void)pending_.retry(store_);
+    if (pending_.size() < before)
+      spdlog::info("storage: {} pending writes done, {} left", before - pending_.size(), pending_.size());
+    retry_pending();
+  });
 }
 
 void StanddBackend::recover() {
@@ -54,28 +95,12 @@ void StanddBackend::recover() {
     return;
   }
   for (auto& row : *rows) {
+    RecoveredSession r = recover_session(row, config_.daemon.state_dir);
     View v;
-    v.row = row;
-    if (!is_terminal(row.state)) {
-      SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, row.id));
-      if (auto positions = dir.read_positions(); positions)
-        v.row.step = static_cast<int>(positions->size());
-      auto rec = dir.read("record.json");
-      nlohmann::json record;
-      if (rec) record = nlohmann::json::parse(*rec, nullptr, false);
-      const std::string outcome = record.is_object() ? record.value("outcome", "") : "";
-      if (outcome == "pass" || outcome == "fail") {
-        v.row.state = SessionState::done;
-        v.row.summary_json = nlohmann::json{{"outcome", outcome}, {"reason", record.value("reason", "")}}.dump();
-      } else if (outcome == "aborted") {
-        v.row.state = SessionState::aborted;
-      } else if (outcome == "error") {
-        v.row.state = SessionState::failed;
-        v.row.error = record.value("reason", "");
-      } else {
-        v.row.state = SessionState::interrupted;
-        v.row.error = "standd stopped during the session; finished steps are kept, resume continues";
-      }
+    v.row = std::move(r.row);
+    v.damaged = std::move(r.damaged);
+    if (!v.damaged.empty()) spdlog::error("session {}: damaged: {}", row.id, v.damaged);
+    if (r.changed) {
       spdlog::warn("session {}: found {} at startup, now {} with {} finished steps", row.id,
                    to_string(row.state), to_string(v.row.state), v.row.step);
       (void)save(v);
@@ -98,6 +123,7 @@ nlohmann::json StanddBackend::view_json(const View& v) const {
                       {"label", v.row.label}, {"created", v.row.created_utc},
                       {"started", v.row.started_utc}, {"ended", v.row.ended_utc}};
   if (!v.prompt.empty()) j["prompt"] = v.prompt;
+  if (!v.damaged.empty()) j["damaged"] = v.damaged;
   if (!v.live.is_null()) j["live"] = v.live;
   auto summary = nlohmann::json::parse(v.row.summary_json, nullptr, false);
   if (summary.is_object() && summary.contains("outcome")) j["outcome"] = summary["outcome"];
@@ -133,6 +159,8 @@ void StanddBackend::on_update(const SessionUpdate& u) {
   if (!u.started_utc.empty()) v.row.started_utc = u.started_utc;
   if (is_terminal(u.state)) v.row.ended_utc = u.ended_utc.empty() ? utc_now_iso() : u.ended_utc;
   if (u.summary) v.row.summary_json = u.summary->dump();
+  if (u.unwritten_record)
+    keep_file(SessionDir::path_for(config_.daemon.state_dir, u.id) + "/record.json", *u.unwritten_record);
   if (state_changed || u.step_row || is_terminal(u.state)) (void)save(v);
   if (u.step_row) {
     ++steps_total_;
@@ -220,6 +248,7 @@ ApiReply StanddBackend::create_session(const nlohmann::json& body) {
   if (busy()) return ApiReply::error(409, "a session is already running");
   Admission a = admit_plan(body["plan"], config_, chain_);
   if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
+  if (auto full = refuse_on_low_space()) return *full;
 
   View v;
   v.row.id = new_session_id();
@@ -230,21 +259,49 @@ ApiReply StanddBackend::create_session(const nlohmann::json& body) {
   v.row.label = body.value("label", "");
   v.row.created_utc = v.row.started_utc = utc_now_iso();
   auto dir = SessionDir::create(config_.daemon.state_dir, v.row.id, a.plan->plan_toml);
-  if (!dir) return ApiReply::error(503, dir.error().message);
-  if (!save(v)) return ApiReply::error(503, "cannot write the session index");
+  if (!dir) {
+    forget(v.row.id);
+    return storage_refusal(dir.error().message);
+  }
+  if (auto ok = store_.upsert(v.row); !ok) {
+    forget(v.row.id);
+    return storage_refusal(ok.error().message);
+  }
   v.eta_s = estimate_remaining_s(a.plan->program, 0, {}, config_.table);
 
   SessionJob job{v.row.id, v.row.dut, v.row.label, config_.daemon.station, config_sha256_,
                  v.row.started_utc, std::move(a.plan->program), {}, std::move(*dir)};
-  View& stored = sessions_[v.row.id] = std::move(v);
+  const std::string id = v.row.id;
+  View& stored = sessions_[id] = std::move(v);
   ++sessions_created_;
   ApiReply reply = start(stored, std::move(job));
-  if (reply.status >= 400) {
-    stored.row.state = SessionState::failed;
-    stored.row.error = "the stand was busy";
-    (void)save(stored);
-  }
+  if (reply.status >= 400) forget(id);  // never started: nothing of it stays
   return reply;
+}
+
+std::optional<ApiReply> StanddBackend::refuse_on_low_space() const {
+  if (auto why = low_space(config_.daemon.state_dir, config_.daemon.min_free_mb))
+    return ApiReply::error(507, "not enough free space: " + *why);
+  return std::nullopt;
+}
+
+// 507 (Insufficient Storage) when the disk is full — by errno text, or because the free space
+// is below min_free_mb now — 503 for other storage faults (EIO, permissions).
+ApiReply StanddBackend::storage_refusal(const std::string& message) const {
+  spdlog::error("storage: {}", message);
+  const bool full = message.find(std::strerror(ENOSPC)) != std::string::npos ||
+                    message.find(std::strerror(EDQUOT)) != std::string::npos ||
+                    low_space(config_.daemon.state_dir, config_.daemon.min_free_mb).has_value();
+  return ApiReply::error(full ? 507 : 503, message);
+}
+
+void StanddBackend::forget(const std::string& id) {
+  sessions_.erase(id);
+  pending_.row_written(id);
+  if (auto ok = store_.remove(id); !ok) spdlog::error("{}", ok.error().message);
+  std::error_code ec;
+  std::filesystem::remove_all(SessionDir::path_for(config_.daemon.state_dir, id), ec);
+  if (ec) spdlog::error("cannot remove the directory of refused session {}: {}", id, ec.message());
 }
 
 ApiReply StanddBackend::list_sessions() {
@@ -280,6 +337,7 @@ ApiReply StanddBackend::session_action(const std::string& id, std::string_view a
       return ApiReply::error(409, "only an interrupted session can be resumed; " + id + " is " +
                                       std::string(to_string(v.row.state)));
     if (busy()) return ApiReply::error(409, "a session is already running");
+    if (auto full = refuse_on_low_space()) return *full;
     SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, id));
     auto text = dir.read("plan.toml");
     if (!text) return ApiReply::error(500, text.error().message);

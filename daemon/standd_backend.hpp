@@ -10,9 +10,13 @@
 // 503 when the index cannot be written.
 // At startup recover() turns every session the index shows non-terminal into `interrupted`
 // (or into its recorded outcome when record.json made it to disk), with `step` re-read from
-// positions.csv.
+// positions.csv; damaged files are listed, never fatal (session_recovery.hpp).
+// Storage faults: POST /v1/sessions answers 507 while state_dir has less than min_free_mb
+// free, and a refused POST leaves no directory and no row behind. A row or record.json the
+// disk did not take is kept and retried every second and at destruction (pending_writes.hpp).
 
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <functional>
 #include <list>
 #include <map>
@@ -22,6 +26,7 @@
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
 #include "daemon/api_backend.hpp"
+#include "daemon/pending_writes.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
 #include "daemon/session_store.hpp"
@@ -35,6 +40,7 @@ class StanddBackend final : public ApiBackend {
   StanddBackend(boost::asio::io_context& io, const config::StandConfig& config,
                 const calibration::StandChain& chain, SessionStore& store,
                 std::string config_sha256);
+  ~StanddBackend() override;  // a last try of the pending writes
 
   // Wiring, before the first request.
   void attach(TableWorker* worker, const drivers::ImuSource* imu, const SampleBuffer* samples);
@@ -68,6 +74,7 @@ class StanddBackend final : public ApiBackend {
     double eta_s = 0.0;
     std::string prompt;
     nlohmann::json live;  // the last live estimate posted by the runner (null: none yet)
+    std::string damaged;  // what recovery found wrong with its files (empty: nothing)
     std::shared_ptr<SessionControl> control;
   };
   struct Subscriber {
@@ -79,6 +86,11 @@ class StanddBackend final : public ApiBackend {
   ApiReply start(View& v, SessionJob job);
   void emit(const std::string& id, const std::string& event, const nlohmann::json& data);
   Result<void> save(const View& v);
+  void keep_file(const std::string& path, std::string bytes);  // written now or retried
+  void retry_pending();
+  std::optional<ApiReply> refuse_on_low_space() const;
+  ApiReply storage_refusal(const std::string& message) const;  // 507 on a full disk, else 503
+  void forget(const std::string& id);  // a refused POST: no row, no directory, no view
 
   boost::asio::io_context& io_;
   const config::StandConfig& config_;
@@ -92,6 +104,9 @@ class StanddBackend final : public ApiBackend {
   std::list<std::shared_ptr<Subscriber>> subscribers_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
   TableSnapshot table_;
+  PendingWrites pending_;
+  boost::asio::steady_timer retry_timer_;
+  bool retry_armed_ = false;
   uint64_t steps_total_ = 0;
   uint64_t sessions_created_ = 0;
 };

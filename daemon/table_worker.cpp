@@ -48,6 +48,12 @@ void TableWorker::request_shutdown() {
   cv_.notify_all();
 }
 
+void TableWorker::release_session() {
+  std::lock_guard lock(mutex_);
+  running_control_.reset();
+  busy_ = false;
+}
+
 void TableWorker::join() {
   if (thread_.joinable()) thread_.join();
 }
@@ -107,16 +113,20 @@ void TableWorker::loop() {
     }
     if (job) {
       SessionRunner session(
-          config_, chain_, *driver_, samples_, *control, on_update_,
+          config_, chain_, *driver_, samples_, *control,
+          [this](const SessionUpdate& u) {
+            // The stand is free before its end is told: a POST right after the SSE `end`
+            // must not find it busy.
+            if (is_terminal(u.state)) release_session();
+            on_update_(u);
+          },
           [this](const TableSnapshot& s) {
             snapshot_ = s;
             on_table_(s);
           },
           options_);
       session.run(std::move(*job));
-      std::lock_guard lock(mutex_);
-      running_control_.reset();
-      busy_ = false;
+      release_session();
       continue;
     }
     idle_tick(monotonic_now_ns());

@@ -50,6 +50,7 @@ class TableWorker {
  private:
   void loop();
   void idle_tick(int64_t now_ns);
+  void release_session();  // the session is over: submit() may take the next
 
   const config::StandConfig& config_;
   const calibration::StandChain& chain_;

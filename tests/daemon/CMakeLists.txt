@@ -48,3 +48,6 @@ if(SYSTEMD_ANALYZE AND TARGET standd)
             ${PROJECT_SOURCE_DIR}/systemd/standd.service $<TARGET_FILE:standd>)
   set_tests_properties(systemd_unit_verify PROPERTIES LABELS "daemon")
 endif()
+# Issue 11: disk full / EIO on every write path (fault seam and a real tmpfs), 507, damaged
+# records at startup, and the engine races of the code review.
+calstand_test(test_daemon_storage_faults SOURCES test_storage_faults.cpp DEPS calstand_daemon)

@@ -72,7 +72,10 @@ class Rig {
     backend_->recover();
     worker_ = std::make_unique<TableWorker>(
         cfg_, chain_, std::move(table), samples_,
-        [this](const SessionUpdate& u) { boost::asio::post(io_, [this, u] { backend_->on_update(u); }); },
+        [this](const SessionUpdate& u) {
+          boost::asio::post(io_, [this, u] { backend_->on_update(u); });
+          if (after_post) after_post(u);  // on the table thread, after the update is on its way
+        },
         [this](const TableSnapshot& s) { boost::asio::post(io_, [this, s] { backend_->on_table(s); }); });
     backend_->attach(worker_.get(), &imu_, &samples_);
     EXPECT_TRUE(imu_.start(io_, [this](const drivers::ImuSample& s) { samples_.push(s); },
@@ -133,6 +136,10 @@ class Rig {
   }
 
   std::string session_path(const std::string& id) const { return state_dir_ + "/sessions/" + id; }
+
+  // Set before the first session: runs on the table thread after each update is posted (a
+  // test can stall the table thread there, as a loaded machine would).
+  std::function<void(const SessionUpdate&)> after_post;
 
   const std::string state_dir_;
   config::StandConfig cfg_;
