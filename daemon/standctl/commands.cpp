@@ -10,9 +10,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/safe_text.hpp"
+#include "common/token_file.hpp"
+#include "config/toml_prescan.hpp"
 #include "daemon/standctl/api_client.hpp"
 #include "daemon/standctl/junit.hpp"
 #include "daemon/standctl/progress.hpp"
+#include "daemon/standctl/sanitize.hpp"
 #include "daemon/standctl/serial_ports.hpp"
 #include "daemon/standctl/text_table.hpp"
 
@@ -46,8 +50,9 @@ struct Ctx {
   std::optional<ApiClient> client;
 };
 
+// Messages often carry the daemon's words (its error text): made terminal-safe here.
 int fail(Ctx& c, const std::string& message) {
-  c.err << "standctl: " << message << "\n";
+  c.err << "standctl: " << terminal_safe(message) << "\n";
   return 1;
 }
 
@@ -73,7 +78,10 @@ std::optional<ApiResponse> call(Ctx& c, std::string_view method, std::string_vie
   return std::move(*r);
 }
 
-json parse_body(const ApiResponse& r) { return json::parse(r.body, nullptr, false); }
+// The daemon's JSON as standctl works with it: exact for --json (printed with
+// terminal_safe_dump), every string terminal-safe for tables and messages.
+json safe_for(const Ctx& c, json j) { return c.o.json ? j : terminal_safe_json(j); }
+json parse_body(const Ctx& c, const ApiResponse& r) { return safe_for(c, json::parse(r.body, nullptr, false)); }
 
 std::string cell(const json& j, const char* key) {
   const auto it = j.find(key);
@@ -92,10 +100,10 @@ int cmd_status(Ctx& c) {
   if (!health) return code;
   const auto stand = call(c, "GET", "/v1/stand", code);
   if (!stand) return code;
-  const json h = parse_body(*health);
-  const json s = parse_body(*stand);
+  const json h = parse_body(c, *health);
+  const json s = parse_body(c, *stand);
   if (c.o.json) {
-    c.out << json{{"health", h}, {"stand", s}}.dump(2) << "\n";
+    c.out << terminal_safe_dump(json{{"health", h}, {"stand", s}}, 2) << "\n";
     return 0;
   }
   c.out << "standd " << cell(h, "version") << " at " << c.client->address() << ", station " << cell(h, "station")
@@ -129,7 +137,17 @@ std::optional<json> plan_field(Ctx& c, int& code) {
   const bool is_file = p.ends_with(".toml") || p.find('/') != std::string::npos;
   if (!is_file) return json(p);
   try {
-    const toml::table tbl = toml::parse_file(p);
+    std::ifstream in(p, std::ios::binary);
+    if (!in) {
+      code = fail(c, "cannot read plan file " + p);
+      return std::nullopt;
+    }
+    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    if (auto hazard = config::toml_unicode_hazard(text, p)) {
+      code = fail(c, hazard->what());
+      return std::nullopt;
+    }
+    const toml::table tbl = toml::parse(text, p);
     std::ostringstream os;
     os << toml::json_formatter{tbl};
     return json::parse(os.str());
@@ -149,9 +167,9 @@ int wait_for_end(Ctx& c, const std::string& id) {
   bool drew = false;
   json last;
   const auto r = c.client->stream_events("/v1/sessions/" + id + "/events", [&](const http::SseEvent& e) {
-    const json data = json::parse(e.data, nullptr, false);
+    const json data = safe_for(c, json::parse(e.data, nullptr, false));
     if (c.o.json) {
-      c.out << json{{"event", e.event}, {"data", data}}.dump() << "\n" << std::flush;
+      c.out << terminal_safe_dump(json{{"event", e.event}, {"data", data}}) << "\n" << std::flush;
     } else {
       const Progress p = progress_from_json(data);
       const std::string line = c.tty ? progress_bar(p) : progress_line(id, p);
@@ -185,14 +203,14 @@ int wait_for_end(Ctx& c, const std::string& id) {
   // The final view, as the daemon now has it (the stream may have been cut short).
   int code = 0;
   if (const auto s = call(c, "GET", "/v1/sessions/" + id, code)) {
-    const json j = parse_body(*s);
+    const json j = parse_body(c, *s);
     if (j.is_object()) last = j;
   } else {
     return code;
   }
   const std::string state = last.value("state", "");
   const std::string outcome = last.contains("outcome") && last["outcome"].is_string() ? last["outcome"].get<std::string>() : "";
-  if (c.o.json) c.out << last.dump() << "\n";
+  if (c.o.json) c.out << terminal_safe_dump(last) << "\n";
   else c.out << "session " << id << " " << state << (outcome.empty() ? "" : " (" + outcome + ")") << "\n";
   if (state != "done") return fail(c, "session " + id + " ended " + state + (last.value("error", "").empty() ? "" : ": " + last.value("error", "")));
   if (!outcome.empty() && outcome != "pass") return fail(c, "session " + id + " outcome " + outcome);
@@ -208,10 +226,10 @@ int cmd_calibrate(Ctx& c) {
   if (!c.o.label.empty()) body["label"] = c.o.label;
   const auto r = call(c, "POST", "/v1/sessions", code, body.dump());
   if (!r) return code;
-  const json j = parse_body(*r);
+  const json j = parse_body(c, *r);
   const std::string id = j.is_object() && j.contains("id") && j["id"].is_string() ? j["id"].get<std::string>() : "";
   if (id.empty()) return fail(c, "the daemon's reply has no session id: " + r->body.substr(0, 200));
-  if (c.o.json) c.out << j.dump() << "\n";
+  if (c.o.json) c.out << terminal_safe_dump(j) << "\n";
   else c.out << "session " << id << " " << cell(j, "state") << ", plan " << cell(j, "plan") << ", " << cell(j, "steps")
              << " steps\n";
   if (!c.o.wait) return 0;
@@ -228,15 +246,16 @@ int cmd_sessions(Ctx& c) {
   int code = 0;
   const auto r = call(c, "GET", "/v1/sessions", code);
   if (!r) return code;
-  const json body = parse_body(*r);
+  const json body = parse_body(c, *r);
   if (c.o.json) {
-    c.out << body.dump(2) << "\n";
+    c.out << terminal_safe_dump(body, 2) << "\n";
     return 0;
   }
   TextTable t({"ID", "STATE", "STEP", "PLAN", "DUT", "LABEL", "CREATED", "OUTCOME"});
   for (const auto& s : session_list(body)) {
+    // A session whose files recovery found damaged says so where its outcome would be.
     t.add({cell(s, "id"), cell(s, "state"), cell(s, "step") + "/" + cell(s, "steps"), cell(s, "plan"), cell(s, "dut"),
-           cell(s, "label"), cell(s, "created"), cell(s, "outcome")});
+           cell(s, "label"), cell(s, "created"), s.contains("damaged") ? "damaged" : cell(s, "outcome")});
   }
   if (t.empty()) c.out << "no sessions\n";
   else c.out << t.str();
@@ -246,7 +265,7 @@ int cmd_sessions(Ctx& c) {
 void print_session(Ctx& c, const json& s) {
   TextTable t({"FIELD", "VALUE"});
   for (const char* key : {"id", "state", "plan", "dut", "label", "created", "started", "ended", "outcome", "error",
-                          "prompt"}) {
+                          "prompt", "damaged"}) {
     if (s.contains(key)) t.add({key, cell(s, key)});
     if (std::string(key) == "state") {
       t.add({"step", cell(s, "step") + "/" + cell(s, "steps")});
@@ -269,8 +288,8 @@ int cmd_show(Ctx& c) {
   int code = 0;
   const auto r = call(c, "GET", "/v1/sessions/" + c.o.id, code);
   if (!r) return code;
-  const json s = parse_body(*r);
-  if (c.o.json) c.out << s.dump(2) << "\n";
+  const json s = parse_body(c, *r);
+  if (c.o.json) c.out << terminal_safe_dump(s, 2) << "\n";
   else print_session(c, s);
   return 0;
 }
@@ -279,11 +298,11 @@ int cmd_action(Ctx& c, const std::string& action) {
   int code = 0;
   const auto r = call(c, "POST", "/v1/sessions/" + c.o.id + "/" + action, code);
   if (!r) return code;
-  const json s = parse_body(*r);
+  const json s = parse_body(c, *r);
   if (c.o.json) {
-    c.out << s.dump(2) << "\n";
+    c.out << terminal_safe_dump(s, 2) << "\n";
   } else {
-    c.out << action << " " << c.o.id << ": " << (s.is_object() ? cell(s, "state") : r->body);
+    c.out << action << " " << c.o.id << ": " << (s.is_object() ? cell(s, "state") : terminal_safe(r->body));
     if (s.is_object() && s.contains("steps")) c.out << " (step " << cell(s, "step") << "/" << cell(s, "steps") << ")";
     c.out << "\n";
   }
@@ -340,22 +359,23 @@ int cmd_result(Ctx& c) {
     if (!c.o.junit.empty()) {
       // CI still gets a report saying why there is no result.
       json session = json::object();
-      if (auto s = c.client->request("GET", "/v1/sessions/" + c.o.id); s && s->status == 200) session = parse_body(*s);
+      if (auto s = c.client->request("GET", "/v1/sessions/" + c.o.id); s && s->status == 200) session = json::parse(s->body, nullptr, false);
       if (!write_file(c.o.junit, junit_from_session_error(c.o.id, session, message))) {
         return fail(c, "cannot write " + c.o.junit);
       }
     }
     return fail(c, message);
   }
-  const json doc = parse_body(*r);
-  if (!doc.is_object()) return fail(c, "the result of " + c.o.id + " is not a JSON object");
-  if (!c.o.junit.empty() && !write_file(c.o.junit, junit_from_result(c.o.id, doc))) {
+  const json raw = json::parse(r->body, nullptr, false);
+  if (!raw.is_object()) return fail(c, "the result of " + c.o.id + " is not a JSON object");
+  if (!c.o.junit.empty() && !write_file(c.o.junit, junit_from_result(c.o.id, raw))) {
     return fail(c, "cannot write " + c.o.junit);
   }
   if (c.o.json) {
-    c.out << doc.dump(2) << "\n";
+    c.out << terminal_safe_dump(raw, 2) << "\n";
     return 0;
   }
+  const json doc = terminal_safe_json(raw);
   const json record = doc.value("record", json::object());
   const json judged = record.value("parameters", json::array());
   c.out << "session " << c.o.id << ": method " << cell(doc, "method") << ", angles " << cell(doc, "angles");
@@ -396,7 +416,7 @@ int cmd_ports(Ctx& c) {
       }
       a.push_back(std::move(j));
     }
-    c.out << a.dump(2) << "\n";
+    c.out << terminal_safe_dump(a, 2) << "\n";
     return 0;
   }
   TextTable t({"PORT", "VID:PID", "SERIAL", "DESCRIPTION"});
@@ -412,24 +432,6 @@ int cmd_ports(Ctx& c) {
   if (t.empty()) c.out << "no serial ports\n";
   else c.out << t.str();
   return 0;
-}
-
-std::optional<std::string> read_token(const std::string& path, std::string& error) {
-  std::ifstream f(path);
-  if (!f) {
-    error = "cannot read token file " + path;
-    return std::nullopt;
-  }
-  std::stringstream ss;
-  ss << f.rdbuf();
-  std::string t = ss.str();
-  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ' || t.back() == '\t')) t.pop_back();
-  while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.erase(0, 1);
-  if (t.empty()) {
-    error = "token file " + path + " is empty";
-    return std::nullopt;
-  }
-  return t;
 }
 
 }  // namespace
@@ -482,9 +484,11 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   const bool tcp = o.api.starts_with("tcp:");
   if (token_path.empty() && tcp && ::access(kDefaultTokenFile, R_OK) == 0) token_path = kDefaultTokenFile;
   if (!token_path.empty()) {
-    std::string error;
-    token = read_token(token_path, error);
-    if (!token) return fail(c, error);
+    // The same reader as standd's: what one accepts, the other does (common/token_file.hpp).
+    auto file = read_token_file(token_path, /*strict=*/false);
+    if (!file) return fail(c, file.error().message);
+    if (file->warning) err << "standctl: warning: " << *file->warning << "\n";
+    token = std::move(file->token);
   }
   auto client = ApiClient::create(o.api, token);
   if (!client) {
