@@ -6,6 +6,7 @@
 // names the file, line and key where it can), 2 usage error.
 
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
@@ -18,7 +19,9 @@
 #include <memory>
 
 #include "common/located_error.hpp"
+#include "common/token_file.hpp"
 #include "config/load_config.hpp"
+#include "config/read_text_file.hpp"
 #include "config/make_stand_chain.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/config_hash.hpp"
@@ -45,20 +48,18 @@ constexpr auto kShutdownDeadline = std::chrono::milliseconds(4000);
 
 std::optional<std::string> read_token(const config::StandConfig& cfg) {
   if (cfg.daemon.api.rfind("tcp:", 0) != 0) return std::nullopt;
-  auto text = daemon::read_whole_file(cfg.daemon.token_file);
-  if (!text) throw LocatedError(cfg.source_path, 0, "daemon.token_file", text.error().message);
-  std::string t = *text;
-  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
-  if (t.empty())
-    throw LocatedError(cfg.source_path, 0, "daemon.token_file", cfg.daemon.token_file + " is empty");
-  return t;
+  auto token = read_token_file(cfg.daemon.token_file, /*strict=*/true);
+  if (!token) throw LocatedError(cfg.source_path, 0, "daemon.token_file", token.error().message);
+  return token->token;
 }
 
 int run(const std::string& config_path, bool probe, double probe_s) {
   config::StandConfig cfg;
   std::string config_bytes;
   try {
-    cfg = config::load_stand_config(config_path);
+    // Read once: the hash in every record is of exactly the bytes that were parsed.
+    config_bytes = config::read_text_file(config_path);
+    cfg = config::load_stand_config_text(config_bytes, config_path);
   } catch (const LocatedError& e) {
     std::cerr << e.what() << "\n";
     return 1;
@@ -86,7 +87,6 @@ int run(const std::string& config_path, bool probe, double probe_s) {
     std::cerr << e.what() << "\n";
     return 1;
   }
-  config_bytes = daemon::read_whole_file(config_path).value();
 
   const std::string state_dir = cfg.daemon.state_dir;
   if (auto ok = daemon::make_directory_durably(state_dir + "/sessions"); !ok) {
@@ -192,6 +192,8 @@ int run(const std::string& config_path, bool probe, double probe_s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Whatever umask standd inherits, its state (sessions, standd.db and its WAL) is 0750/0640.
+  ::umask(0027);
   CLI::App app{"standd: calibration stand daemon"};
   std::string config_path;
   bool probe = false;
