@@ -57,6 +57,7 @@ std::vector<std::string> api(const TestServer& s, std::vector<std::string> rest)
   if (s.token()) {
     const auto tok = s.dir() / "token";
     std::ofstream(tok) << *s.token() << "\n";  // a trailing newline, as `echo` writes it
+    std::filesystem::permissions(tok, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
     args.insert(args.end(), {"--token-file", tok.string()});
   }
   args.insert(args.end(), rest.begin(), rest.end());
@@ -357,6 +358,77 @@ TEST(Standctl, TokenIsRequiredOnTcpAndReadFromTheFile) {
   r = standctl(s, {"sessions"}, "STANDD_API=" + s.endpoint() + " STANDD_TOKEN_FILE=" + (s.dir() / "tok").string());
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(s.backend().calls(), std::vector<std::string>{"list_sessions"});
+}
+
+TEST(Standctl, TokenFileWithBlanksAndTabsAroundTheTokenWorks) {
+  TestServer s("tcp", std::string("the-token"));
+  const auto tok = s.dir() / "tok";
+  // Blanks, tabs, a vertical tab, a form feed and CRLF around the token: all of it trimmed,
+  // exactly as standd trims it (one reader, common/token_file.hpp).
+  std::ofstream(tok) << " \t\v the-token \t\f\r\n\n";
+  std::filesystem::permissions(tok, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  auto r = standctl(s, {"--api", s.endpoint(), "--token-file", tok.string(), "sessions"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(s.backend().calls(), std::vector<std::string>{"list_sessions"});
+  // Readable by others: standctl uses it but says so (standd refuses such a file).
+  std::filesystem::permissions(tok, std::filesystem::perms::others_read, std::filesystem::perm_options::add);
+  r = standctl(s, {"--api", s.endpoint(), "--token-file", tok.string(), "sessions"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: token file " + tok.string() + " has mode 0604"), std::string::npos) << r.err;
+  // A blank inside the token is an error, not a silent 401.
+  std::ofstream(tok) << "the token\n";
+  r = standctl(s, {"--api", s.endpoint(), "--token-file", tok.string(), "sessions"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("contains whitespace"), std::string::npos) << r.err;
+}
+
+// What a terminal would act on: ESC, BEL, CSI as one C1 byte (U+009B), DEL.
+bool has_control(const std::string& text) {
+  return text.find('\x1b') != std::string::npos || text.find('\x07') != std::string::npos ||
+         text.find("\xc2\x9b") != std::string::npos || text.find('\x7f') != std::string::npos;
+}
+
+TEST_P(StandctlOnBoth, EverythingPrintedFromTheDaemonIsTerminalSafe) {
+  TestServer s(GetParam());
+  json view = session_view("s-1", "waiting", 1, 4);
+  view["label"] = "\x1b]0;owned\x07L\x1b[2J";
+  view["prompt"] = "turn it \x1b[31mnow\xc2\x9b" "1m";
+  view["error"] = "del\x7f";
+  s.backend().set_reply("get_session", daemon::ApiReply::json(200, view));
+  s.backend().set_reply("list_sessions", daemon::ApiReply::json(200, {{"sessions", json::array({view})}}));
+  s.backend().set_reply("abort", daemon::ApiReply::error(409, "busy \x1b[H\x1b[2J"));
+  for (const std::vector<std::string>& cmd : {std::vector<std::string>{"show", "s-1"}, {"sessions"}}) {
+    const auto r = standctl(s, api(s, cmd));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_FALSE(has_control(r.out)) << cmd[0] << ": " << json(r.out).dump();
+  }
+  const auto shown = standctl(s, api(s, {"show", "s-1"}));
+  EXPECT_NE(shown.out.find("?]0;owned?L?[2J"), std::string::npos) << shown.out;  // shown as text
+  // --json: the daemon's strings unchanged for a JSON reader, no control byte raw.
+  const auto j = standctl(s, api(s, {"--json", "show", "s-1"}));
+  ASSERT_EQ(j.code, 0) << j.err;
+  EXPECT_FALSE(has_control(j.out)) << json(j.out).dump();
+  EXPECT_EQ(json::parse(j.out)["prompt"], view["prompt"]);
+  EXPECT_EQ(json::parse(j.out)["label"], view["label"]);
+  // Error messages too.
+  const auto e = standctl(s, api(s, {"abort", "s-1"}));
+  EXPECT_EQ(e.code, 1);
+  EXPECT_FALSE(has_control(e.err)) << json(e.err).dump();
+  EXPECT_NE(e.err.find("HTTP 409: busy ?[H?[2J"), std::string::npos) << e.err;
+}
+
+TEST_P(StandctlOnBoth, ADamagedSessionIsListedAsDamaged) {
+  TestServer s(GetParam());
+  json view = session_view("s-7", "failed", 2, 6);
+  view["damaged"] = "record.json: reason is a number, expected a string";
+  s.backend().set_reply("list_sessions", daemon::ApiReply::json(200, {{"sessions", json::array({view})}}));
+  s.backend().set_reply("get_session", daemon::ApiReply::json(200, view));
+  auto r = standctl(s, api(s, {"sessions"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("damaged"), std::string::npos) << r.out;
+  r = standctl(s, api(s, {"show", "s-7"}));
+  EXPECT_NE(r.out.find("record.json: reason is a number"), std::string::npos) << r.out;
 }
 
 TEST(Standctl, UsageErrorsExitTwoAndConnectionFailuresOne) {
