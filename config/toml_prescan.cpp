@@ -8,6 +8,8 @@ namespace {
 
 bool non_ascii(char c) { return static_cast<unsigned char>(c) >= 0x80; }
 bool blank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+// What toml++ skips after a line-ending backslash (it counts \v and \f as line ends there).
+bool line_space(char c) { return blank(c) || c == '\n' || c == '\v' || c == '\f'; }
 
 // Follows TOML's structure as far as the hazard needs: comments, the four string forms, and
 // whether the parser is reading a key (statement start, table headers, inline tables after
@@ -100,16 +102,23 @@ class Prescan {
   void escape(bool multi) {
     ++i_;
     if (i_ >= t_.size()) return;
-    if (non_ascii(t_[i_])) return fail("an escape must be ASCII (\\ before a non-ASCII character)");
-    if (!multi && t_[i_] == '\n') return;  // toml++ reports it; the line is counted by string()
-    std::size_t j = i_;
-    while (multi && j < t_.size() && blank(t_[j])) ++j;
-    if (!multi || j >= t_.size() || t_[j] != '\n') {
-      ++i_;  // an ordinary escape: the escaped character is skipped
+    const char c = t_[i_];
+    if (non_ascii(c)) return fail("an escape must be ASCII (\\ before a non-ASCII character)");
+    if (!multi || !line_space(c)) {
+      if (c != '\n') ++i_;  // an ordinary escape: the escaped character is skipped
       return;
     }
+    // Whitespace after a backslash of a multi-line string: toml++ skips the blanks, asking of
+    // the first other character whether it is whitespace too.
+    std::size_t j = i_;
+    while (j < t_.size() && (t_[j] == ' ' || t_[j] == '\t')) ++j;
+    if (j < t_.size() && non_ascii(t_[j])) {
+      i_ = j;
+      return fail(
+          "a backslash followed by blanks must end its line (here a non-ASCII character follows)");
+    }
     // A line-ending backslash: everything up to the next non-whitespace is trimmed.
-    while (j < t_.size() && (blank(t_[j]) || t_[j] == '\n')) {
+    while (j < t_.size() && line_space(t_[j])) {
       if (t_[j] == '\n') ++line_;
       ++j;
     }

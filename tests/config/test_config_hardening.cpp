@@ -145,6 +145,9 @@ TEST(TomlPrescan, NonAsciiWhereTheParserAsksWhitespaceIsALocatedError) {
             "with a non-ASCII "
             "character (write it as \\uXXXX, or keep it on the backslash's line)");
   EXPECT_NE(hazard("s = \"\"\"x\\é\"\"\""), "");
+  // The third finding: a backslash, blanks, then a non-ASCII character (no line break).
+  EXPECT_NE(hazard("{rorder = \"\"\"g$=\\\\\\       \xef\xba\xbf\\\\  "), "");
+  EXPECT_NE(hazard("s = \"\"\"a\\\n\v é\"\"\""), "");
   // Through parse_toml: a LocatedError, never toml++.
   EXPECT_THROW(parse_toml("t°", "t.toml"), LocatedError);
 }
