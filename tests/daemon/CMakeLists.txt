@@ -51,3 +51,19 @@ endif()
 # Issue 11: disk full / EIO on every write path (fault seam and a real tmpfs), 507, damaged
 # records at startup, and the engine races of the code review.
 calstand_test(test_daemon_storage_faults SOURCES test_storage_faults.cpp DEPS calstand_daemon)
+
+# Issue 11 acceptance: the real standd against sim_stand under a careless client (80 idle
+# connections, 3,000 unauthenticated requests, oversized and absurd input), a loose umask, a
+# full tmpfs (skipped, exit 77, where no tmpfs can be mounted), damaged records, a token file
+# with blanks and tabs, and a config that can be read only once (a pipe).
+if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
+  foreach(_case idle_connections unauth_log bad_input umask000 full_tmpfs damaged_records
+      token_whitespace config_read_once)
+    add_test(NAME standd_hardening_${_case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_hardening.py
+              --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+              --standctl $<TARGET_FILE:standctl> --source ${PROJECT_SOURCE_DIR} ${_case})
+    set_tests_properties(standd_hardening_${_case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
+      LABELS "daemon;e2e")
+  endforeach()
+endif()
