@@ -182,8 +182,8 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
     const auto decision = ctx->slots.admit(key);
     if (decision.verdict == ConnectionSlots::Verdict::refuse) {
       ctx->refusals.refused("503 no free connection",
-                            "http: " + peer + ": all " + std::to_string(ctx->slots.size()) +
-                                " connections are answering requests or streaming; refused with 503");
+                            "http: " + peer + ": no connection could give its slot up (each is answering a "
+                                              "request or streaming events); refused with 503");
       refuse_busy(socket);
       return accept(acceptor);
     }
