@@ -76,7 +76,11 @@ class Standd:
         self.sock = os.path.join(TMP, "api.sock")
         self.port = None
         if wait_up:
-            self.wait_up()
+            try:
+                self.wait_up()
+            except BaseException:
+                self.__exit__()  # never leave a standd behind (a blocked one holds its pipe)
+                raise
 
     def wait_up(self, timeout_s=20):
         deadline = time.monotonic() + timeout_s
@@ -100,7 +104,9 @@ class Standd:
         raise AssertionError("standd not up within %d s: %s" % (timeout_s, self.log_text()))
 
     def log_text(self, whole=False):
+        """This standd's log (the file is shared by the runs of a case); `whole` or its tail."""
         with open(self.log_path, "rb") as f:
+            f.seek(self.start_offset)
             text = f.read().decode(errors="replace")
         return text if whole else text[-3000:]
 
