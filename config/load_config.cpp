@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 
+#include "config/axis_encoding.hpp"
 #include "config/read_text_file.hpp"
 #include "protocol/dbc.hpp"
 #include "protocol/register_codec.hpp"
@@ -192,6 +193,7 @@ void read_daemon(TomlTable& root, DaemonConfig& d) {
     d.state_dir = *s;
   }
   if (auto v = t->strings("plans_dirs")) d.plans_dirs = *v;
+  if (auto mb = t->integer_in("min_free_mb", 0, int64_t{1} << 30)) d.min_free_mb = *mb;
   if (d.api.rfind("tcp:", 0) == 0 && d.token_file.empty())
     t->fail("token_file", "is required when api is tcp (every route but /v1/health needs a token)");
   t->finish();
@@ -354,6 +356,7 @@ TableAxis read_axis(TomlTable& t, std::vector<RegisterUse>& uses) {
                           " is less than the travel min_deg..max_deg: a single-turn encoder cannot "
                           "tell which turn a limited axis is on; use a multi-turn encoder or "
                           "continuous = true");
+  check_axis_encoding(t, a);
   return a;
 }
 
@@ -646,7 +649,7 @@ namespace {
 
 // The union of the DBC's signals and [[imu.signal]] (the latter win per quantity) must carry
 // the six quantities, and sample_frame must be one of its frames.
-void check_dbc(StandConfig& c, const std::string& text) {
+void check_dbc(StandConfig& c, std::string_view text) {
   ImuConfig& imu = c.imu;
   const toml::table doc = parse_toml(text, c.source_path);
   const toml::node* dbc_node = doc.at_path("imu.dbc").node();
@@ -684,7 +687,10 @@ void check_dbc(StandConfig& c, const std::string& text) {
 }  // namespace
 
 StandConfig load_stand_config(const std::string& path) {
-  const std::string text = read_text_file(path);
+  return load_stand_config_text(read_text_file(path), path);
+}
+
+StandConfig load_stand_config_text(std::string_view text, const std::string& path) {
   StandConfig c = parse_stand_config(text, path);
   if (!c.imu.dbc.empty() && c.imu.transport != ImuTransport::serial) check_dbc(c, text);
   return c;

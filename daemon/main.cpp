@@ -11,6 +11,7 @@
 // server, timers) are declared after it, so they are destroyed before it.
 
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
@@ -23,7 +24,9 @@
 #include <memory>
 
 #include "common/located_error.hpp"
+#include "common/token_file.hpp"
 #include "config/load_config.hpp"
+#include "config/read_text_file.hpp"
 #include "config/make_stand_chain.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/config_hash.hpp"
@@ -52,14 +55,9 @@ constexpr auto kShutdownDeadline = std::chrono::milliseconds(4000);
 
 std::optional<std::string> read_token(const config::StandConfig& cfg) {
   if (cfg.daemon.api.rfind("tcp:", 0) != 0) return std::nullopt;
-  auto text = daemon::read_whole_file(cfg.daemon.token_file);
-  if (!text) throw LocatedError(cfg.source_path, 0, "daemon.token_file", text.error().message);
-  std::string t = *text;
-  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
-  if (t.empty())
-    throw LocatedError(cfg.source_path, 0, "daemon.token_file",
-                       cfg.daemon.token_file + " is empty");
-  return t;
+  auto token = read_token_file(cfg.daemon.token_file, /*strict=*/true);
+  if (!token) throw LocatedError(cfg.source_path, 0, "daemon.token_file", token.error().message);
+  return token->token;
 }
 
 // --probe: refused while a daemon holds the stand (it would take the serial line from under a
@@ -130,7 +128,7 @@ struct Startup {
 };
 
 // false (the reason printed) when standd cannot start.
-bool start_up(const config::StandConfig& cfg, const std::string& config_path, Startup& s) {
+bool start_up(const config::StandConfig& cfg, const std::string& config_bytes, Startup& s) {
   try {
     s.token = read_token(cfg);
     s.chain = std::make_unique<calibration::StandChain>(config::make_stand_chain(cfg));
@@ -140,7 +138,7 @@ bool start_up(const config::StandConfig& cfg, const std::string& config_path, St
     std::cerr << e.what() << "\n";
     return false;
   }
-  s.config_sha256 = daemon::sha256_hex(daemon::read_whole_file(config_path).value());
+  s.config_sha256 = daemon::sha256_hex(config_bytes);
   const std::string& state_dir = cfg.daemon.state_dir;
   if (auto ok = daemon::make_directory_durably(state_dir + "/sessions"); !ok) {
     std::cerr << cfg.source_path << ": daemon.state_dir: " << ok.error().message << "\n";
@@ -162,9 +160,9 @@ bool start_up(const config::StandConfig& cfg, const std::string& config_path, St
 }
 
 // The daemon proper, from the stand's lock to the last io_context handler.
-int run_daemon(const config::StandConfig& cfg, const std::string& config_path) {
+int run_daemon(const config::StandConfig& cfg, const std::string& config_bytes) {
   Startup up;
-  if (!start_up(cfg, config_path, up)) return 1;
+  if (!start_up(cfg, config_bytes, up)) return 1;
   const daemon::RunnerOptions options;
 
   asio::io_context io;
@@ -226,18 +224,23 @@ int run_daemon(const config::StandConfig& cfg, const std::string& config_path) {
 
 int run(const std::string& config_path, bool probe, double probe_s) {
   config::StandConfig cfg;
+  std::string config_bytes;
   try {
-    cfg = config::load_stand_config(config_path);
+    // Read once: the hash in every record is of exactly the bytes that were parsed.
+    config_bytes = config::read_text_file(config_path);
+    cfg = config::load_stand_config_text(config_bytes, config_path);
   } catch (const LocatedError& e) {
     std::cerr << e.what() << "\n";
     return 1;
   }
-  return probe ? run_probe(cfg, probe_s) : run_daemon(cfg, config_path);
+  return probe ? run_probe(cfg, probe_s) : run_daemon(cfg, config_bytes);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Whatever umask standd inherits, its state (sessions, standd.db and its WAL) is 0750/0640.
+  ::umask(0027);
   CLI::App app{"standd: calibration stand daemon"};
   std::string config_path;
   bool probe = false;

@@ -73,6 +73,7 @@ class TableWorker {
   void loop();
   void idle_tick(int64_t now_ns);
   ResetReport run_reset();
+  void release_session();  // the session is over: submit() may take the next
 
   const config::StandConfig& config_;
   const calibration::StandChain& chain_;

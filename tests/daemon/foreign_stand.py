@@ -510,11 +510,13 @@ class Standd:
     def wait_end(self, sid, timeout_s=240):
         return self.wait(sid, lambda s: s["state"] in ("done", "failed", "aborted", "interrupted"), timeout_s, "the end")
 
-    def wait_health(self, code_wanted, timeout_s):
+    def wait_health(self, code_wanted, timeout_s, until=lambda h: True):
+        # A restarted daemon answers 503 "link down" before it has read the drives, so a
+        # caller that needs the faults waits for them rather than for any 503.
         deadline, h = time.monotonic() + timeout_s, None
         while time.monotonic() < deadline:
             code, h = self.api("GET", "/v1/health")
-            if code == code_wanted:
+            if code == code_wanted and until(h):
                 return h
             time.sleep(0.2)
         raise AssertionError("health never %d: %s\n%s" % (code_wanted, h, self.log()))
@@ -677,7 +679,7 @@ def case_kill9_reset():
     time.sleep(1.5)  # longer than the drives' 1 s watchdog
     st = Standd(config, wait_ready=False)
     try:
-        h = st.wait_health(503, 10)
+        h = st.wait_health(503, 10, lambda h: h.get("table_connected") and h.get("faults"))
         print("  health after the restart: %s" % h["problems"])
         assert h["status"] == "degraded" and {f["axis"] for f in h["faults"]} == {"outer", "inner"}, h
         assert all(f["watchdog"] for f in h["faults"]), h

@@ -6,3 +6,4 @@ add_dependencies(test_sensitivity standcal)  # runs `standcal sensitivity`
 calstand_test(test_plan_sigma SOURCES test_plan_sigma.cpp DEPS calstand_plans calstand_config)
 calstand_test(test_plan_stop_early SOURCES test_plan_stop_early.cpp DEPS calstand_plans calstand_config)
 calstand_test(test_travel_plan SOURCES test_travel_plan.cpp DEPS calstand_plans calstand_config)
+calstand_test(test_plan_limits SOURCES test_plan_limits.cpp DEPS calstand_plans calstand_config)
