@@ -21,9 +21,12 @@ TriadEstimate not_identifiable(std::string reason) {
 
 TriadEstimate solve_rows(const std::vector<Observation>& rows, Method method) {
   switch (method) {
-    case Method::linear: return solve_linear(rows);
-    case Method::nonlinear: return solve_nonlinear(rows);
-    case Method::vector: return solve_vector(rows);
+    case Method::linear:
+      return solve_linear(rows);
+    case Method::nonlinear:
+      return solve_nonlinear(rows);
+    case Method::vector:
+      return solve_vector(rows);
   }
   return not_identifiable("unknown method");
 }
@@ -41,7 +44,8 @@ TriadEstimate solve_flagging_outliers(std::vector<Observation> rows, Method meth
   while (fit.identifiable && !fit.outlier_rows.empty() && !fit.studentized_residuals.empty()) {
     std::size_t worst = 0;
     for (std::size_t i = 1; i < fit.studentized_residuals.size(); ++i)
-      if (std::abs(fit.studentized_residuals[i]) > std::abs(fit.studentized_residuals[worst])) worst = i;
+      if (std::abs(fit.studentized_residuals[i]) > std::abs(fit.studentized_residuals[worst]))
+        worst = i;
     flagged.push_back(rows[worst].position_index);
     rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(worst));
     fit = solve_rows(rows, method);
@@ -51,6 +55,12 @@ TriadEstimate solve_flagging_outliers(std::vector<Observation> rows, Method meth
 }
 
 TriadEstimate solve_triad(const Positions& positions, const SolveOptions& options, Triad triad) {
+  const bool gyro = triad == Triad::gyroscope;
+  bool held = false;
+  for (const auto& p : positions) held |= gyro ? p.has_gyro : p.has_acc;
+  if (!held)
+    return not_identifiable(gyro ? "no gyroscope columns (gyro_x, gyro_y, gyro_z)"
+                                 : "no accelerometer columns (acc_x, acc_y, acc_z)");
   const bool scalar = options.method != Method::vector;
   TriadRows rows;
   try {

@@ -17,7 +17,7 @@ struct SolveOptions {
   Method method = Method::nonlinear;
   AttitudeSource angles = AttitudeSource::encoder;
   Site site;
-  bool latitude_known = false;           // without it the gyroscope is not identifiable
+  bool latitude_known = false;  // without it the gyroscope is not identifiable
 };
 
 CalibrationResult calibrate(const Positions& positions, const SolveOptions& options);

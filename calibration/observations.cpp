@@ -7,7 +7,8 @@ namespace calstand::calibration {
 
 namespace {
 
-std::optional<Eigen::Matrix3d> mean_covariance(const std::optional<Eigen::Vector3d>& std_dev, int samples) {
+std::optional<Eigen::Matrix3d> mean_covariance(const std::optional<Eigen::Vector3d>& std_dev,
+                                               int samples) {
   if (!std_dev || samples <= 0) return std::nullopt;
   return Eigen::Matrix3d(std_dev->cwiseAbs2().asDiagonal()) / samples;
 }
@@ -32,6 +33,7 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
 
   std::vector<Observation> rows;
   for (const auto& p : positions) {
+    if (!(gyro ? p.has_gyro : p.has_acc)) continue;
     const Eigen::Matrix3d A_enc = dcm_from_quaternion(p.q_encoder);
     Eigen::Matrix3d A = A_enc;
     Eigen::Vector3d rate = p.rate_body_radps;
@@ -52,7 +54,8 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
       o.cov_y = mean_covariance(p.acc_std_mps2, p.samples);
     } else {
       o.y = p.gyro_mean_radps;
-      o.x = p.kind == StepKind::rate_step ? rate_step_reference_body_radps(A, rate, lat) : A * earth;
+      o.x =
+          p.kind == StepKind::rate_step ? rate_step_reference_body_radps(A, rate, lat) : A * earth;
       o.cov_y = mean_covariance(p.gyro_std_radps, p.samples);
       if (for_scalar_fit && p.kind == StepKind::static_step && any_rate) {
         // Kept only when its noise of the mean resolves Earth rate (see the header).
@@ -64,8 +67,9 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
     rows.push_back(o);
   }
   if (rows.empty())
-    out.reason = gyro ? "no gyroscope rows: neither rate steps nor static rows that resolve Earth rate"
-                      : "no static rows for the accelerometer";
+    out.reason =
+        gyro ? "no gyroscope rows: neither rate steps nor static rows that resolve Earth rate"
+             : "no static rows for the accelerometer";
   out.rows = std::move(rows);
   return out;
 }

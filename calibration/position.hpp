@@ -32,6 +32,10 @@ struct Position {
 
   Eigen::Vector3d acc_mean_mps2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d gyro_mean_radps = Eigen::Vector3d::Zero();
+  // False when the row holds no mean of that triad (a single-triad positions.csv): the mean
+  // above is then meaningless and the triad is not calibrated from this row.
+  bool has_acc = true;
+  bool has_gyro = true;
   std::optional<Eigen::Vector3d> acc_std_mps2;    // standard deviation of the samples
   std::optional<Eigen::Vector3d> gyro_std_radps;  // (not of the mean)
 };

@@ -7,8 +7,8 @@
 //   cmd_<axis>_deg, enc_<axis>_deg                              optional, any axis names
 //   qw,qx,qy,qz  or  alpha_deg,beta_deg,gamma_deg                one of the two required
 //   qw_cmd,qx_cmd,qy_cmd,qz_cmd                                 optional
-//   rate_x,rate_y,rate_z                                        required where kind = rate
-//   acc_x,acc_y,acc_z, gyro_x,gyro_y,gyro_z                     required
+//   rate_x,rate_y,rate_z                                        where kind = rate (gyroscope)
+//   acc_x,acc_y,acc_z  and/or  gyro_x,gyro_y,gyro_z             at least one triad
 //   acc_std_x … acc_std_z, gyro_std_x … gyro_std_z              optional
 // Decisions where SPEC §3 is silent (docs/formats.md):
 //   - blank lines and lines starting with '#' are skipped (a provenance header may lead);
@@ -18,7 +18,10 @@
 //   - without `kind` every row is static; without `index` rows are numbered 0, 1, …;
 //   - Euler–Krylov angles are the paper's α, β, γ (SPEC §2), in degrees;
 //   - `index` and `samples` may be written as whole floating-point numbers ("1000.0", "1e3");
-//   - a UTF-8 byte-order mark before the header is skipped.
+//   - a UTF-8 byte-order mark before the header is skipped;
+//   - a file may hold one triad's means only (Position::has_acc / has_gyro say which); a
+//     column is missing only where it is needed: the rate of a rate step serves the
+//     gyroscope, so an accelerometer-only file needs no rate_* columns.
 // Every error is a calstand::LocatedError "FILE:LINE: column: what"; no partial result.
 
 #include <string>
@@ -39,8 +42,9 @@ calibration::Positions parse_positions_csv(std::string_view text, const std::str
                                            const PositionsCsvOptions& options = {});
 
 // Writes every column above (the quaternion form of the attitude), with cmd_/enc_ columns
-// for axis_names in that order; values that a position lacks are left empty. Doubles are
-// written in the shortest form that reads back to the same value.
+// for axis_names in that order; values that a position lacks are left empty, and a triad's
+// means only when some position has them. Doubles are written in the shortest form that
+// reads back to the same value.
 std::string write_positions_csv(const calibration::Positions& positions,
                                 const std::vector<std::string>& axis_names);
 

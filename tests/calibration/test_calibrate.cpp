@@ -46,7 +46,8 @@ Matrix9d scalar_crb(const TriadTruth& truth, const std::vector<Eigen::Vector3d>&
                     const std::vector<Eigen::Matrix3d>& cov) {
   const Vector9d th = truth.theta();
   Eigen::Matrix3d P;
-  P << 1 + th(3), th(6) / 2, th(7) / 2, th(6) / 2, 1 + th(4), th(8) / 2, th(7) / 2, th(8) / 2, 1 + th(5);
+  P << 1 + th(3), th(6) / 2, th(7) / 2, th(6) / 2, 1 + th(4), th(8) / 2, th(7) / 2, th(8) / 2,
+      1 + th(5);
   const Eigen::Matrix3d U = P.inverse() * (Eigen::Matrix3d::Identity() + truth.M);  // the rotation
   const int n = static_cast<int>(x.size());
   const int dim = 9 + 2 * n;
@@ -58,13 +59,12 @@ Matrix9d scalar_crb(const TriadTruth& truth, const std::vector<Eigen::Vector3d>&
     Eigen::Vector3d t2 = d.normalized().cross(t1);
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, dim);
     J.block<3, 3>(0, 0).setIdentity();
-    const Eigen::Matrix3d E[6] = {
-        (Eigen::Matrix3d() << 1, 0, 0, 0, 0, 0, 0, 0, 0).finished(),
-        (Eigen::Matrix3d() << 0, 0, 0, 0, 1, 0, 0, 0, 0).finished(),
-        (Eigen::Matrix3d() << 0, 0, 0, 0, 0, 0, 0, 0, 1).finished(),
-        (Eigen::Matrix3d() << 0, .5, 0, .5, 0, 0, 0, 0, 0).finished(),
-        (Eigen::Matrix3d() << 0, 0, .5, 0, 0, 0, .5, 0, 0).finished(),
-        (Eigen::Matrix3d() << 0, 0, 0, 0, 0, .5, 0, .5, 0).finished()};
+    const Eigen::Matrix3d E[6] = {(Eigen::Matrix3d() << 1, 0, 0, 0, 0, 0, 0, 0, 0).finished(),
+                                  (Eigen::Matrix3d() << 0, 0, 0, 0, 1, 0, 0, 0, 0).finished(),
+                                  (Eigen::Matrix3d() << 0, 0, 0, 0, 0, 0, 0, 0, 1).finished(),
+                                  (Eigen::Matrix3d() << 0, .5, 0, .5, 0, 0, 0, 0, 0).finished(),
+                                  (Eigen::Matrix3d() << 0, 0, .5, 0, 0, 0, .5, 0, 0).finished(),
+                                  (Eigen::Matrix3d() << 0, 0, 0, 0, 0, .5, 0, .5, 0).finished()};
     for (int k = 0; k < 6; ++k) J.col(3 + k) = E[k] * d;
     J.col(9 + 2 * i) = P * t1 * d.norm();
     J.col(10 + 2 * i) = P * t2 * d.norm();
@@ -84,11 +84,12 @@ TEST(Calibrate, NoiseFreeTwentyFourAttitudes) {
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     std::mt19937_64 rng(seed);
     const TriadTruth acc = random_truth(rng, 1e-4 * 9.81, 1e-3 * 9.81, 1e-4, 1e-3, 1e-4, 1e-3);
-    const TriadTruth gyro = random_truth(rng, 1e-4 * kEarthRate_radps, 1e-3 * kEarthRate_radps, 1e-4, 1e-3,
-                                         1e-4, 1e-3);
+    const TriadTruth gyro =
+        random_truth(rng, 1e-4 * kEarthRate_radps, 1e-3 * kEarthRate_radps, 1e-4, 1e-3, 1e-4, 1e-3);
     const double g = normal_gravity_mps2(kLat, 0.0);
     Positions pos;
-    for (int i = 0; i < 24; ++i) pos.push_back(static_position(rng, i, random_attitude(rng), acc, gyro, g, kLat, {}));
+    for (int i = 0; i < 24; ++i)
+      pos.push_back(static_position(rng, i, random_attitude(rng), acc, gyro, g, kLat, {}));
 
     const CalibrationResult lin = calibrate(pos, options(Method::linear));
     const CalibrationResult nl = calibrate(pos, options(Method::nonlinear));
@@ -107,8 +108,10 @@ TEST(Calibrate, NoiseFreeTwentyFourAttitudes) {
       const Vector9d theta = truth.theta();
       EXPECT_LT(normalised_error(l, truth.theta_first_order(), ref).cwiseAbs().maxCoeff(), 2e-6)
           << name << " seed " << seed;
-      EXPECT_LT(normalised_error(n, theta, ref).cwiseAbs().maxCoeff(), 1e-9) << name << " seed " << seed;
-      EXPECT_LT(normalised_error(v, theta, ref).cwiseAbs().maxCoeff(), 1e-9) << name << " seed " << seed;
+      EXPECT_LT(normalised_error(n, theta, ref).cwiseAbs().maxCoeff(), 1e-9)
+          << name << " seed " << seed;
+      EXPECT_LT(normalised_error(v, theta, ref).cwiseAbs().maxCoeff(), 1e-9)
+          << name << " seed " << seed;
       ASSERT_TRUE(v.misalignment.has_value());
       EXPECT_LT((*v.misalignment - truth.M).cwiseAbs().maxCoeff(), 1e-9) << name;
       // Compensation recovers the reference's length: |P⁻¹(y − B)| = |x|.
@@ -128,7 +131,8 @@ TEST(Calibrate, NoiseFreeSymmetricLinearIsThirdOrder) {
     acc.M = (0.5 * (acc.M + acc.M.transpose())).eval();
     const double g = normal_gravity_mps2(kLat, 0.0);
     Positions pos;
-    for (int i = 0; i < 24; ++i) pos.push_back(static_position(rng, i, random_attitude(rng), acc, acc, g, kLat, {}));
+    for (int i = 0; i < 24; ++i)
+      pos.push_back(static_position(rng, i, random_attitude(rng), acc, acc, g, kLat, {}));
     const TriadEstimate l = calibrate(pos, options(Method::linear)).accelerometer;
     EXPECT_LT(normalised_error(l, acc.theta(), g).cwiseAbs().maxCoeff(), 1e-7) << seed;
   }
@@ -163,7 +167,8 @@ MemsCase mems_case(std::uint64_t seed) {
     grade.samples = samples(rng);
     const Eigen::Vector3d axis = Eigen::Vector3d(nd(rng), nd(rng), nd(rng)).normalized();
     const double rate = rates[i % 3] * (i % 2 ? -1.0 : 1.0);
-    c.pos.push_back(rate_position(rng, 100 + i, random_attitude(rng), axis, rate, c.gyro, kLat, grade));
+    c.pos.push_back(
+        rate_position(rng, 100 + i, random_attitude(rng), axis, rate, c.gyro, kLat, grade));
   }
   return c;
 }
@@ -174,7 +179,8 @@ Matrix9d crb_of(const MemsCase& c, bool acc, double lat) {
   std::vector<Eigen::Matrix3d> cov;
   const double g = normal_gravity_mps2(lat, 0.0);
   const double phi = lat * kDegToRad;
-  const Eigen::Vector3d omega_enu(0.0, kEarthRate_radps * std::cos(phi), kEarthRate_radps * std::sin(phi));
+  const Eigen::Vector3d omega_enu(0.0, kEarthRate_radps * std::cos(phi),
+                                  kEarthRate_radps * std::sin(phi));
   for (const auto& p : c.pos) {
     const Eigen::Matrix3d A = dcm_from_quaternion(p.q_encoder);
     if (acc && p.kind == StepKind::static_step) {
@@ -227,18 +233,22 @@ TEST(Calibrate, MonteCarloSpreadMatchesReportedSigma) {
   Vector9d sig_acc = Vector9d::Zero(), sig_gyro = Vector9d::Zero();
   const double g = normal_gravity_mps2(kLat, 0.0);
   const double phi = kLat * kDegToRad;
-  const Eigen::Vector3d omega_enu(0.0, kEarthRate_radps * std::cos(phi), kEarthRate_radps * std::sin(phi));
+  const Eigen::Vector3d omega_enu(0.0, kEarthRate_radps * std::cos(phi),
+                                  kEarthRate_radps * std::sin(phi));
   for (int k = 0; k < kTrials; ++k) {
     Positions pos = base.pos;
     for (auto& p : pos) {  // fresh noise on the noise-free means of the same positions
       const Eigen::Matrix3d A = dcm_from_quaternion(p.q_encoder);
       const double s = std::sqrt(static_cast<double>(p.samples));
       if (p.kind == StepKind::static_step) {
-        p.acc_mean_mps2 = base.acc.measure(A * Eigen::Vector3d(0, 0, g)) + gaussian3(rng, *p.acc_std_mps2 / s);
-        p.gyro_mean_radps = base.gyro.measure(A * omega_enu) + gaussian3(rng, *p.gyro_std_radps / s);
+        p.acc_mean_mps2 =
+            base.acc.measure(A * Eigen::Vector3d(0, 0, g)) + gaussian3(rng, *p.acc_std_mps2 / s);
+        p.gyro_mean_radps =
+            base.gyro.measure(A * omega_enu) + gaussian3(rng, *p.gyro_std_radps / s);
       } else {
         const Eigen::Vector3d n_body = p.rate_body_radps.normalized();
-        const Eigen::Vector3d x = (p.rate_body_radps.norm() + omega_enu.dot(A.transpose() * n_body)) * n_body;
+        const Eigen::Vector3d x =
+            (p.rate_body_radps.norm() + omega_enu.dot(A.transpose() * n_body)) * n_body;
         p.gyro_mean_radps = base.gyro.measure(x) + gaussian3(rng, *p.gyro_std_radps / s);
       }
     }
@@ -257,7 +267,8 @@ TEST(Calibrate, MonteCarloSpreadMatchesReportedSigma) {
       const double spread = std::sqrt((e.col(i).array() - mean(i)).square().sum() / (kTrials - 1));
       EXPECT_GT(spread / sig(i), 0.8) << (acc ? "acc " : "gyro ") << kParameterNames[i];
       EXPECT_LT(spread / sig(i), 1.25) << (acc ? "acc " : "gyro ") << kParameterNames[i];
-      EXPECT_LT(std::abs(mean(i) - truth(i)), 4 * spread / std::sqrt(kTrials)) << kParameterNames[i];
+      EXPECT_LT(std::abs(mean(i) - truth(i)), 4 * spread / std::sqrt(kTrials))
+          << kParameterNames[i];
     }
   }
 }
@@ -289,7 +300,8 @@ TEST(Calibrate, SixPositionsRankSixPairsUnobservable) {
     for (int i = 0; i < 6; ++i) {
       EXPECT_TRUE(t.estimated[i]);
       const double tol = m == Method::linear ? 2e-6 : 1e-6;
-      EXPECT_NEAR(t.theta(i) / (i < 3 ? g : 1.0), truth(i) / (i < 3 ? g : 1.0), tol) << kParameterNames[i];
+      EXPECT_NEAR(t.theta(i) / (i < 3 ? g : 1.0), truth(i) / (i < 3 ? g : 1.0), tol)
+          << kParameterNames[i];
     }
     for (int i = 6; i < 9; ++i) EXPECT_FALSE(t.estimated[i]);
   }
@@ -313,13 +325,16 @@ TEST(Calibrate, CommandedAngleErrorsReachOnlyAttitudeBasedFits) {
     const Eigen::Matrix3d A = dcm_from_quaternion(p.q_encoder);
     // v_body = A · v_enu; the commanded attitude believes the ENU frame turned by R:
     // A_cmd = A · R, R = tilt · random.
-    const Eigen::Matrix3d R = tilt * rotation_about(Eigen::Vector3d(n(rng), n(rng), n(rng)), 10 * kArcsecToRad);
+    const Eigen::Matrix3d R =
+        tilt * rotation_about(Eigen::Vector3d(n(rng), n(rng), n(rng)), 10 * kArcsecToRad);
     p.q_commanded = quaternion_from_dcm(A * R);
     pos.push_back(p);
   }
   const Vector9d truth = acc.theta();
   const auto err_of = [&](Method m, AttitudeSource a) {
-    const double e = normalised_error(calibrate(pos, options(m, a)).accelerometer, truth, g).cwiseAbs().maxCoeff();
+    const double e = normalised_error(calibrate(pos, options(m, a)).accelerometer, truth, g)
+                         .cwiseAbs()
+                         .maxCoeff();
     std::printf("%d %d %g\n", static_cast<int>(m), static_cast<int>(a), e);
     return e;
   };
@@ -344,7 +359,8 @@ TEST(Calibrate, UnsettledRowIsFlagged) {
   // The linear model itself misfits at MEMS magnitudes by O(|W|·|M|) ≈ 1e-4 g, comparable
   // to the noise, so more rows may be flagged; the unsettled one must be among them.
   const TriadEstimate l = calibrate(pos, options(Method::linear)).accelerometer;
-  EXPECT_NE(std::find(l.outlier_rows.begin(), l.outlier_rows.end(), pos[5].index), l.outlier_rows.end());
+  EXPECT_NE(std::find(l.outlier_rows.begin(), l.outlier_rows.end(), pos[5].index),
+            l.outlier_rows.end());
   EXPECT_TRUE(calibrate(c.pos, options(Method::nonlinear)).accelerometer.outlier_rows.empty());
 }
 
@@ -375,9 +391,40 @@ TEST(Calibrate, ResolvedEarthRateRowsAreKept) {
   const double g = normal_gravity_mps2(kLat, 0.0);
   const Grade nav{1e-4, 1e-8, 1000};
   Positions pos;
-  for (int i = 0; i < 12; ++i) pos.push_back(static_position(rng, i, random_attitude(rng), acc, gyro, g, kLat, nav));
   for (int i = 0; i < 12; ++i)
-    pos.push_back(rate_position(rng, 50 + i, random_attitude(rng), Eigen::Vector3d::UnitZ(), 0.5, gyro, kLat, nav));
+    pos.push_back(static_position(rng, i, random_attitude(rng), acc, gyro, g, kLat, nav));
+  for (int i = 0; i < 12; ++i)
+    pos.push_back(rate_position(rng, 50 + i, random_attitude(rng), Eigen::Vector3d::UnitZ(), 0.5,
+                                gyro, kLat, nav));
   const TriadEstimate t = calibrate(pos, options(Method::nonlinear)).gyroscope;
   EXPECT_EQ(t.rows, 24);
+}
+
+// Single-triad positions (issue 14): the absent triad is not identifiable and says why, the
+// present one is solved exactly as with both triads given (noise-free: within 1e-9).
+TEST(Calibrate, AbsentTriadIsNotIdentifiable) {
+  std::mt19937_64 rng(14);
+  const TriadTruth acc = random_truth(rng, 1e-4 * 9.81, 1e-3 * 9.81, 1e-4, 1e-3, 1e-4, 1e-3);
+  const TriadTruth gyro =
+      random_truth(rng, 1e-4 * kEarthRate_radps, 1e-3 * kEarthRate_radps, 1e-4, 1e-3, 1e-4, 1e-3);
+  const double g = normal_gravity_mps2(kLat, 0.0);
+  Positions pos;
+  for (int i = 0; i < 24; ++i)
+    pos.push_back(static_position(rng, i, random_attitude(rng), acc, gyro, g, kLat, {}));
+  for (Method m : {Method::linear, Method::nonlinear, Method::vector}) {
+    Positions acc_only = pos, gyro_only = pos;
+    for (auto& p : acc_only) p.has_gyro = false;
+    for (auto& p : gyro_only) p.has_acc = false;
+    const CalibrationResult a = calibrate(acc_only, options(m));
+    const CalibrationResult b = calibrate(gyro_only, options(m));
+    EXPECT_FALSE(a.gyroscope.identifiable);
+    EXPECT_EQ(a.gyroscope.reason, "no gyroscope columns (gyro_x, gyro_y, gyro_z)");
+    EXPECT_FALSE(b.accelerometer.identifiable);
+    EXPECT_EQ(b.accelerometer.reason, "no accelerometer columns (acc_x, acc_y, acc_z)");
+    ASSERT_TRUE(a.accelerometer.identifiable && b.gyroscope.identifiable);
+    if (m == Method::linear) continue;  // the linear fit is first order (see above)
+    EXPECT_LT(normalised_error(a.accelerometer, acc.theta(), g).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(normalised_error(b.gyroscope, gyro.theta(), kEarthRate_radps).cwiseAbs().maxCoeff(),
+              1e-9);
+  }
 }

@@ -47,7 +47,8 @@ TEST(PositionsCsv, MinimalQuaternionFile) {
 TEST(PositionsCsv, EulerKrylovColumnsAnyOrderUnknownIgnored) {
   const std::string text =
       "# recorded by hand\n"
-      "gyro_z,acc_x,comment,gamma_deg,alpha_deg,beta_deg,acc_y,acc_z,gyro_x,gyro_y,kind,rate_x,rate_y,rate_z\n"
+      "gyro_z,acc_x,comment,gamma_deg,alpha_deg,beta_deg,acc_y,acc_z,gyro_x,gyro_y,kind,rate_x,"
+      "rate_y,rate_z\n"
       "\n"
       "0.5,0,hello,30,10,20,0,9.8,0,0,rate,0,0,0.5\r\n";
   const Positions p = parse_positions_csv(text, "h.csv");
@@ -130,13 +131,62 @@ TEST(PositionsCsv, MalformedInputsAreLocated) {
             "p.csv:2: acc_y: empty while the rest of its group is given");
   EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n0.5,0,0,0,1,2,3,4,5,6\n"),
             "p.csv:2: qw: quaternion norm 0.500000 is not 1 (within 1e-3)");
-  EXPECT_EQ(error_of("kind,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\nspin,1,0,0,0,1,2,3,4,5,6\n"),
-            "p.csv:2: kind: 'spin' is neither static nor rate");
-  EXPECT_EQ(error_of("kind,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\nrate,1,0,0,0,1,2,3,4,5,6\n"),
-            "p.csv:2: rate_x: missing: a rate step needs rate_x,rate_y,rate_z");
+  EXPECT_EQ(
+      error_of(
+          "kind,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\nspin,1,0,0,0,1,2,3,4,5,6\n"),
+      "p.csv:2: kind: 'spin' is neither static nor rate");
+  EXPECT_EQ(
+      error_of(
+          "kind,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\nrate,1,0,0,0,1,2,3,4,5,6\n"),
+      "p.csv:2: rate_x: missing: a rate step needs rate_x,rate_y,rate_z");
   EXPECT_EQ(error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1,0,0,0,nan,2,3,4,5,6\n"),
             "p.csv:2: acc_x: 'nan' is not a finite number");
-  EXPECT_EQ(error_of("qw,qw,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"), "p.csv:1: qw: duplicate column");
-  EXPECT_EQ(error_of("samples,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1.5,1,0,0,0,1,2,3,4,5,6\n"),
-            "p.csv:2: samples: '1.5' is not an integer");
+  EXPECT_EQ(error_of("qw,qw,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"),
+            "p.csv:1: qw: duplicate column");
+  EXPECT_EQ(
+      error_of(
+          "samples,qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1.5,1,0,0,0,1,2,3,4,5,6\n"),
+      "p.csv:2: samples: '1.5' is not an integer");
+}
+
+// A file may hold one triad's means only (issue 14): the other triad is marked absent, and a
+// column is required only where it is needed (an accelerometer-only file needs no rate_*).
+TEST(PositionsCsv, SingleTriadFiles) {
+  const Positions acc = parse_positions_csv(
+      "kind,qw,qx,qy,qz,acc_x,acc_y,acc_z\n"
+      "static,1,0,0,0,0.01,-0.02,9.81\n"
+      "rate,0,1,0,0,0.01,0.02,-9.80\n",
+      "a.csv");
+  ASSERT_EQ(acc.size(), 2u);
+  EXPECT_TRUE(acc[0].has_acc);
+  EXPECT_FALSE(acc[0].has_gyro);
+  EXPECT_DOUBLE_EQ(acc[1].acc_mean_mps2.z(), -9.80);
+  const Positions gyro = parse_positions_csv(
+      "qw,qx,qy,qz,gyro_x,gyro_y,gyro_z,gyro_std_x,gyro_std_y,gyro_std_z,samples\n"
+      "1,0,0,0,1e-5,5e-5,6e-5,1e-3,1e-3,1e-3,100\n",
+      "g.csv");
+  ASSERT_EQ(gyro.size(), 1u);
+  EXPECT_FALSE(gyro[0].has_acc);
+  EXPECT_TRUE(gyro[0].has_gyro);
+  EXPECT_DOUBLE_EQ(gyro[0].gyro_mean_radps.y(), 5e-5);
+  ASSERT_TRUE(gyro[0].gyro_std_radps.has_value());
+  // The writer leaves out the absent triad's columns, so the file reads back the same.
+  const Positions again = parse_positions_csv(write_positions_csv(gyro, {}), "rt.csv");
+  EXPECT_FALSE(again[0].has_acc);
+  EXPECT_EQ(again[0].gyro_mean_radps, gyro[0].gyro_mean_radps);
+}
+
+TEST(PositionsCsv, SingleTriadErrorsAreLocated) {
+  EXPECT_EQ(
+      error_of("qw,qx,qy,qz,acc_x,acc_y,acc_z\n1,0,0,0,0.01,-0.02,9.81\n1,0,0,0,0.01,9.8.1,9.81\n"),
+      "p.csv:3: acc_y: '9.8.1' is not a number");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,gyro_x,gyro_y,gyro_z\n1,0,0,0,1e-5,,6e-5\n"),
+            "p.csv:2: gyro_y: empty while the rest of its group is given");
+  EXPECT_EQ(error_of("kind,qw,qx,qy,qz,gyro_x,gyro_y,gyro_z\nrate,1,0,0,0,1,2,3\n"),
+            "p.csv:2: rate_x: missing: a rate step needs rate_x,rate_y,rate_z");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,gyro_x,gyro_y\n1,0,0,0,1,2\n"),
+            "p.csv:1: gyro_z: missing (its group of columns is incomplete)");
+  EXPECT_EQ(error_of("qw,qx,qy,qz,t_start\n1,0,0,0,0\n"),
+            "p.csv:1: acc_x: missing: the means of at least one triad are needed "
+            "(acc_x,acc_y,acc_z or gyro_x,gyro_y,gyro_z)");
 }

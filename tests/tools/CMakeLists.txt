@@ -1,6 +1,6 @@
 # standcal solve against data from an independent numpy generator (issue 2's acceptance).
 # Debian's /usr/bin/python3 has numpy. One ctest per case so a failure names the case.
-foreach(_case paper_noise_free mems_noisy six_positions euler_form errors gravity_latitude)
+foreach(_case paper_noise_free mems_noisy six_positions euler_form errors gravity_latitude single_triad)
   add_test(NAME standcal_solve_${_case}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_solve.py $<TARGET_FILE:standcal> ${_case})
   set_tests_properties(standcal_solve_${_case} PROPERTIES TIMEOUT 60 LABELS tools)

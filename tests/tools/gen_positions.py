@@ -176,22 +176,28 @@ def fmt(x):
 
 
 def write_csv(path, rows, attitude="quaternion", shuffle_rng=None, extra_column=True,
-              euler=None, commanded=None):
+              euler=None, commanded=None, triads=("acc", "gyro"), rate_columns=True):
     """Write rows as positions.csv. attitude: "quaternion" (qw..qz) or "euler"
     (alpha_deg, beta_deg, gamma_deg from `euler`, a list of (alpha, beta, gamma) in degrees).
     shuffle_rng: permute the columns; extra_column: add an unknown column the reader must
-    ignore. commanded: optional list of commanded quaternions (qw_cmd..qz_cmd)."""
+    ignore. commanded: optional list of commanded quaternions (qw_cmd..qz_cmd). triads: the
+    triads whose means (and deviations) are written, ("acc",), ("gyro",) or both (SPEC §3: one
+    triad's columns alone are a valid file); rate_columns: write rate_x..rate_z."""
     cols = ["index", "kind", "t_start", "t_end"]
     has_samples = all("samples" in r for r in rows)
-    has_std = all("acc_std" in r and "gyro_std" in r for r in rows)
+    has_std = all(all(t + "_std" in r for t in triads) for r in rows)
     if has_samples:
         cols.append("samples")
     cols += ["qw", "qx", "qy", "qz"] if attitude == "quaternion" else ["alpha_deg", "beta_deg", "gamma_deg"]
     if commanded is not None:
         cols += ["qw_cmd", "qx_cmd", "qy_cmd", "qz_cmd"]
-    cols += ["rate_x", "rate_y", "rate_z", "acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"]
+    if rate_columns:
+        cols += ["rate_x", "rate_y", "rate_z"]
+    for t in triads:
+        cols += [t + "_" + ax for ax in "xyz"]
     if has_std:
-        cols += ["acc_std_x", "acc_std_y", "acc_std_z", "gyro_std_x", "gyro_std_y", "gyro_std_z"]
+        for t in triads:
+            cols += [t + "_std_" + ax for ax in "xyz"]
     if extra_column:
         cols.append("operator_note")
     if shuffle_rng is not None:
@@ -213,11 +219,10 @@ def write_csv(path, rows, attitude="quaternion", shuffle_rng=None, extra_column=
                 v[c] = fmt(commanded[i][k])
         for k, ax in enumerate("xyz"):
             v["rate_" + ax] = fmt(r["rate"][k])
-            v["acc_" + ax] = fmt(r["acc"][k])
-            v["gyro_" + ax] = fmt(r["gyro"][k])
-            if has_std:
-                v["acc_std_" + ax] = fmt(r["acc_std"][k])
-                v["gyro_std_" + ax] = fmt(r["gyro_std"][k])
+            for t in triads:
+                v[t + "_" + ax] = fmt(r[t][k])
+                if has_std:
+                    v[t + "_std_" + ax] = fmt(r[t + "_std"][k])
         lines.append(",".join(v[c] for c in cols))
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")

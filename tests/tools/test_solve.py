@@ -3,7 +3,8 @@
 written from SPEC §2-§3, no project code).
 
 usage: test_solve.py STANDCAL [CASE ...]
-Cases: paper_noise_free, mems_noisy, six_positions, euler_form, errors, gravity_latitude.
+Cases: paper_noise_free, mems_noisy, six_positions, euler_form, errors, gravity_latitude,
+single_triad.
 Every case is seeded; each prints what it checked. Exit 0 when every check passes.
 """
 
@@ -382,9 +383,101 @@ def case_gravity_latitude(tmp):
             check(1e-7 < d < 1e-4, "linear: commanded angles off by 0.05 deg move the estimate (%.2g)" % d)
 
 
+# ---------------------------------------------------------------------------------------------
+def case_single_triad(tmp):
+    """Issue 14 item 1: a positions.csv with one triad's columns only (SPEC §3). Noise-free,
+    parameters 1e-4..1e-3: the present triad within 1e-9 of the exact truth (as in
+    paper_noise_free: rounding of the 17-digit CSV only), the absent one
+    {"identifiable": false, "reason": "no ... columns ..."}, exit 0. A column is an error only
+    where it is needed, and a bad cell in such a file is reported FILE:LINE: column."""
+    rng = np.random.default_rng(14)
+    truth = gp.paper_truth(rng, G)
+    static = [gp.static_row(gp.random_quaternion(rng), truth, G, LAT) for _ in range(24)]
+    spins = []
+    for _ in range(24):
+        q = gp.random_quaternion(rng)
+        spin = rng.normal(size=3)
+        spins.append(gp.rate_row(q, spin * rng.uniform(0.3, 1.5) / np.linalg.norm(spin), truth, G, LAT))
+    absent_name = {"accelerometer": "gyroscope", "gyroscope": "accelerometer"}
+    files = {
+        # accelerometer only: static rows, and rate rows without any rate_* column (the
+        # accelerometer does not use rate rows, so the rate is not needed)
+        "accelerometer": (static + spins, ("acc",), False),
+        # gyroscope only: rate steps and static rows (the noise-free static rows state no
+        # noise and are left out next to rate rows; the rate rows alone resolve all nine)
+        "gyroscope": (static + spins, ("gyro",), True),
+    }
+    for triad, (rows, triads, rate_columns) in files.items():
+        path = os.path.join(tmp, "only_%s.csv" % triad)
+        cols = gp.write_csv(path, rows, shuffle_rng=rng, triads=triads, rate_columns=rate_columns)
+        check(not any(c.startswith("gyro" if triad == "accelerometer" else "acc") for c in cols),
+              "only %s: the file has no column of the other triad" % triad)
+        rc, out, err = run(["solve", path, "--latitude", str(LAT), "--gravity", repr(G), "--json", "-"])
+        check(rc == 0, "only %s: exit 0 (got %d: %s)" % (triad, rc, err.strip()))
+        if rc != 0:
+            continue
+        res = json.loads(out)
+        ref = G if triad == "accelerometer" else gp.EARTH_RATE
+        exact, _ = gp.exact_parameters(truth[triad]["M"], truth[triad]["B"])
+        t = res[triad]
+        check(t.get("rank") == 9, "only %s: rank 9 (got %s)" % (triad, t.get("rank")))
+        if t.get("rank") == 9:
+            err_max = np.abs(normalised(estimates(t), ref) - normalised(exact, ref)).max()
+            check(err_max < 1e-9, "only %s: within 1e-9 of the exact truth (%.2g)" % (triad, err_max))
+        other = res[absent_name[triad]]
+        reason = other.get("reason", "")
+        check(other.get("identifiable") is False and "columns" in reason and reason.startswith("no "),
+              "only %s: %s is {identifiable: false, reason: 'no ... columns'} (%s)"
+              % (triad, absent_name[triad], other))
+        # The readable table says the same, and the linear and vector methods accept the file too.
+        rc, out, _ = run(["solve", path, "--latitude", str(LAT), "--gravity", repr(G)])
+        check(rc == 0 and "not identifiable: no" in out, "only %s: the table names the absent triad" % triad)
+        for method in ("linear", "vector"):
+            rc, _, err = run(["solve", path, "--latitude", str(LAT), "--method", method])
+            check(rc == 0, "only %s, --method %s: exit 0 (%s)" % (triad, method, err.strip()))
+
+    # A malformed number in such a file is reported, not hidden behind a header refusal.
+    path = os.path.join(tmp, "acc_only_bad.csv")
+    cols = gp.write_csv(path, static, triads=("acc",), extra_column=False)
+    with open(path) as f:
+        lines = f.read().splitlines()
+    cells = lines[7].split(",")
+    cells[cols.index("acc_y")] = "9.8.1"
+    lines[7] = ",".join(cells)
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    rc, _, err = run(["solve", path, "--gravity", repr(G)])
+    check(rc == 1 and (path + ":8: acc_y:") in err and len(err.strip().splitlines()) == 1,
+          "accelerometer-only file, bad number: exit 1 naming %s:8: acc_y (%r)" % (path, err.strip()))
+    path = os.path.join(tmp, "gyro_only_bad.csv")
+    cols = gp.write_csv(path, static + spins, triads=("gyro",), extra_column=False)
+    with open(path) as f:
+        lines = f.read().splitlines()
+    cells = lines[30].split(",")
+    cells[cols.index("gyro_z")] = "1e-5e"
+    lines[30] = ",".join(cells)
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    rc, _, err = run(["solve", path, "--latitude", str(LAT)])
+    check(rc == 1 and (path + ":31: gyro_z:") in err,
+          "gyroscope-only file, bad number: exit 1 naming %s:31: gyro_z (%r)" % (path, err.strip()))
+    # Needed columns stay required: rate steps of a gyroscope file need rate_*, and a file
+    # with the means of neither triad is refused at its header.
+    path = os.path.join(tmp, "gyro_no_rate.csv")
+    gp.write_csv(path, static + spins, triads=("gyro",), rate_columns=False)
+    rc, _, err = run(["solve", path, "--latitude", str(LAT)])
+    check(rc == 1 and (path + ":26: rate_x:") in err,
+          "gyroscope file with rate steps but no rate_*: exit 1 naming line 26, rate_x (%r)" % err.strip())
+    path = os.path.join(tmp, "no_triad.csv")
+    gp.write_csv(path, static, triads=())
+    rc, _, err = run(["solve", path])
+    check(rc == 1 and (path + ":1: acc_x:") in err,
+          "a file with neither triad: exit 1 naming the header (%r)" % err.strip())
+
+
 CASES = {"paper_noise_free": case_paper_noise_free, "mems_noisy": case_mems_noisy,
          "six_positions": case_six_positions, "euler_form": case_euler_form, "errors": case_errors,
-         "gravity_latitude": case_gravity_latitude}
+         "gravity_latitude": case_gravity_latitude, "single_triad": case_single_triad}
 
 
 def main(argv):

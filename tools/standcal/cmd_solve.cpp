@@ -13,6 +13,8 @@
 //     stderr says so (the scale errors then carry the uncertainty of g, up to ±0.3 %);
 //   - without --latitude the gyroscope is {"identifiable": false, "reason": …} and
 //     "latitude_deg" is null;
+//   - a file with one triad's columns only: the other triad is {"identifiable": false,
+//     "reason": "no … columns (…)"} and the exit status is still 0;
 //   - --attitude commanded with a file that lacks qw_cmd…qz_cmd is bad input (exit 1).
 #include <cmath>
 #include <cstdio>
@@ -35,7 +37,6 @@ namespace {
 
 constexpr double kStandardGravity_mps2 = 9.80665;
 
-
 void print_triad(const char* title, const calibration::TriadEstimate& t, const char* bias_unit) {
   if (!t.identifiable) {
     std::printf("%s: not identifiable: %s\n\n", title, t.reason.c_str());
@@ -43,10 +44,11 @@ void print_triad(const char* title, const calibration::TriadEstimate& t, const c
   }
   // The vector method's rank counts its 12 unknowns (M and B), the scalar fits' their 9.
   std::printf("%s: %d rows, rank %d of %d, condition number %.3g, residual rms %.3g %s\n", title,
-              t.rows, t.rank, t.misalignment ? 12 : 9, t.condition_number, t.residual_rms, bias_unit);
-  std::printf("  sigma from %s\n",
-              t.sigma_from_residuals ? "the residuals (no per-step noise in the file)"
-                                     : "the stated per-step noise (*_std, samples)");
+              t.rows, t.rank, t.misalignment ? 12 : 9, t.condition_number, t.residual_rms,
+              bias_unit);
+  std::printf("  sigma from %s\n", t.sigma_from_residuals
+                                       ? "the residuals (no per-step noise in the file)"
+                                       : "the stated per-step noise (*_std, samples)");
   std::printf("  %-22s %15s %12s  %s\n", "parameter", "estimate", "1 sigma", "unit");
   for (int k = 0; k < 9; ++k) {
     const char* unit = k < 3 ? bias_unit : "-";
@@ -64,11 +66,11 @@ void print_triad(const char* title, const calibration::TriadEstimate& t, const c
       std::printf("    [%13.6e %13.6e %13.6e]\n", (*t.misalignment)(r, 0), (*t.misalignment)(r, 1),
                   (*t.misalignment)(r, 2));
   }
-  std::printf("  compensation x = C (y - b), b = [%.6e %.6e %.6e] %s, C =\n", t.compensation_bias.x(),
-              t.compensation_bias.y(), t.compensation_bias.z(), bias_unit);
+  std::printf("  compensation x = C (y - b), b = [%.6e %.6e %.6e] %s, C =\n",
+              t.compensation_bias.x(), t.compensation_bias.y(), t.compensation_bias.z(), bias_unit);
   for (int r = 0; r < 3; ++r)
-    std::printf("    [%13.9f %13.9f %13.9f]\n", t.compensation_matrix(r, 0), t.compensation_matrix(r, 1),
-                t.compensation_matrix(r, 2));
+    std::printf("    [%13.9f %13.9f %13.9f]\n", t.compensation_matrix(r, 0),
+                t.compensation_matrix(r, 1), t.compensation_matrix(r, 2));
   if (t.outlier_rows.empty()) {
     std::printf("  flagged rows: none\n");
   } else {
@@ -116,16 +118,19 @@ void add_solve_command(CLI::App& app, int& exit_code) {
     options.method = args->method == "linear"   ? calibration::Method::linear
                      : args->method == "vector" ? calibration::Method::vector
                                                 : calibration::Method::nonlinear;
-    options.angles = commanded ? calibration::AttitudeSource::commanded
-                               : calibration::AttitudeSource::encoder;
+    options.angles =
+        commanded ? calibration::AttitudeSource::commanded : calibration::AttitudeSource::encoder;
     options.latitude_known = args->latitude_deg.has_value();
     options.site.latitude_deg = args->latitude_deg.value_or(0.0);
     options.site.height_m = args->height_m;
     options.site.gravity_mps2 = args->gravity_mps2;
     if (!args->gravity_mps2 && !args->latitude_deg) {
       options.site.gravity_mps2 = kStandardGravity_mps2;
+      bool gyro = false;
+      for (const auto& p : positions) gyro |= p.has_gyro;
       std::cerr << "standcal solve: neither --gravity nor --latitude given: g = 9.80665 m/s² "
-                   "(standard gravity); the gyroscope needs --latitude\n";
+                   "(standard gravity)"
+                << (gyro ? "; the gyroscope needs --latitude\n" : "\n");
     }
 
     const calibration::CalibrationResult result = calibration::calibrate(positions, options);
@@ -138,15 +143,18 @@ void add_solve_command(CLI::App& app, int& exit_code) {
       int n_rate = 0;
       for (const auto& p : positions) n_rate += p.kind == calibration::StepKind::rate_step;
       std::printf("%s: %zu positions (%zu static, %d rate); method %s, %s angles\n",
-                  args->positions.c_str(), positions.size(), positions.size() - static_cast<std::size_t>(n_rate),
-                  n_rate, formats::method_name(result.method), formats::angles_name(result.angles));
+                  args->positions.c_str(), positions.size(),
+                  positions.size() - static_cast<std::size_t>(n_rate), n_rate,
+                  formats::method_name(result.method), formats::angles_name(result.angles));
       if (result.latitude_known)
-        std::printf("site: latitude %.6f deg, g = %.6f m/s²\n\n", result.latitude_deg, result.gravity_mps2);
+        std::printf("site: latitude %.6f deg, g = %.6f m/s²\n\n", result.latitude_deg,
+                    result.gravity_mps2);
       else
         std::printf("site: latitude not given, g = %.6f m/s²\n\n", result.gravity_mps2);
       print_triad("accelerometer", result.accelerometer, "m/s²");
       print_triad("gyroscope", result.gyroscope, "rad/s");
-      std::printf("units: bias m/s² (acc), rad/s (gyro); scale error and nonorthogonality dimensionless\n");
+      std::printf(
+          "units: bias m/s² (acc), rad/s (gyro); scale error and nonorthogonality dimensionless\n");
     }
     exit_code = 0;
   });
