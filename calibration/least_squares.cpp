@@ -1,23 +1,51 @@
 #include "calibration/least_squares.hpp"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
 namespace calstand::calibration {
 
+namespace {
+
+Eigen::MatrixXd padded(const Eigen::MatrixXd& J) {
+  if (J.rows() >= J.cols()) return J;
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(J.cols(), J.cols());
+  P.topRows(J.rows()) = J;
+  return P;
+}
+
+}  // namespace
+
+TallSvd::TallSvd(const Eigen::MatrixXd& J) : rows_(J.rows()), qr_(padded(J)) {
+  const Eigen::Index p = J.cols();
+  const Eigen::MatrixXd R = qr_.matrixQR().topRows(p).triangularView<Eigen::Upper>();
+  svd_.compute(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+}
+
+Eigen::VectorXd TallSvd::solve(const Eigen::VectorXd& r, int rank) const {
+  const Eigen::Index p = svd_.cols();
+  Eigen::VectorXd qtr = Eigen::VectorXd::Zero(qr_.rows());
+  qtr.head(rows_) = r;
+  qtr.applyOnTheLeft(qr_.householderQ().adjoint());
+  const int k = std::clamp(rank, 0, static_cast<int>(p));
+  const Eigen::VectorXd c = (svd_.matrixU().leftCols(k).transpose() * qtr.head(p))
+                                .cwiseQuotient(svd_.singularValues().head(k));
+  return svd_.matrixV().leftCols(k) * c;
+}
+
+Eigen::VectorXd TallSvd::leverages(const Eigen::MatrixXd& J, int rank) const {
+  const int k = std::clamp(rank, 0, static_cast<int>(svd_.cols()));
+  const Eigen::MatrixXd U =
+      J * svd_.matrixV().leftCols(k) * svd_.singularValues().head(k).cwiseInverse().asDiagonal();
+  return U.rowwise().squaredNorm();
+}
+
 Eigen::VectorXd truncated_solve(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, int rank) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const int k = std::min<int>(rank, static_cast<int>(svd.singularValues().size()));
-  const Eigen::VectorXd s = svd.singularValues().head(k);
-  const Eigen::VectorXd c = (svd.matrixU().leftCols(k).transpose() * r).cwiseQuotient(s);
-  return svd.matrixV().leftCols(k) * c;
+  return TallSvd(J).solve(r, rank);
 }
 
 Eigen::VectorXd leverages(const Eigen::MatrixXd& J, int rank) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU);
-  const int k = std::min<int>(rank, static_cast<int>(svd.singularValues().size()));
-  return svd.matrixU().leftCols(k).rowwise().squaredNorm();
+  return TallSvd(J).leverages(J, rank);
 }
 
 std::vector<int> outlier_rows(const Eigen::VectorXd& t, int columns, double scale_floor) {

@@ -10,7 +10,9 @@
 
 namespace calstand::calibration {
 
-TriadEstimate solve_linear(const std::vector<Observation>& rows) {
+namespace {
+
+TriadEstimate fit_linear(const std::vector<Observation>& rows) {
   const int n = static_cast<int>(rows.size());
   ScalarFit fit;
   fit.r0 = reference_magnitude(rows);
@@ -26,11 +28,20 @@ TriadEstimate solve_linear(const std::vector<Observation>& rows) {
     row.head<3>() *= fit.r0 / xn;
     X.row(i) = row;
     lhs(i) = scalar_observation(o.y, xn);
-    w(i) = fit.stated ? xn * xn / std::sqrt(o.y.dot(*o.cov_y * o.y)) : xn;
+    if (o.residual == NormResidual::squared) {
+      // E|y|² = |ȳ|² + tr C: the corrected left side is unbiased; its exact variance is that
+      // of a Gaussian quadratic form, evaluated at ȳ ≈ x (not at y: a fixed weight).
+      const Eigen::Matrix3d& C = *o.cov_y;
+      lhs(i) -= 0.5 * C.trace() / (xn * xn);
+      w(i) = 2.0 * xn * xn / std::sqrt(4.0 * o.x.dot(C * o.x) + 2.0 * C.squaredNorm());
+    } else {
+      w(i) = fit.stated ? xn * xn / std::sqrt(o.y.dot(*o.cov_y * o.y)) : xn;
+    }
   }
   fit.J_w = w.asDiagonal() * X;
-  const ObservabilityReport obs = analyse_observability(fit.J_w);
-  Vector9d theta_s = truncated_solve(fit.J_w, w.cwiseProduct(lhs), obs.rank);
+  const TallSvd svd(fit.J_w);
+  const ObservabilityReport obs = analyse_observability(svd);
+  Vector9d theta_s = svd.solve(w.cwiseProduct(lhs), obs.rank);
 
   // Second pass: exactly, ½(|u|² − 1) = x̄ᵀMx̄ + b·x̄ + ½|M x̄ + b|². The last term is known
   // from the first estimate up to M's antisymmetric part (which no scalar method sees):
@@ -47,7 +58,7 @@ TriadEstimate solve_linear(const std::vector<Observation>& rows) {
     lhs(i) -= 0.5 * (S * xb + theta_phys.head<3>() / xn).squaredNorm();
   }
   lhs_w = w.cwiseProduct(lhs);
-  theta_s = truncated_solve(fit.J_w, lhs_w, obs.rank);
+  theta_s = svd.solve(lhs_w, obs.rank);
 
   fit.r_w = lhs_w - fit.J_w * theta_s;
   fit.r_abs.resize(n);
@@ -58,6 +69,20 @@ TriadEstimate solve_linear(const std::vector<Observation>& rows) {
   t.theta.head<3>() *= fit.r0;
   finish_scalar_estimate(t, fit, rows);
   return t;
+}
+
+}  // namespace
+
+TriadEstimate solve_linear(const std::vector<Observation>& rows) {
+  std::vector<Observation> norm_rows;
+  norm_rows.reserve(rows.size());
+  for (const auto& o : rows)
+    if (o.residual == NormResidual::norm) norm_rows.push_back(o);
+  if (norm_rows.empty() || norm_rows.size() == rows.size()) return fit_linear(rows);
+  TriadEstimate sub = fit_linear(norm_rows);
+  if (sub.rank == 9) return sub;
+  TriadEstimate all = fit_linear(rows);
+  return all.rank > sub.rank ? all : sub;
 }
 
 }  // namespace calstand::calibration

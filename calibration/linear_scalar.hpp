@@ -13,6 +13,12 @@
 // Weights: the left side's noise is σ_i = √(yᵀ Σ_y y)/|x|² for a stated mean covariance
 // Σ_y; without one the rows are weighted by |x_i| so that every row counts as an equal
 // absolute error in the triad's units (residuals are reported in those units too).
+// Squared rows (observations.hpp: noise of the mean not small against |x|) are left out when
+// the other rows resolve as many parameters as all rows do: the first-order expansion in
+// b = B/|x| fails on exactly those rows (a MEMS gyroscope's bias is hundreds of Earth
+// rates). Where they are needed, a squared row's left side is corrected by its expectation,
+// ½(|y|² − tr Σ_y)/|x|² − ½, and weighted by the exact variance of that quadratic form at
+// ȳ ≈ x, (4 xᵀΣ_y x + 2 tr Σ_y²)/(4|x|⁴). The nonlinear fit uses every row.
 // Solved by truncated SVD (least_squares.hpp); unobservable directions are left out.
 
 #include <vector>

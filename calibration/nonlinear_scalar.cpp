@@ -1,7 +1,10 @@
 #include "calibration/nonlinear_scalar.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 
@@ -20,11 +23,100 @@ constexpr int kMaxHalvings = 30;
 // On the scaled (dimensionless) parameters. Gauss–Newton converges quadratically here, so the
 // step after one of 1e-12 is at rounding level: stopping there loses nothing measurable.
 constexpr double kStepTolerance = 1e-12;
+// The largest share the second-order terms may add to a variance of the estimate before the
+// squared rows are left out (see the header; measured in docs/calibration.md).
+constexpr double kSecondOrderLimit = 0.1;
+
+using Row9 = Eigen::Matrix<double, 1, 9>;
+
+// ∂|z|/∂θ_s at z with u = z/|z| (see the header); biases in units of r0.
+Row9 norm_jacobian(const Eigen::Matrix3d& Pinv, const Eigen::Vector3d& z, const Eigen::Vector3d& u,
+                   double r0) {
+  const Eigen::Vector3d v = Pinv.transpose() * u;  // ∂r/∂P_jk = −v_j z_k
+  Row9 row;
+  row.head<3>() = -v.transpose() * r0;
+  row(3) = -v(0) * z(0);
+  row(4) = -v(1) * z(1);
+  row(5) = -v(2) * z(2);
+  row(6) = -0.5 * (v(0) * z(1) + v(1) * z(0));
+  row(7) = -0.5 * (v(0) * z(2) + v(2) * z(0));
+  row(8) = -0.5 * (v(1) * z(2) + v(2) * z(1));
+  return row;
+}
+
+// Sankaran's normal approximation of a noncentral χ²(k, λ) variate X: a z-score for the
+// squared rows' outlier test (their q is skewed at low signal-to-noise).
+double sankaran_z(double X, double k, double lambda) {
+  const double kl = k + lambda, k2l = k + 2.0 * lambda;
+  const double h = 1.0 - (2.0 / 3.0) * kl * (k + 3.0 * lambda) / (k2l * k2l);
+  const double p = k2l / (kl * kl);
+  const double m = (h - 1.0) * (1.0 - 3.0 * h);
+  const double mean = 1.0 + h * p * (h - 1.0 - 0.5 * (2.0 - h) * m * p);
+  const double sd = h * std::sqrt(2.0 * p) * (1.0 + 0.5 * m * p);
+  return (std::pow(std::max(X, 0.0) / kl, h) - mean) / sd;
+}
+
+struct RowTerms {
+  Row9 J;          // weighted Jacobian row
+  double r_w;      // weighted residual, measured − model
+  double r_abs;    // residual in the triad's units
+  double z_score;  // Gaussian-equivalent standardised residual (outlier test)
+};
+
+RowTerms norm_row(const Observation& o, const Eigen::Vector3d& y, const Eigen::Matrix3d& Pinv,
+                  const Eigen::Vector3d& B, double r0, bool stated) {
+  const Eigen::Vector3d z = Pinv * (y - B);
+  const double zn = z.norm();
+  const Eigen::Vector3d u = zn > 0 ? Eigen::Vector3d(z / zn) : Eigen::Vector3d::UnitX();
+  const double r = zn - o.x.norm();
+  const double sigma = stated ? std::sqrt(u.dot(Pinv * *o.cov_y * Pinv.transpose() * u)) : 1.0;
+  // δ solves J δ ≈ r_w with r_w = measured − model, as in the linear fit.
+  return {norm_jacobian(Pinv, z, u, r0) / sigma, -r / sigma, -r, -r / sigma};
+}
+
+// ∂z/∂θ_s (3 × 9) at z: −P⁻¹ [r0 I | diag(z) | the pairs' (e_j z_k + e_k z_j)/2].
+Eigen::Matrix<double, 3, 9> z_jacobian(const Eigen::Matrix3d& Pinv, const Eigen::Vector3d& z,
+                                       double r0) {
+  Eigen::Matrix<double, 3, 9> D = Eigen::Matrix<double, 3, 9>::Zero();
+  D.leftCols<3>().setIdentity();
+  D.leftCols<3>() *= r0;
+  for (int j = 0; j < 3; ++j) D(j, 3 + j) = z(j);
+  D(0, 6) = 0.5 * z(1), D(1, 6) = 0.5 * z(0);
+  D(0, 7) = 0.5 * z(2), D(2, 7) = 0.5 * z(0);
+  D(1, 8) = 0.5 * z(2), D(2, 8) = 0.5 * z(1);
+  return -Pinv * D;
+}
+
+// A squared row's residual q − b with b the second-order bias correction for a given
+// covariance of θ̂ (scaled), `cov_s` (none: b = 0); see the header.
+RowTerms squared_row(const Observation& o, const Eigen::Vector3d& y, const Eigen::Matrix3d& Pinv,
+                     const Eigen::Vector3d& B, double r0, const Matrix9d* keep,
+                     const Matrix9d* cov_s) {
+  const Eigen::Vector3d z = Pinv * (y - B);
+  const Eigen::Matrix3d C = Pinv * *o.cov_y * Pinv.transpose();
+  const double xn = o.x.norm();
+  const double trace = C.trace();
+  const double sigma = std::sqrt(4.0 * o.x.dot(C * o.x) + 2.0 * C.squaredNorm());
+  Row9 J = 2.0 * xn * norm_jacobian(Pinv, o.x, o.x / xn, r0) / sigma;
+  if (keep) J = J * *keep;
+  double b = 0.0;
+  if (cov_s) {
+    const Eigen::Matrix<double, 3, 9> G = z_jacobian(Pinv, o.x, r0);
+    const Eigen::Vector3d lever = G * (*cov_s * J.transpose());
+    b = (G * *cov_s * G.transpose()).trace() - 4.0 / sigma * o.x.dot(C * lever);
+  }
+  const double zz = z.squaredNorm() - b;
+  const double q = zz - xn * xn - trace;
+  const double s2 = trace / 3.0;  // |z|²/s2 ≈ noncentral χ²(3, |x|²/s2)
+  return {J, -q / sigma, -q / (2.0 * xn), -sankaran_z(zz / s2, 3.0, xn * xn / s2)};
+}
 
 // Residuals and Jacobian at θ_s (scaled parameters), weighted. The Jacobian is projected by
-// `keep` (I − N₀N₀ᵀ, N₀ the null space of the attitude-based design, see below).
-ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s, double r0, bool stated,
-                   const Matrix9d* keep = nullptr) {
+// `keep` (I − N₀N₀ᵀ, N₀ the null space of the attitude-based design, see below). With
+// `ideal` every y is taken as its x (the noise-free design at P = I, B = 0).
+ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s, double r0,
+                   bool stated, const Matrix9d* keep = nullptr, bool ideal = false,
+                   const Matrix9d* cov_s = nullptr) {
   const int n = static_cast<int>(rows.size());
   ScalarFit f;
   f.r0 = r0;
@@ -32,31 +124,22 @@ ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s
   f.J_w.resize(n, 9);
   f.r_w.resize(n);
   f.r_abs.resize(n);
+  f.z_score.resize(n);
   Vector9d theta = theta_s;
   theta.head<3>() *= r0;
   const Eigen::Matrix3d Pinv = symmetric_factor(theta).inverse();
   const Eigen::Vector3d B = theta.head<3>();
   for (int i = 0; i < n; ++i) {
     const Observation& o = rows[i];
-    const Eigen::Vector3d z = Pinv * (o.y - B);
-    const double zn = z.norm();
-    const Eigen::Vector3d u = zn > 0 ? Eigen::Vector3d(z / zn) : Eigen::Vector3d::UnitX();
-    const Eigen::Vector3d v = Pinv.transpose() * u;  // ∂r/∂P_jk = −v_j z_k
-    Eigen::Matrix<double, 1, 9> row;
-    row.head<3>() = -v.transpose() * r0;  // ∂r/∂(B/r0)
-    row(3) = -v(0) * z(0);
-    row(4) = -v(1) * z(1);
-    row(5) = -v(2) * z(2);
-    row(6) = -0.5 * (v(0) * z(1) + v(1) * z(0));
-    row(7) = -0.5 * (v(0) * z(2) + v(2) * z(0));
-    row(8) = -0.5 * (v(1) * z(2) + v(2) * z(1));
-    const double r = zn - o.x.norm();
-    const double sigma = stated ? std::sqrt(u.dot(Pinv * *o.cov_y * Pinv.transpose() * u)) : 1.0;
-    f.J_w.row(i) = row / sigma;
-    f.r_w(i) = -r / sigma;  // measured − model, as in the linear fit: δ solves J δ ≈ r_w
-    f.r_abs(i) = -r;
+    const Eigen::Vector3d& y = ideal ? o.x : o.y;
+    RowTerms t = o.residual == NormResidual::squared ? squared_row(o, y, Pinv, B, r0, keep, cov_s)
+                                                     : norm_row(o, y, Pinv, B, r0, stated);
+    if (keep && o.residual == NormResidual::norm) t.J = t.J * *keep;
+    f.J_w.row(i) = t.J;
+    f.r_w(i) = t.r_w;
+    f.r_abs(i) = t.r_abs;
+    f.z_score(i) = t.z_score;
   }
-  if (keep) f.J_w = f.J_w * *keep;
   return f;
 }
 
@@ -68,70 +151,221 @@ ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s
 // onto N₀'s complement, so Gauss–Newton never moves along N₀ and the report names the same
 // unobservable parameters as the linear fit. With rank 9 (every complete plan) keep = I.
 // Empty when the design has full rank (then nothing is projected).
-std::optional<Matrix9d> structural_projector(const std::vector<Observation>& rows, double r0, bool stated) {
-  std::vector<Observation> ideal = rows;
-  for (auto& o : ideal) o.y = o.x;
-  const ObservabilityReport obs = analyse_observability(evaluate(ideal, Vector9d::Zero(), r0, stated).J_w);
+std::optional<Matrix9d> structural_projector(const std::vector<Observation>& rows, double r0,
+                                             bool stated) {
+  const ScalarFit ideal = evaluate(rows, Vector9d::Zero(), r0, stated, nullptr, true);
+  const ObservabilityReport obs = analyse_observability(ideal.J_w);
   if (obs.rank == 9) return std::nullopt;
   return Matrix9d(Matrix9d::Identity() - obs.null_space * obs.null_space.transpose());
 }
 
-}  // namespace
+// The fit at one θ_s with its Gauss–Newton correction: r + J δ → 0 with J = ∂r/∂θ gives
+// δ = −J⁺ r = J⁺ r_w; merit = ‖J_w δ‖² (see the header).
+struct Linearisation {
+  ScalarFit fit;
+  Vector9d step;
+  double merit = 0.0;
+  double cost = 0.0;
+  int rank = 0;
+};
 
-TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows, const Vector9d& theta_start) {
-  const double r0 = reference_magnitude(rows);
-  const bool stated = noise_stated(rows);
-  Vector9d theta_s = theta_start;
-  theta_s.head<3>() /= r0;
+struct Problem {
+  const std::vector<Observation>& rows;
+  double r0;
+  bool stated;
+  const Matrix9d* keep;   // structural projector, or none
+  const Matrix9d* cov_s;  // squared rows' bias correction, or none
+};
 
-  const std::optional<Matrix9d> projector = structural_projector(rows, r0, stated);
-  const Matrix9d* keep = projector ? &*projector : nullptr;
-  ScalarFit f = evaluate(rows, theta_s, r0, stated, keep);
-  const int rank = analyse_observability(f.J_w).rank;
-  const int n = static_cast<int>(rows.size());
-  double cost = f.r_w.squaredNorm();
+Linearisation linearise(const Problem& pb, const Vector9d& theta_s, int rank) {
+  Linearisation l;
+  l.fit = evaluate(pb.rows, theta_s, pb.r0, pb.stated, pb.keep, false, pb.cov_s);
+  const TallSvd svd(l.fit.J_w);
+  l.rank = rank >= 0 ? rank : numerical_rank(svd.singular_values());
+  l.step = svd.solve(l.fit.r_w, l.rank);
+  l.merit = (l.fit.J_w * l.step).squaredNorm();
+  l.cost = l.fit.r_w.squaredNorm();
+  return l;
+}
+
+// Gauss–Newton from θ_s (updated in place) to the fixed point; returns the fit there.
+Linearisation gauss_newton(const Problem& pb, Vector9d& theta_s, int rank) {
+  Linearisation cur = linearise(pb, theta_s, rank);
+  const int n = static_cast<int>(pb.rows.size());
   for (int it = 0; it < kMaxIterations; ++it) {
-    // Gauss–Newton: r + J δ → 0 with J = ∂r/∂θ gives δ = −J⁺ r = J⁺ r_w.
-    const Vector9d step = truncated_solve(f.J_w, f.r_w, rank);
-    // Converged when the step is below a thousandth of the parameters' sigma: ‖J_w δ‖² is
-    // the step's length in sigma units squared (σ² estimated as cost/(n − rank), ≈ 1 when the
+    // Converged when the correction is below a thousandth of the parameters' sigma: ‖J_w δ‖²
+    // is its length in sigma units squared (σ² estimated as cost/(n − rank), ≈ 1 when the
     // noise is stated). Noise-free data have cost → 0, so they iterate to the rounding floor.
-    // Then take the step without a line search: the weights depend on θ, so near the optimum
-    // the cost comparisons of a line search only compare rounding and reweighting noise.
-    const double dof = std::max(1, n - rank);
-    const double predicted = (f.J_w * step).squaredNorm();
-    if (predicted <= 1e-6 * cost / dof || step.cwiseAbs().maxCoeff() < kStepTolerance) {
-      theta_s += step;
-      f = evaluate(rows, theta_s, r0, stated, keep);
-      break;
+    const double dof = std::max(1, n - cur.rank);
+    if (cur.merit <= 1e-6 * cur.cost / dof || cur.step.cwiseAbs().maxCoeff() < kStepTolerance) {
+      theta_s += cur.step;
+      cur.fit = evaluate(pb.rows, theta_s, pb.r0, pb.stated, pb.keep, false, pb.cov_s);
+      return cur;
     }
     double scale = 1.0;
     bool accepted = false;
-    for (int h = 0; h < kMaxHalvings; ++h, scale *= 0.5) {
-      const Vector9d trial = theta_s + scale * step;
-      ScalarFit ft = evaluate(rows, trial, r0, stated, keep);
-      const double c = ft.r_w.squaredNorm();
-      if (c <= cost || !std::isfinite(cost)) {
+    for (int h = 0; h < kMaxHalvings && !accepted; ++h, scale *= 0.5) {
+      const Vector9d trial = theta_s + scale * cur.step;
+      Linearisation next = linearise(pb, trial, cur.rank);
+      if (next.merit < cur.merit || !std::isfinite(cur.merit)) {
         theta_s = trial;
-        f = std::move(ft);
-        cost = c;
+        cur = std::move(next);
         accepted = true;
-        break;
       }
     }
     if (!accepted) break;
   }
+  return cur;
+}
 
+// (J_wᵀ J_w)⁺ over the leading `rank` directions: the covariance of θ̂_s for stated noise.
+Matrix9d unit_covariance(const Eigen::MatrixXd& J_w, int rank) {
+  const TallSvd svd(J_w);
+  const Eigen::VectorXd& s = svd.singular_values();
+  Matrix9d cov = Matrix9d::Zero();
+  for (int i = 0; i < rank; ++i) cov += svd.V().col(i) * svd.V().col(i).transpose() / (s(i) * s(i));
+  return cov;
+}
+
+// The covariance the squared rows add at second order (see the header): with Δ = θ̂ − θ,
+// q_i(θ̂) carries 2 ñ_iᵀ G_i Δ + Δᵀ G_iᵀ G_i Δ beyond its first-order term (G_i = ∂z_i/∂θ_s),
+// which cannot be neglected once the other rows leave B uncertain by a sizeable fraction of
+// |x| (Earth rate). Both enter the estimating equation Σ J_iᵀ r_i = 0 and add
+//   Σ [2 tr(K_k Σ K_l Σ) + Σ_i J_ik J_il 4 tr(G_i Σ G_iᵀ C̃_i)/σ_i²]_kl Σ,
+// K_k = Σ_i J_ik G_iᵀ G_i / σ_i, Σ = cov_s the first-order covariance (scaled, unit noise).
+Matrix9d second_order_covariance(const Problem& pb, const Vector9d& theta_s,
+                                 const Matrix9d& cov_s) {
+  Vector9d theta = theta_s;
+  theta.head<3>() *= pb.r0;
+  const Eigen::Matrix3d Pinv = symmetric_factor(theta).inverse();
+  std::array<Matrix9d, 9> K;
+  for (auto& k : K) k.setZero();
+  Matrix9d cross = Matrix9d::Zero();
+  for (const Observation& o : pb.rows) {
+    if (o.residual != NormResidual::squared) continue;
+    const Eigen::Matrix3d C = Pinv * *o.cov_y * Pinv.transpose();
+    const double xn = o.x.norm();
+    const double sigma = std::sqrt(4.0 * o.x.dot(C * o.x) + 2.0 * C.squaredNorm());
+    Row9 J = 2.0 * xn * norm_jacobian(Pinv, o.x, o.x / xn, pb.r0) / sigma;
+    Eigen::Matrix<double, 3, 9> G = z_jacobian(Pinv, o.x, pb.r0);
+    if (pb.keep) J = J * *pb.keep, G = G * *pb.keep;
+    const Matrix9d H = G.transpose() * G / sigma;
+    for (int k = 0; k < 9; ++k) K[k] += J(k) * H;
+    cross += J.transpose() * J * (4.0 * (G * cov_s * G.transpose() * C).trace() / (sigma * sigma));
+  }
+  Matrix9d extra = cross;
+  Matrix9d KS[9];
+  for (int k = 0; k < 9; ++k) KS[k] = K[k] * cov_s;
+  for (int k = 0; k < 9; ++k)
+    for (int l = 0; l < 9; ++l) extra(k, l) += 2.0 * (KS[k] * KS[l]).trace();
+  return cov_s * extra * cov_s;
+}
+
+// One fit of the rows from θ (physical, updated in place): Gauss–Newton, and for squared rows
+// the second pass with their bias correction and the second-order covariance. `second_order`
+// gets the largest ratio of that covariance's diagonal to the first-order one (0 without
+// squared rows).
+Linearisation fit_rows(const std::vector<Observation>& rows, Vector9d& theta,
+                       double& second_order) {
+  const double r0 = reference_magnitude(rows);
+  const bool stated = noise_stated(rows);
+  Vector9d theta_s = theta;
+  theta_s.head<3>() /= r0;
+  const std::optional<Matrix9d> projector = structural_projector(rows, r0, stated);
+  Problem pb{rows, r0, stated, projector ? &*projector : nullptr, nullptr};
+  Linearisation fit = gauss_newton(pb, theta_s, -1);
+  second_order = 0.0;
+  if (std::any_of(rows.begin(), rows.end(),
+                  [](const Observation& o) { return o.residual == NormResidual::squared; })) {
+    // The covariance of the first pass' estimate; the corrected pass moves θ̂ by a fraction
+    // of sigma, and the covariance not measurably.
+    const Matrix9d cov_s = unit_covariance(fit.fit.J_w, fit.rank);
+    pb.cov_s = &cov_s;
+    fit = gauss_newton(pb, theta_s, fit.rank);
+    fit.fit.extra_covariance = second_order_covariance(pb, theta_s, cov_s);
+    for (int i = 0; i < 9; ++i)
+      if (cov_s(i, i) > 0.0)
+        second_order = std::max(second_order, fit.fit.extra_covariance(i, i) / cov_s(i, i));
+  }
+  theta = theta_s;
+  theta.head<3>() *= r0;
+  return fit;
+}
+
+// The linear start fits the norm rows only (linear_scalar.hpp); where squared rows carry
+// much of what is known about B, that start can be off by a sizeable fraction of their |x|,
+// and the squared rows' estimating equation — a sphere fit — has more than one root there.
+// So B is refined first by the algebraic sphere fit of the squared rows with P held at the
+// start: with w = P⁻¹y, β = P⁻¹B and c = |β|² taken as a fourth unknown,
+//   2 wᵀβ − c = |w|² − |x|² − tr C̃        (each row weighted by its σ_q)
+// is linear, and the start's own β with its covariance enters as a prior. Only the start
+// changes: the fit that follows is the same from any start in its basin.
+Vector9d refined_start(const std::vector<Observation>& rows, const TriadEstimate& start) {
+  int squared = 0;
+  for (const auto& o : rows) squared += o.residual == NormResidual::squared;
+  const Eigen::Matrix3d cov_B = start.covariance.topLeftCorner<3, 3>();
+  if (squared < 4 || !start.identifiable || cov_B.determinant() <= 0.0) return start.theta;
+  const Eigen::Matrix3d P = symmetric_factor(start.theta);
+  const Eigen::Matrix3d Pinv = P.inverse();
+  const Eigen::Vector3d beta0 = Pinv * start.theta.head<3>();
+  // Prior rows L⁻¹ (β − β0) with L Lᵀ the covariance of β0.
+  const Eigen::Matrix3d L = (Pinv * cov_B * Pinv.transpose()).llt().matrixL();
+  const Eigen::Matrix3d Linv = L.inverse();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(squared + 3, 4);
+  Eigen::VectorXd b(squared + 3);
+  A.topLeftCorner<3, 3>() = Linv;
+  b.head<3>() = Linv * beta0;
+  int k = 3;
+  for (const auto& o : rows) {
+    if (o.residual != NormResidual::squared) continue;
+    const Eigen::Vector3d w = Pinv * o.y;
+    const Eigen::Matrix3d C = Pinv * *o.cov_y * Pinv.transpose();
+    const double sigma = std::sqrt(4.0 * o.x.dot(C * o.x) + 2.0 * C.squaredNorm());
+    A.row(k) << 2.0 * w.transpose() / sigma, -1.0 / sigma;
+    b(k) = (w.squaredNorm() - o.x.squaredNorm() - C.trace()) / sigma;
+    ++k;
+  }
+  const Eigen::Vector4d sol = A.colPivHouseholderQr().solve(b);
+  if (!sol.allFinite()) return start.theta;
+  Vector9d theta = start.theta;
+  theta.head<3>() = P * sol.head<3>();
+  return theta;
+}
+
+}  // namespace
+
+TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows,
+                                   const Vector9d& theta_start) {
+  Vector9d theta = theta_start;
+  double second_order = 0.0;
+  Linearisation fit = fit_rows(rows, theta, second_order);
+  const std::vector<Observation>* used = &rows;
+  std::vector<Observation> norm_rows;
+  if (second_order > kSecondOrderLimit) {
+    // Beyond the expansion that makes the squared rows unbiased and their sigma honest: fit
+    // without them, unless the other rows resolve less.
+    for (const auto& o : rows)
+      if (o.residual == NormResidual::norm) norm_rows.push_back(o);
+    Vector9d theta_norm = theta;
+    double unused = 0.0;
+    if (!norm_rows.empty()) {
+      Linearisation fit_norm = fit_rows(norm_rows, theta_norm, unused);
+      if (fit_norm.rank >= fit.rank) {
+        fit = std::move(fit_norm);
+        theta = theta_norm;
+        used = &norm_rows;
+      }
+    }
+  }
   TriadEstimate t;
-  t.theta = theta_s;
-  t.theta.head<3>() *= r0;
-  finish_scalar_estimate(t, f, rows);
+  t.theta = theta;
+  finish_scalar_estimate(t, fit.fit, *used);
   return t;
 }
 
 TriadEstimate solve_nonlinear(const std::vector<Observation>& rows) {
   const TriadEstimate start = solve_linear(rows);
-  return solve_nonlinear_from(rows, start.theta);
+  return solve_nonlinear_from(rows, refined_start(rows, start));
 }
 
 }  // namespace calstand::calibration

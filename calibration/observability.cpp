@@ -1,6 +1,7 @@
 #include "calibration/observability.hpp"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -42,19 +43,26 @@ std::string combination_name(const Vector9d& v) {
   return out;
 }
 
-ObservabilityReport analyse_observability(const Eigen::MatrixXd& J) {
-  if (J.cols() != 9) throw std::invalid_argument("analyse_observability: J needs 9 columns");
-  ObservabilityReport rep;
-  // Pad to at least 9 rows so that the SVD always yields all 9 right singular vectors.
-  Eigen::MatrixXd Jp = Eigen::MatrixXd::Zero(std::max<Eigen::Index>(J.rows(), 9), 9);
-  Jp.topRows(J.rows()) = J;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jp, Eigen::ComputeThinU | Eigen::ComputeFullV);
-  const Eigen::VectorXd s = svd.singularValues();
-  const Eigen::MatrixXd V = svd.matrixV();
-  const double smax = s(0);
+int numerical_rank(const Eigen::VectorXd& s) {
+  const double smax = s.size() > 0 ? s(0) : 0.0;
   int rank = 0;
   if (smax > 0 && std::isfinite(smax))
-    while (rank < 9 && s(rank) > kRelativeRankThreshold * smax) ++rank;
+    while (rank < s.size() && s(rank) > kRelativeRankThreshold * smax) ++rank;
+  return rank;
+}
+
+ObservabilityReport analyse_observability(const Eigen::MatrixXd& J) {
+  if (J.cols() != 9) throw std::invalid_argument("analyse_observability: J needs 9 columns");
+  return analyse_observability(TallSvd(J));
+}
+
+ObservabilityReport analyse_observability(const TallSvd& svd) {
+  if (svd.V().cols() != 9) throw std::invalid_argument("analyse_observability: J needs 9 columns");
+  ObservabilityReport rep;
+  const Eigen::VectorXd& s = svd.singular_values();
+  const Eigen::MatrixXd& V = svd.V();
+  const double smax = s(0);
+  const int rank = numerical_rank(s);
   rep.rank = rank;
   rep.condition_number = rank > 0 ? smax / s(rank - 1) : 0.0;
   rep.null_space = V.rightCols(9 - rank);

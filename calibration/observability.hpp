@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/least_squares.hpp"
 #include "calibration/triad_estimate.hpp"
 
 namespace calstand::calibration {
@@ -41,11 +42,16 @@ struct ObservabilityReport {
   std::array<bool, 9> estimable{};
   std::vector<std::string> unobservable;  // names or combinations, see above
   Matrix9d covariance_unit = Matrix9d::Zero();
-  Eigen::MatrixXd null_space;             // 9 × (9 − rank), orthonormal columns
+  Eigen::MatrixXd null_space;  // 9 × (9 − rank), orthonormal columns
 };
 
 // J must have 9 columns (std::invalid_argument otherwise: a programming error).
 ObservabilityReport analyse_observability(const Eigen::MatrixXd& J);
+// The same from J's SVD, when the caller has it already (least_squares.hpp).
+ObservabilityReport analyse_observability(const TallSvd& svd);
+
+// #{σ_i > kRelativeRankThreshold · σ_max} of singular values in decreasing order.
+int numerical_rank(const Eigen::VectorXd& singular_values);
 
 // The name of the combination vᵀθ (v a direction in parameter space), as described above.
 std::string combination_name(const Vector9d& v);

@@ -1,5 +1,6 @@
 #include "calibration/observations.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -11,6 +12,34 @@ std::optional<Eigen::Matrix3d> mean_covariance(const std::optional<Eigen::Vector
                                                int samples) {
   if (!std_dev || samples <= 0) return std::nullopt;
   return Eigen::Matrix3d(std_dev->cwiseAbs2().asDiagonal()) / samples;
+}
+
+}  // namespace
+
+namespace {
+
+bool resolves(const Observation& o) {
+  return o.cov_y && std::sqrt(o.cov_y->trace() / 3.0) <= kResolvedFraction * o.x.norm();
+}
+
+bool states_noise(const Observation& o) { return o.cov_y && o.cov_y->trace() > 0.0; }
+
+// The scalar fits' choice of rows and residuals (see the header).
+std::vector<Observation> scalar_rows(std::vector<Observation> rows, bool gyro, bool any_rate) {
+  const auto static_gyro_next_to_rate = [&](const Observation& o) {
+    return gyro && any_rate && o.kind == StepKind::static_step;
+  };
+  std::erase_if(rows,
+                [&](const Observation& o) { return static_gyro_next_to_rate(o) && !o.cov_y; });
+  const bool all_stated = !rows.empty() && std::all_of(rows.begin(), rows.end(), states_noise);
+  if (all_stated) {
+    for (auto& o : rows)
+      if (!resolves(o)) o.residual = NormResidual::squared;
+  } else {
+    std::erase_if(
+        rows, [&](const Observation& o) { return static_gyro_next_to_rate(o) && !resolves(o); });
+  }
+  return rows;
 }
 
 }  // namespace
@@ -29,11 +58,12 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
   const Eigen::Vector3d earth = earth_rate_enu_radps(lat);
 
   bool any_rate = false;
-  for (const auto& p : positions) any_rate |= p.kind == StepKind::rate_step;
-
   std::vector<Observation> rows;
+  rows.reserve(positions.size());
   for (const auto& p : positions) {
     if (!(gyro ? p.has_gyro : p.has_acc)) continue;
+    if (!gyro && p.kind == StepKind::rate_step) continue;
+    any_rate |= p.kind == StepKind::rate_step;
     const Eigen::Matrix3d A_enc = dcm_from_quaternion(p.q_encoder);
     Eigen::Matrix3d A = A_enc;
     Eigen::Vector3d rate = p.rate_body_radps;
@@ -44,11 +74,10 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
       A = dcm_from_quaternion(*p.q_commanded);
       rate = A * A_enc.transpose() * p.rate_body_radps;
     }
-    Observation o;
+    Observation& o = rows.emplace_back();
     o.position_index = p.index;
     o.kind = p.kind;
     if (!gyro) {
-      if (p.kind == StepKind::rate_step) continue;
       o.y = p.acc_mean_mps2;
       o.x = A * up_g;
       o.cov_y = mean_covariance(p.acc_std_mps2, p.samples);
@@ -57,15 +86,9 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
       o.x =
           p.kind == StepKind::rate_step ? rate_step_reference_body_radps(A, rate, lat) : A * earth;
       o.cov_y = mean_covariance(p.gyro_std_radps, p.samples);
-      if (for_scalar_fit && p.kind == StepKind::static_step && any_rate) {
-        // Kept only when its noise of the mean resolves Earth rate (see the header).
-        if (!o.cov_y) continue;
-        const double sigma = std::sqrt(o.cov_y->trace() / 3.0);
-        if (sigma > kResolvedFraction * o.x.norm()) continue;
-      }
     }
-    rows.push_back(o);
   }
+  if (for_scalar_fit) rows = scalar_rows(std::move(rows), gyro, any_rate);
   if (rows.empty())
     out.reason =
         gyro ? "no gyroscope rows: neither rate steps nor static rows that resolve Earth rate"

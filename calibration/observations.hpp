@@ -11,12 +11,19 @@
 // attitude as ω_cmd = A_cmd · A_encᵀ · ω_body: the spin axis is fixed in ENU over the step,
 // so the error of the commanded attitude turns the spin axis as seen by the body.
 //
-// Which gyroscope static rows are used by the scalar (norm-based) fits: |y − B| at Earth
-// rate means something only when the mean resolves Ω. A static row is kept when the file
-// has no rate rows (navigation grade: Earth rate is all there is), or when its stated noise
-// of the mean is below kResolvedFraction · |x|; otherwise (MEMS) the norm of a
-// noise-dominated vector is biased (Rician) and the row is left out. The vector method is
-// linear in y and uses every row.
+// How the scalar (norm-based) fits use a row. The norm |P⁻¹(y − B)| of a noisy mean is
+// biased upwards (Rician: E|z| ≈ |x| + σ²/|x| per row, which does not average out), so a row
+// whose stated noise of the mean is above kResolvedFraction · |x| — a MEMS gyroscope's static
+// row at Earth rate — enters through its squared norm, corrected by its expectation:
+//   q = |P⁻¹(y − B)|² − |x|² − tr(P⁻¹ C P⁻ᵀ),   E[q] = 0 exactly at the truth
+// for y ~ N(P U x + B, C) whatever the noise (NormResidual::squared; nonlinear_scalar.hpp and
+// linear_scalar.hpp say how each fit weights it). Rows below the threshold keep the plain
+// norm residual (its bias there is under 5 % of their sigma). The correction needs C, so
+// squared rows are formed only when every row of the triad states its noise; otherwise the
+// previous rule holds: a gyroscope static row that does not resolve Earth rate, or states no
+// noise, is left out when the file has rate rows, and kept as a plain norm row when it has
+// none (navigation grade: Earth rate is all there is). The vector method is linear in y and
+// uses every row as it is.
 //
 // Noise: cov_y = diag(std²) / samples when std and samples (> 0) are given for the row.
 
@@ -31,12 +38,16 @@ namespace calstand::calibration {
 
 inline constexpr double kResolvedFraction = 0.05;
 
+// The residual a scalar fit takes from a row (see above).
+enum class NormResidual { norm, squared };
+
 struct Observation {
   int position_index = 0;
   StepKind kind = StepKind::static_step;
   Eigen::Vector3d y = Eigen::Vector3d::Zero();  // measured mean, triad units
   Eigen::Vector3d x = Eigen::Vector3d::Zero();  // reference in body axes, same units
   std::optional<Eigen::Matrix3d> cov_y;         // covariance of the mean
+  NormResidual residual = NormResidual::norm;   // scalar fits only
 };
 
 struct TriadRows {
@@ -44,7 +55,7 @@ struct TriadRows {
   std::string reason;  // why there are no rows, when rows is empty
 };
 
-// For_scalar_fit selects the gyroscope static-row rule above (true for linear/nonlinear).
+// for_scalar_fit selects the rules above (true for linear/nonlinear).
 // Throws std::invalid_argument when commanded angles are asked for and a row lacks them.
 TriadRows build_observations(const Positions& positions, const SolveOptions& options, Triad triad,
                              bool for_scalar_fit);

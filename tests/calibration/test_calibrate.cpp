@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <random>
 
+#include "bounds.hpp"
 #include "calibration/calibrate.hpp"
 #include "calibration/scalar_regressors.hpp"
 #include "sim_truth.hpp"
@@ -38,39 +39,10 @@ Vector9d normalised_error(const TriadEstimate& t, const Vector9d& truth, double 
   return d;
 }
 
-// Cramér–Rao bound of the 9 parameters for what the scalar method sees: rows y_i = P·d_i + B
-// + n_i with |d_i| = |x_i| known and the direction of d_i unknown (2 nuisance angles a row),
-// n_i ~ N(0, Σ_i). Fisher information of (θ, angles) from the forward model's Jacobian at
-// truth, the angles eliminated by inverting the whole matrix.
+// The Cramér–Rao bound of what the scalar method sees (bounds.hpp).
 Matrix9d scalar_crb(const TriadTruth& truth, const std::vector<Eigen::Vector3d>& x,
                     const std::vector<Eigen::Matrix3d>& cov) {
-  const Vector9d th = truth.theta();
-  Eigen::Matrix3d P;
-  P << 1 + th(3), th(6) / 2, th(7) / 2, th(6) / 2, 1 + th(4), th(8) / 2, th(7) / 2, th(8) / 2,
-      1 + th(5);
-  const Eigen::Matrix3d U = P.inverse() * (Eigen::Matrix3d::Identity() + truth.M);  // the rotation
-  const int n = static_cast<int>(x.size());
-  const int dim = 9 + 2 * n;
-  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(dim, dim);
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d d = U * x[i];
-    // Tangent directions at d.
-    Eigen::Vector3d t1 = d.unitOrthogonal();
-    Eigen::Vector3d t2 = d.normalized().cross(t1);
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, dim);
-    J.block<3, 3>(0, 0).setIdentity();
-    const Eigen::Matrix3d E[6] = {(Eigen::Matrix3d() << 1, 0, 0, 0, 0, 0, 0, 0, 0).finished(),
-                                  (Eigen::Matrix3d() << 0, 0, 0, 0, 1, 0, 0, 0, 0).finished(),
-                                  (Eigen::Matrix3d() << 0, 0, 0, 0, 0, 0, 0, 0, 1).finished(),
-                                  (Eigen::Matrix3d() << 0, .5, 0, .5, 0, 0, 0, 0, 0).finished(),
-                                  (Eigen::Matrix3d() << 0, 0, .5, 0, 0, 0, .5, 0, 0).finished(),
-                                  (Eigen::Matrix3d() << 0, 0, 0, 0, 0, .5, 0, .5, 0).finished()};
-    for (int k = 0; k < 6; ++k) J.col(3 + k) = E[k] * d;
-    J.col(9 + 2 * i) = P * t1 * d.norm();
-    J.col(10 + 2 * i) = P * t2 * d.norm();
-    F += J.transpose() * cov[i].inverse() * J;
-  }
-  return F.inverse().topLeftCorner<9, 9>();
+  return attitude_free_crb(truth, x, cov);
 }
 
 }  // namespace
@@ -143,7 +115,7 @@ namespace {
 // MEMS grade (issue 2 acceptance): biases 0.05–0.12 m/s² and 0.01–0.02 rad/s, scale errors
 // 1–2 %, δ of 1e-3–5e-3; 24 static attitudes; gyroscope on 24 rate steps (0.5, 1 and 2 rad/s,
 // both senses, about random table axes), sample counts varying 500–4000 so that the rows'
-// weights differ; static gyro rows at MEMS noise do not resolve Earth rate and are left out.
+// weights differ; static gyro rows at MEMS noise do not resolve Earth rate (see rows below).
 struct MemsCase {
   TriadTruth acc, gyro;
   Positions pos;
@@ -207,7 +179,14 @@ TEST(Calibrate, MemsNoisyWithinSigmaAndNearCramerRao) {
       ASSERT_TRUE(t.identifiable) << t.reason;
       EXPECT_EQ(t.rank, 9);
       EXPECT_FALSE(t.sigma_from_residuals);
-      EXPECT_EQ(t.rows, 24);  // gyro: the 24 rate rows, the noisy static ones left out
+      // Accelerometer: the 24 static rows. Gyroscope: the 24 rate rows, and the 24 static rows
+      // (noise of the mean 1.1–3 Earth rates) through the unbiased squared-norm residual —
+      // all of them, or none where the fit's second-order terms exceed their limit
+      // (nonlinear_scalar.hpp; test_squared_rows.cpp checks both regimes).
+      if (acc)
+        EXPECT_EQ(t.rows, 24);
+      else
+        EXPECT_TRUE(t.rows == 24 || t.rows == 48) << t.rows;
       const Vector9d truth = (acc ? c.acc : c.gyro).theta();
       const Matrix9d crb = crb_of(c, acc, kLat);
       for (int i = 0; i < 9; ++i) {
