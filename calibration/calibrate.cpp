@@ -1,5 +1,6 @@
 #include "calibration/calibrate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -36,9 +37,10 @@ TriadEstimate solve_rows(const std::vector<Observation>& rows, Method method) {
 // rest, repeat while the refit still flags a row. The estimate reported is the one from all
 // rows (the data as given); outlier_rows lists the dropped ones, for the operator or the
 // daemon to repeat those steps.
-TriadEstimate solve_flagging_outliers(std::vector<Observation> rows, Method method) {
-  TriadEstimate all = solve_rows(rows, method);
+TriadEstimate solve_flagging_outliers(const std::vector<Observation>& all_rows, Method method) {
+  TriadEstimate all = solve_rows(all_rows, method);
   if (!all.identifiable || all.outlier_rows.empty()) return all;
+  std::vector<Observation> rows = all_rows;
   std::vector<int> flagged;
   TriadEstimate fit = all;
   while (fit.identifiable && !fit.outlier_rows.empty() && !fit.studentized_residuals.empty()) {
@@ -46,8 +48,14 @@ TriadEstimate solve_flagging_outliers(std::vector<Observation> rows, Method meth
     for (std::size_t i = 1; i < fit.studentized_residuals.size(); ++i)
       if (std::abs(fit.studentized_residuals[i]) > std::abs(fit.studentized_residuals[worst]))
         worst = i;
-    flagged.push_back(rows[worst].position_index);
-    rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(worst));
+    // By position: a fit may have used a subset of the rows (nonlinear_scalar.hpp).
+    const int position = fit.row_positions[worst];
+    flagged.push_back(position);
+    const auto it = std::find_if(rows.begin(), rows.end(), [&](const Observation& o) {
+      return o.position_index == position;
+    });
+    if (it == rows.end()) break;
+    rows.erase(it);
     fit = solve_rows(rows, method);
   }
   all.outlier_rows = flagged;

@@ -1,51 +1,40 @@
 #include "calibration/least_squares.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 namespace calstand::calibration {
 
-namespace {
-
-Eigen::MatrixXd padded(const Eigen::MatrixXd& J) {
-  if (J.rows() >= J.cols()) return J;
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(J.cols(), J.cols());
-  P.topRows(J.rows()) = J;
-  return P;
-}
-
-}  // namespace
-
-TallSvd::TallSvd(const Eigen::MatrixXd& J) : rows_(J.rows()), qr_(padded(J)) {
+DesignSvd::DesignSvd(const Eigen::MatrixXd& J) {
   const Eigen::Index p = J.cols();
-  const Eigen::MatrixXd R = qr_.matrixQR().topRows(p).triangularView<Eigen::Upper>();
-  svd_.compute(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(p, p);
+  gram.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(gram);
+  // Eigen sorts eigenvalues increasingly; singular values go largest first.
+  s_ = es.eigenvalues().reverse().cwiseMax(0.0).cwiseSqrt();
+  V_ = es.eigenvectors().rowwise().reverse();
 }
 
-Eigen::VectorXd TallSvd::solve(const Eigen::VectorXd& r, int rank) const {
-  const Eigen::Index p = svd_.cols();
-  Eigen::VectorXd qtr = Eigen::VectorXd::Zero(qr_.rows());
-  qtr.head(rows_) = r;
-  qtr.applyOnTheLeft(qr_.householderQ().adjoint());
-  const int k = std::clamp(rank, 0, static_cast<int>(p));
-  const Eigen::VectorXd c = (svd_.matrixU().leftCols(k).transpose() * qtr.head(p))
-                                .cwiseQuotient(svd_.singularValues().head(k));
-  return svd_.matrixV().leftCols(k) * c;
+Eigen::VectorXd DesignSvd::solve(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                                 int rank) const {
+  const int k = std::clamp(rank, 0, static_cast<int>(s_.size()));
+  const Eigen::VectorXd c = V_.leftCols(k).transpose() * (J.transpose() * r);
+  return V_.leftCols(k) * c.cwiseQuotient(s_.head(k).cwiseAbs2());
 }
 
-Eigen::VectorXd TallSvd::leverages(const Eigen::MatrixXd& J, int rank) const {
-  const int k = std::clamp(rank, 0, static_cast<int>(svd_.cols()));
-  const Eigen::MatrixXd U =
-      J * svd_.matrixV().leftCols(k) * svd_.singularValues().head(k).cwiseInverse().asDiagonal();
+Eigen::VectorXd DesignSvd::leverages(const Eigen::MatrixXd& J, int rank) const {
+  const int k = std::clamp(rank, 0, static_cast<int>(s_.size()));
+  const Eigen::MatrixXd U = J * (V_.leftCols(k) * s_.head(k).cwiseInverse().asDiagonal());
   return U.rowwise().squaredNorm();
 }
 
 Eigen::VectorXd truncated_solve(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, int rank) {
-  return TallSvd(J).solve(r, rank);
+  return DesignSvd(J).solve(J, r, rank);
 }
 
 Eigen::VectorXd leverages(const Eigen::MatrixXd& J, int rank) {
-  return TallSvd(J).leverages(J, rank);
+  return DesignSvd(J).leverages(J, rank);
 }
 
 std::vector<int> outlier_rows(const Eigen::VectorXd& t, int columns, double scale_floor) {

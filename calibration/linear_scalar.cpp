@@ -39,9 +39,9 @@ TriadEstimate fit_linear(const std::vector<Observation>& rows) {
     }
   }
   fit.J_w = w.asDiagonal() * X;
-  const TallSvd svd(fit.J_w);
+  const DesignSvd svd(fit.J_w);
   const ObservabilityReport obs = analyse_observability(svd);
-  Vector9d theta_s = svd.solve(w.cwiseProduct(lhs), obs.rank);
+  Vector9d theta_s = svd.solve(fit.J_w, w.cwiseProduct(lhs), obs.rank);
 
   // Second pass: exactly, ½(|u|² − 1) = x̄ᵀMx̄ + b·x̄ + ½|M x̄ + b|². The last term is known
   // from the first estimate up to M's antisymmetric part (which no scalar method sees):
@@ -58,7 +58,7 @@ TriadEstimate fit_linear(const std::vector<Observation>& rows) {
     lhs(i) -= 0.5 * (S * xb + theta_phys.head<3>() / xn).squaredNorm();
   }
   lhs_w = w.cwiseProduct(lhs);
-  theta_s = svd.solve(lhs_w, obs.rank);
+  theta_s = svd.solve(fit.J_w, lhs_w, obs.rank);
 
   fit.r_w = lhs_w - fit.J_w * theta_s;
   fit.r_abs.resize(n);

@@ -69,7 +69,8 @@ RowTerms norm_row(const Observation& o, const Eigen::Vector3d& y, const Eigen::M
   const double zn = z.norm();
   const Eigen::Vector3d u = zn > 0 ? Eigen::Vector3d(z / zn) : Eigen::Vector3d::UnitX();
   const double r = zn - o.x.norm();
-  const double sigma = stated ? std::sqrt(u.dot(Pinv * *o.cov_y * Pinv.transpose() * u)) : 1.0;
+  const Eigen::Vector3d v = Pinv.transpose() * u;
+  const double sigma = stated ? std::sqrt(v.dot(*o.cov_y * v)) : 1.0;
   // δ solves J δ ≈ r_w with r_w = measured − model, as in the linear fit.
   return {norm_jacobian(Pinv, z, u, r0) / sigma, -r / sigma, -r, -r / sigma};
 }
@@ -102,8 +103,11 @@ RowTerms squared_row(const Observation& o, const Eigen::Vector3d& y, const Eigen
   double b = 0.0;
   if (cov_s) {
     const Eigen::Matrix<double, 3, 9> G = z_jacobian(Pinv, o.x, r0);
-    const Eigen::Vector3d lever = G * (*cov_s * J.transpose());
-    b = (G * *cov_s * G.transpose()).trace() - 4.0 / sigma * o.x.dot(C * lever);
+    // Fixed-size products through lazyProduct: Eigen sends a 3×9·9×9 product to its GEMM
+    // kernel otherwise, a dispatch that costs more than the arithmetic here.
+    const Eigen::Matrix<double, 3, 9> GS = G.lazyProduct(*cov_s);
+    const Eigen::Vector3d lever = GS.lazyProduct(J.transpose());
+    b = GS.cwiseProduct(G).sum() - 4.0 / sigma * o.x.dot(C * lever);
   }
   const double zz = z.squaredNorm() - b;
   const double q = zz - xn * xn - trace;
@@ -180,9 +184,9 @@ struct Problem {
 Linearisation linearise(const Problem& pb, const Vector9d& theta_s, int rank) {
   Linearisation l;
   l.fit = evaluate(pb.rows, theta_s, pb.r0, pb.stated, pb.keep, false, pb.cov_s);
-  const TallSvd svd(l.fit.J_w);
+  const DesignSvd svd(l.fit.J_w);
   l.rank = rank >= 0 ? rank : numerical_rank(svd.singular_values());
-  l.step = svd.solve(l.fit.r_w, l.rank);
+  l.step = svd.solve(l.fit.J_w, l.fit.r_w, l.rank);
   l.merit = (l.fit.J_w * l.step).squaredNorm();
   l.cost = l.fit.r_w.squaredNorm();
   return l;
@@ -220,7 +224,7 @@ Linearisation gauss_newton(const Problem& pb, Vector9d& theta_s, int rank) {
 
 // (J_wᵀ J_w)⁺ over the leading `rank` directions: the covariance of θ̂_s for stated noise.
 Matrix9d unit_covariance(const Eigen::MatrixXd& J_w, int rank) {
-  const TallSvd svd(J_w);
+  const DesignSvd svd(J_w);
   const Eigen::VectorXd& s = svd.singular_values();
   Matrix9d cov = Matrix9d::Zero();
   for (int i = 0; i < rank; ++i) cov += svd.V().col(i) * svd.V().col(i).transpose() / (s(i) * s(i));
@@ -249,15 +253,16 @@ Matrix9d second_order_covariance(const Problem& pb, const Vector9d& theta_s,
     Row9 J = 2.0 * xn * norm_jacobian(Pinv, o.x, o.x / xn, pb.r0) / sigma;
     Eigen::Matrix<double, 3, 9> G = z_jacobian(Pinv, o.x, pb.r0);
     if (pb.keep) J = J * *pb.keep, G = G * *pb.keep;
-    const Matrix9d H = G.transpose() * G / sigma;
+    const Matrix9d H = G.transpose().lazyProduct(G) / sigma;
     for (int k = 0; k < 9; ++k) K[k] += J(k) * H;
-    cross += J.transpose() * J * (4.0 * (G * cov_s * G.transpose() * C).trace() / (sigma * sigma));
+    const Eigen::Matrix3d GSG = G.lazyProduct(cov_s).lazyProduct(G.transpose());
+    cross += J.transpose().lazyProduct(J) * (4.0 * GSG.cwiseProduct(C).sum() / (sigma * sigma));
   }
   Matrix9d extra = cross;
   Matrix9d KS[9];
-  for (int k = 0; k < 9; ++k) KS[k] = K[k] * cov_s;
+  for (int k = 0; k < 9; ++k) KS[k] = K[k].lazyProduct(cov_s);
   for (int k = 0; k < 9; ++k)
-    for (int l = 0; l < 9; ++l) extra(k, l) += 2.0 * (KS[k] * KS[l]).trace();
+    for (int l = 0; l < 9; ++l) extra(k, l) += 2.0 * KS[k].cwiseProduct(KS[l].transpose()).sum();
   return cov_s * extra * cov_s;
 }
 

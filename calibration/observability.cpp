@@ -53,10 +53,10 @@ int numerical_rank(const Eigen::VectorXd& s) {
 
 ObservabilityReport analyse_observability(const Eigen::MatrixXd& J) {
   if (J.cols() != 9) throw std::invalid_argument("analyse_observability: J needs 9 columns");
-  return analyse_observability(TallSvd(J));
+  return analyse_observability(DesignSvd(J));
 }
 
-ObservabilityReport analyse_observability(const TallSvd& svd) {
+ObservabilityReport analyse_observability(const DesignSvd& svd) {
   if (svd.V().cols() != 9) throw std::invalid_argument("analyse_observability: J needs 9 columns");
   ObservabilityReport rep;
   const Eigen::VectorXd& s = svd.singular_values();

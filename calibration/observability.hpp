@@ -48,7 +48,7 @@ struct ObservabilityReport {
 // J must have 9 columns (std::invalid_argument otherwise: a programming error).
 ObservabilityReport analyse_observability(const Eigen::MatrixXd& J);
 // The same from J's SVD, when the caller has it already (least_squares.hpp).
-ObservabilityReport analyse_observability(const TallSvd& svd);
+ObservabilityReport analyse_observability(const DesignSvd& svd);
 
 // #{σ_i > kRelativeRankThreshold · σ_max} of singular values in decreasing order.
 int numerical_rank(const Eigen::VectorXd& singular_values);

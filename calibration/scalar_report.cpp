@@ -19,7 +19,7 @@ double reference_magnitude(const std::vector<Observation>& rows) {
 void finish_scalar_estimate(TriadEstimate& t, const ScalarFit& fit,
                             const std::vector<Observation>& rows) {
   const int n = static_cast<int>(fit.r_w.size());
-  const TallSvd svd(fit.J_w);
+  const DesignSvd svd(fit.J_w);
   const ObservabilityReport obs = analyse_observability(svd);
   t.rows = n;
   t.rank = obs.rank;

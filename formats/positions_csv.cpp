@@ -289,6 +289,14 @@ void read_measurements(const Row& row, const Header& h, Position& p) {
         if ((*sd)(i) < 0) row.fail(names[i], "negative standard deviation");
 }
 
+// An upper bound of the data rows, for reserve (memchr-speed: this runs over the whole file).
+std::size_t line_count(std::string_view text) {
+  std::size_t n = 1;
+  for (std::size_t at = text.find('\n'); at != std::string_view::npos; at = text.find('\n', at + 1))
+    ++n;
+  return n;
+}
+
 std::string number_text(double x) {
   char buf[64];
   const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, x);
@@ -301,7 +309,7 @@ std::string number_text(double x) {
 Positions parse_positions_csv(std::string_view text, const std::string& filename,
                               const PositionsCsvOptions& options) {
   Positions out;
-  out.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')));
+  out.reserve(line_count(text));
   std::optional<Header> header;
   std::vector<std::string_view> fields;
   int line_no = 0;

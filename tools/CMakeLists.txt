@@ -1,6 +1,30 @@
 # standcal: one file per subcommand (cmd_*.cpp), registered in main.cpp.
 file(GLOB _standcal_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/standcal/*.cpp)
 add_executable(standcal ${_standcal_src})
-target_link_libraries(standcal PRIVATE calstand_calibration calstand_noise calstand_formats
-  calstand_config calstand_plans CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(standcal PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# A `standcal solve` is a few milliseconds of arithmetic; as a dynamically linked process it
+# spent as long again in the loader (libstdc++, libtomlplusplus, libm, libc: relocations and
+# the page faults of mapping them). So standcal is one static, non-PIE executable
+# (docs/performance.md has the measurements): our own libraries as archives, libstdc++ and
+# glibc static, toml++'s compiled part from static/toml_implementation.cpp. calstand_config
+# and calstand_plans are linked by file, not as targets, so that their link interface
+# (libtomlplusplus.so) stays out. Sanitizer builds cannot link statically: they keep the
+# ordinary dynamic link, as does -DCALSTAND_STATIC_STANDCAL=OFF.
+option(CALSTAND_STATIC_STANDCAL "Link standcal as one static executable" ON)
+if(CALSTAND_STATIC_STANDCAL AND NOT CALSTAND_SANITIZE)
+  target_sources(standcal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/standcal/static/toml_implementation.cpp)
+  target_compile_options(standcal PRIVATE
+    $<TARGET_PROPERTY:PkgConfig::TOMLPP,INTERFACE_COMPILE_OPTIONS>)
+  target_include_directories(standcal PRIVATE
+    $<TARGET_PROPERTY:PkgConfig::TOMLPP,INTERFACE_INCLUDE_DIRECTORIES>)
+  add_dependencies(standcal calstand_plans calstand_config)
+  target_link_libraries(standcal PRIVATE $<TARGET_FILE:calstand_plans>
+    $<TARGET_FILE:calstand_config> calstand_noise calstand_formats calstand_calibration
+    calstand_protocol)
+  target_link_options(standcal PRIVATE -static)
+else()
+  target_link_libraries(standcal PRIVATE calstand_calibration calstand_noise calstand_formats
+    calstand_config calstand_plans)
+endif()
 install(TARGETS standcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

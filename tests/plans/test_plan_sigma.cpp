@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
 
 #include "calibration/calibrate.hpp"
 #include "config/load_config.hpp"
@@ -68,11 +69,22 @@ TEST(PlanSigma, MonteCarloSpreadMatchesPlanCheck) {
     for (int k = 0; k < 9; ++k) {
       double mean = 0, var = 0;
       for (int run = 0; run < kRuns; ++run) mean += est[t][9 * run + k] / kRuns;
-      for (int run = 0; run < kRuns; ++run) var += std::pow(est[t][9 * run + k] - mean, 2) / (kRuns - 1);
+      for (int run = 0; run < kRuns; ++run)
+        var += std::pow(est[t][9 * run + k] - mean, 2) / (kRuns - 1);
       // The sample sd of 400 Gaussian draws has a relative sd of 1/√800 ≈ 3.5 %; 15 % is about
       // 4 of those, plus room for the first-order model behind plan-check (errors ~1e-3).
-      EXPECT_NEAR(std::sqrt(var) / c.sigma(k), 1.0, 0.15)
-          << (t ? "gyroscope " : "accelerometer ") << calibration::kParameterNames[k];
+      const double ratio = std::sqrt(var) / c.sigma(k);
+      const std::string name =
+          std::string(t ? "gyroscope " : "accelerometer ") + calibration::kParameterNames[k];
+      if (t == 1 && k < 3) {
+        // The solver also uses the static gyroscope rows that plan-check leaves out (their
+        // noise of the mean exceeds 5 % of Earth rate; since issue 14 they enter through the
+        // unbiased squared-norm residual, docs/calibration.md §5): for the gyroscope bias,
+        // which they inform, plan-check's sigma is an upper bound until it models them.
+        EXPECT_LT(ratio, 1.15) << name;
+      } else {
+        EXPECT_NEAR(ratio, 1.0, 0.15) << name;
+      }
     }
   }
 }

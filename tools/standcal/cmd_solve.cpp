@@ -25,10 +25,11 @@
 
 #include "calibration/calibrate.hpp"
 #include "common/located_error.hpp"
-#include "config/read_text_file.hpp"
 #include "formats/positions_csv.hpp"
 #include "formats/result_json.hpp"
 #include "tools/standcal/commands.hpp"
+#include "tools/standcal/heap.hpp"
+#include "tools/standcal/input_file.hpp"
 #include "tools/standcal/output_file.hpp"
 
 namespace calstand::standcal {
@@ -111,8 +112,11 @@ void add_solve_command(CLI::App& app, int& exit_code) {
     const bool commanded = args->attitude == "commanded";
     formats::PositionsCsvOptions csv_options;
     csv_options.require_commanded_attitude = commanded;
-    const calibration::Positions positions = formats::parse_positions_csv(
-        config::read_text_file(args->positions), args->positions, csv_options);
+    const MappedTextFile file(args->positions);
+    // Measured: a solve's heap peaks at ~4.3 bytes per byte of positions.csv (heap.hpp).
+    reserve_heap(5 * file.text().size() + (256u << 10));
+    const calibration::Positions positions =
+        formats::parse_positions_csv(file.text(), args->positions, csv_options);
 
     calibration::SolveOptions options;
     options.method = args->method == "linear"   ? calibration::Method::linear
