@@ -1,1 +1,1 @@
-calstand_library(calstand_noise DEPS calstand_calibration)
+calstand_library(calstand_noise DEPS calstand_calibration Threads::Threads)

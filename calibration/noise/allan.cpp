@@ -6,12 +6,17 @@
 #endif
 
 #include <algorithm>
-#include <cstdint>
-#include <memory>
+#include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <exception>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace calstand::noise {
 namespace {
@@ -25,13 +30,30 @@ constexpr std::size_t kBlock = 2048;
 // Rows whose mean is the offset removed before summing (see allan.hpp).
 constexpr std::size_t kOffsetRows = 1u << 16;
 
+// Columns summed in one read of the table (their running sums stay in registers).
+constexpr std::size_t kMaxColumnsPerPass = 6;
+
+// Ring slots beyond the 2 m_max a block reads ahead: one block being summed, one being read,
+// one of slack (see PhaseRing).
+constexpr std::size_t kRingBlocks = 3;
+
+// Rows read in one go: long enough runs for the prefetchers, short against the ring.
+constexpr std::size_t kReadRows = 1u << 15;
+
+// How far ahead of the row being read its lines are prefetched (3 pages).
+constexpr std::size_t kPrefetchDoubles = 3 * 4096 / sizeof(double);
+
+// Rows between two on_rows_done calls.
+constexpr std::size_t kProgressRows = 1u << 16;
+
 std::size_t max_m_for(std::size_t n, const AllanOptions& options) {
   std::size_t cap = n / 4;
   if (options.max_m != 0) cap = std::min(cap, options.max_m);
   return cap;
 }
 
-// Σ_{k=k0}^{k1−1} (θ[k+2m] − 2θ[k+m] + θ[k])², eight independent accumulators so that the
+// Σ_{k<n} (c[k] − 2b[k] + a[k])² with a = θ_{k0…}, b = θ_{k0+m…}, c = θ_{k0+2m…}: one block of
+// the sum for one m. Eight independent accumulators so that the
 // adds of consecutive k overlap in the pipeline and map onto SIMD lanes (no -ffast-math
 // needed to reassociate). This loop is nearly all of `standcal allan`'s time, so it is built
 // for AVX2/FMA and AVX-512 as well and picked at load time (GCC target_clones, an ifunc);
@@ -39,11 +61,8 @@ std::size_t max_m_for(std::size_t n, const AllanOptions& options) {
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-double block_sum(const double* theta, std::size_t m, std::size_t k0, std::size_t k1) {
-  const double* a = theta + k0;
-  const double* b = theta + k0 + m;
-  const double* c = theta + k0 + 2 * m;
-  const std::size_t n = k1 - k0;
+double
+block_sum(const double* a, const double* b, const double* c, std::size_t n) {
   double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8) {
@@ -135,6 +154,277 @@ AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, 
   return std::move(curves.front());
 }
 
+namespace {
+
+// One channel's cumulative sums θ_j in a ring of R slots (θ_j at j mod R) with an overhang of
+// kBlock slots mirroring the first ones, so that any kBlock consecutive θ read from any start
+// are contiguous. The blocked sums read θ_k … θ_{k+kBlock+2m}: the ring needs to hold only
+// 2 m_max + a few blocks of the most recent θ, not the whole record (kRingBlocks).
+class PhaseRing {
+ public:
+  explicit PhaseRing(std::size_t slots) : slots_(slots), data_(phase_buffer(slots + kBlock)) {}
+  std::size_t slots() const { return slots_; }
+  // Slot of θ_j; the next θ's slot is next(slot).
+  std::size_t slot(std::size_t j) const { return j % slots_; }
+  std::size_t next(std::size_t at) const { return at + 1 == slots_ ? 0 : at + 1; }
+  void put_at(std::size_t at, double theta) {
+    data_[at] = theta;
+    if (at < kBlock) data_[slots_ + at] = theta;
+  }
+  const double* from(std::size_t j) const { return data_.get() + j % slots_; }
+
+ private:
+  std::size_t slots_;
+  std::unique_ptr<double[]> data_;
+};
+
+// The blocked sums of one channel, block by block as the ring fills: Σ over k of the squared
+// second differences for every m of the grid, k in blocks of kBlock with all m per block (see
+// kBlock). The same terms, in the same order, as over a whole-record array.
+class ChannelSums {
+ public:
+  ChannelSums(const std::vector<std::size_t>& grid, std::size_t rows)
+      : grid_(grid), rows_(rows), sum_sq_(grid.size(), 0.0L) {}
+
+  bool done() const { return k0_ >= rows_ + 1 - 2 * grid_.front(); }
+  // The newest θ index block k0_ reads.
+  std::size_t needs() const {
+    std::size_t m_top = 0;
+    for (std::size_t m : grid_)
+      if (k0_ < rows_ + 1 - 2 * m) m_top = m;
+    return std::min(rows_, k0_ + kBlock - 1 + 2 * m_top);
+  }
+  std::size_t next_block() const { return k0_; }
+  void sum_block(const PhaseRing& ring) {
+    for (std::size_t i = 0; i < grid_.size(); ++i) {
+      const std::size_t m = grid_[i];
+      const std::size_t k_end = rows_ + 1 - 2 * m;  // k = 0 … N − 2m
+      if (k0_ >= k_end) break;                      // larger m end even earlier
+      const std::size_t n = std::min(k0_ + kBlock, k_end) - k0_;
+      sum_sq_[i] += block_sum(ring.from(k0_), ring.from(k0_ + m), ring.from(k0_ + 2 * m), n);
+    }
+    k0_ += kBlock;
+  }
+  const std::vector<long double>& sums() const { return sum_sq_; }
+
+ private:
+  const std::vector<std::size_t>& grid_;
+  std::size_t rows_, k0_ = 0;
+  std::vector<long double> sum_sq_;
+};
+
+// A pass over the table: its columns, each with its ring and sums, shared by the threads
+// that run it. The table is read by one thread at a time, in row order, into every ring; a
+// channel is summed by one thread at a time, in block order. Any thread does whichever is
+// ready, so the reading and the six channels' sums spread over the cores by themselves.
+struct Channel {
+  Channel(std::size_t column_, std::size_t slots, const std::vector<std::size_t>& grid,
+          std::size_t rows)
+      : column(column_), ring(slots), sums(grid, rows) {
+    ring.put_at(0, 0.0);  // θ_0
+  }
+  std::size_t column;
+  PhaseRing ring;
+  ChannelSums sums;
+  std::atomic<std::size_t> next_block{0};  // sums.next_block(), for the reader's room check
+  std::atomic<bool> finished{false};
+  std::atomic_flag busy = ATOMIC_FLAG_INIT;
+};
+
+struct Pass {
+  Pass(const double* table_, std::size_t rows_, std::size_t row_stride_,
+       const std::vector<std::size_t>& grid_,
+       const std::function<void(std::size_t, bool)>& on_rows_done_, bool last_pass_,
+       std::vector<std::size_t> columns_)
+      : table(table_),
+        rows(rows_),
+        row_stride(row_stride_),
+        grid(grid_),
+        on_rows_done(on_rows_done_),
+        last_pass(last_pass_),
+        columns(std::move(columns_)) {}
+  const double* table;
+  std::size_t rows, row_stride;
+  const std::vector<std::size_t>& grid;
+  const std::function<void(std::size_t, bool)>& on_rows_done;
+  bool last_pass;
+  std::vector<std::size_t> columns;
+  std::vector<std::unique_ptr<Channel>> channels;  // empty when the grid is
+  std::size_t slots = 1;
+  // The reader's state: touched only by the thread that holds `reading`.
+  std::atomic_flag reading = ATOMIC_FLAG_INIT;
+  std::array<long double, kMaxColumnsPerPass> s{};
+  std::array<double, kMaxColumnsPerPass> off{};
+  std::size_t reported = 0;
+  std::atomic<std::size_t> read{0};          // rows read: θ_0 … θ_read are in the rings
+  std::atomic<std::uint64_t> generation{0};  // bumped on every step forward, for waiting
+  std::atomic<bool> failed{false};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+};
+
+// The offsets removed before summing: the mean of the first kOffsetRows rows (allan.hpp).
+void set_offsets(Pass& p) {
+  const std::size_t head = std::min(p.rows, kOffsetRows);
+  for (std::size_t c = 0; c < p.columns.size(); ++c) {
+    long double offset = 0.0L;
+    for (std::size_t i = 0; i < head; ++i) offset += p.table[i * p.row_stride + p.columns[c]];
+    p.off[c] = head ? static_cast<double>(offset / static_cast<long double>(head)) : 0.0;
+  }
+}
+
+// Reads the next rows (at most a block, never past the slot of the oldest θ a block still
+// reads): θ_k = Σ_{i<k} (y_i − offset) in sample units (τ0 is applied at the end), long
+// double running sums stored as double. G is a template parameter so that the running sums
+// stay in registers. False when there was no room.
+template <std::size_t G>
+bool read_rows(Pass& p) {
+  const std::size_t read = p.read.load(std::memory_order_relaxed);
+  std::size_t room = p.rows;
+  for (const auto& c : p.channels)
+    room = std::min(room, c->next_block.load(std::memory_order_acquire) + p.slots - 1);
+  const std::size_t r1 = std::min({p.rows, read + kReadRows, room});
+  if (r1 <= read) return false;
+  std::array<long double, G> s;
+  for (std::size_t c = 0; c < G; ++c) s[c] = p.s[c];
+  std::size_t at = p.channels.empty() ? 0 : p.channels.front()->ring.slot(read + 1);
+  for (std::size_t i = read; i < r1; ++i) {
+    const double* row = p.table + i * p.row_stride;
+    // The rows are page-cache pages: the hardware prefetcher stops at every 4 KB page, so the
+    // reader asks for the lines a few pages ahead itself (measured: docs/performance.md).
+    __builtin_prefetch(row + kPrefetchDoubles);
+#pragma GCC unroll 6
+    for (std::size_t c = 0; c < G; ++c) {
+      const double v = row[p.columns[c]];
+      if (!std::isfinite(v)) throw NonFiniteSample(i, p.columns[c]);
+      s[c] += v - p.off[c];
+      if (!p.channels.empty()) p.channels[c]->ring.put_at(at, static_cast<double>(s[c]));
+    }
+    if (!p.channels.empty()) at = p.channels.front()->ring.next(at);
+  }
+  for (std::size_t c = 0; c < G; ++c) p.s[c] = s[c];
+  p.read.store(r1, std::memory_order_release);
+  if (p.on_rows_done && (r1 - p.reported >= kProgressRows || r1 == p.rows))
+    p.on_rows_done(p.reported = r1, p.last_pass);
+  return true;
+}
+
+bool read_some(Pass& p) {
+  switch (p.columns.size()) {
+    case 1:
+      return read_rows<1>(p);
+    case 2:
+      return read_rows<2>(p);
+    case 3:
+      return read_rows<3>(p);
+    case 4:
+      return read_rows<4>(p);
+    case 5:
+      return read_rows<5>(p);
+    case 6:
+      return read_rows<6>(p);
+    default:
+      throw std::logic_error("allan: 1 to 6 columns a pass");
+  }
+}
+
+// The blocks of one channel that the rows read so far allow, if no other thread has it.
+bool sum_some(Pass& p, Channel& c) {
+  if (c.finished.load(std::memory_order_acquire) || c.busy.test_and_set(std::memory_order_acquire))
+    return false;
+  bool any = false;
+  const std::size_t read = p.read.load(std::memory_order_acquire);
+  while (!c.sums.done() && c.sums.needs() <= read) {
+    c.sums.sum_block(c.ring);
+    c.next_block.store(c.sums.next_block(), std::memory_order_release);
+    any = true;
+  }
+  if (c.sums.done()) c.finished.store(true, std::memory_order_release);
+  c.busy.clear(std::memory_order_release);
+  return any;
+}
+
+// One thread of a pass: sums whatever channel is ready and reads rows when there is room,
+// until every row is read and every channel summed; waits when neither can go on.
+void run_thread(Pass& p, std::size_t first) {
+  const std::size_t n = p.channels.size();
+  while (!p.failed.load(std::memory_order_acquire)) {
+    const std::uint64_t seen = p.generation.load(std::memory_order_acquire);
+    bool progressed = false, finished = p.read.load(std::memory_order_acquire) == p.rows;
+    for (std::size_t i = 0; i < n; ++i) {
+      Channel& c = *p.channels[(first + i) % n];
+      progressed |= sum_some(p, c);
+      finished &= c.finished.load(std::memory_order_acquire);
+    }
+    if (finished) break;  // and wake the others, so that they see it too
+    if (p.read.load(std::memory_order_relaxed) < p.rows &&
+        !p.reading.test_and_set(std::memory_order_acquire)) {
+      try {
+        progressed |= read_some(p);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(p.error_mutex);
+        if (!p.error) p.error = std::current_exception();
+        p.failed.store(true, std::memory_order_release);
+        progressed = true;
+      }
+      p.reading.clear(std::memory_order_release);
+    }
+    if (progressed) {
+      p.generation.fetch_add(1, std::memory_order_acq_rel);
+      p.generation.notify_all();
+    } else {
+      p.generation.wait(seen, std::memory_order_acquire);
+    }
+  }
+  p.generation.fetch_add(1, std::memory_order_acq_rel);
+  p.generation.notify_all();
+}
+
+void fill_curve(AllanCurve& curve, const std::vector<long double>& sum_sq,
+                const std::vector<std::size_t>& grid, double tau0, double confidence) {
+  curve.points.reserve(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    AllanPoint p;
+    p.m = grid[i];
+    p.tau_s = static_cast<double>(p.m) * tau0;
+    p.terms = curve.samples + 1 - 2 * p.m;
+    // σ² = τ0² ΣΔ²S² / (2 m² τ0² terms) = ΣΔ²S² / (2 m² terms): τ0 cancels, units of y².
+    const long double md = static_cast<long double>(p.m);
+    p.avar = static_cast<double>(sum_sq[i] / (2.0L * md * md * static_cast<long double>(p.terms)));
+    p.adev = std::sqrt(p.avar);
+    curve.points.push_back(p);
+  }
+  set_confidence(curve, std::vector<NoiseType>(curve.points.size(), NoiseType::white_fm),
+                 confidence);
+}
+
+std::size_t thread_count(const AllanOptions& options) {
+  if (options.threads != 0) return options.threads;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// Columns [g0, g1) in one pass over the table; an exception (a non-finite sample, one from
+// on_rows_done) stops every thread and is rethrown here.
+void run_pass(Pass& p, std::vector<AllanCurve>& curves, std::size_t g0, double tau0,
+              const AllanOptions& options) {
+  if (!p.grid.empty()) {
+    p.slots = (2 * p.grid.back() + kReadRows) / kBlock * kBlock + kRingBlocks * kBlock;
+    for (std::size_t c : p.columns)
+      p.channels.push_back(std::make_unique<Channel>(c, p.slots, p.grid, p.rows));
+  }
+  set_offsets(p);
+  const std::size_t threads = thread_count(options);
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(run_thread, std::ref(p), t);
+  run_thread(p, 0);
+  for (auto& t : pool) t.join();
+  if (p.error) std::rethrow_exception(p.error);
+  for (std::size_t c = 0; c < p.channels.size(); ++c)
+    fill_curve(curves[g0 + c], p.channels[c]->sums.sums(), p.grid, tau0, options.confidence);
+}
+
+}  // namespace
+
 std::vector<AllanCurve> overlapping_adev_columns(
     const double* table, std::size_t rows, std::size_t row_stride,
     const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options,
@@ -149,75 +439,12 @@ std::vector<AllanCurve> overlapping_adev_columns(
   if (C == 0) return curves;
   const std::vector<std::size_t> grid = allan_m_grid(rows, options);
   const std::size_t G =
-      options.columns_per_pass == 0 ? C : std::min(C, options.columns_per_pass);
-  // The cumulative-sum buffers are allocated once and reused by every group of columns:
-  // fresh memory costs page faults and kernel zeroing, more than the sums themselves.
-  std::vector<std::unique_ptr<double[]>> theta(G);
-  if (!grid.empty())
-    for (auto& t : theta) t = phase_buffer(rows + 1);
-  const double tau0 = 1.0 / rate_hz;
-
+      std::min(options.columns_per_pass == 0 ? C : options.columns_per_pass, kMaxColumnsPerPass);
   for (std::size_t g0 = 0; g0 < C; g0 += G) {
     const std::size_t g1 = std::min(C, g0 + G);
-    const std::size_t n_g = g1 - g0;
-    const bool last_pass = g1 == C;
-    // Sequential read of the table: offsets from the first kOffsetRows rows, then
-    // θ_k = Σ_{i<k} (y_i − offset) in sample units (τ0 is applied at the end), long double
-    // running sums stored as double. Columns interleave, so their dependency chains overlap.
-    std::vector<long double> offset(n_g, 0.0L), s(n_g, 0.0L);
-    const std::size_t head = std::min(rows, kOffsetRows);
-    for (std::size_t i = 0; i < head; ++i)
-      for (std::size_t c = 0; c < n_g; ++c) offset[c] += table[i * row_stride + columns[g0 + c]];
-    std::vector<double> off(n_g);
-    for (std::size_t c = 0; c < n_g; ++c)
-      off[c] = head ? static_cast<double>(offset[c] / static_cast<long double>(head)) : 0.0;
-    constexpr std::size_t kChunk = 1u << 16;
-    for (std::size_t r0 = 0; r0 < rows; r0 += kChunk) {
-      const std::size_t r1 = std::min(rows, r0 + kChunk);
-      for (std::size_t i = r0; i < r1; ++i) {
-        const double* row = table + i * row_stride;
-        for (std::size_t c = 0; c < n_g; ++c) {
-          const double v = row[columns[g0 + c]];
-          if (!std::isfinite(v)) throw NonFiniteSample(i, columns[g0 + c]);
-          s[c] += v - off[c];
-          if (!grid.empty()) theta[c][i + 1] = static_cast<double>(s[c]);
-        }
-      }
-      if (on_rows_done) on_rows_done(r1, last_pass);
-    }
-    if (grid.empty()) continue;
-
-    for (std::size_t c = 0; c < n_g; ++c) {
-      // Blocked over k, all m per block (see kBlock).
-      double* th = theta[c].get();
-      th[0] = 0.0;
-      std::vector<long double> sum_sq(grid.size(), 0.0L);
-      const std::size_t k_end_all = rows + 1 - 2 * grid.front();
-      for (std::size_t k0 = 0; k0 < k_end_all; k0 += kBlock) {
-        for (std::size_t i = 0; i < grid.size(); ++i) {
-          const std::size_t m = grid[i];
-          const std::size_t k_end = rows + 1 - 2 * m;  // k = 0 … N − 2m
-          if (k0 >= k_end) break;                       // larger m end even earlier
-          sum_sq[i] += block_sum(th, m, k0, std::min(k0 + kBlock, k_end));
-        }
-      }
-      AllanCurve& curve = curves[g0 + c];
-      curve.points.reserve(grid.size());
-      for (std::size_t i = 0; i < grid.size(); ++i) {
-        AllanPoint p;
-        p.m = grid[i];
-        p.tau_s = static_cast<double>(p.m) * tau0;
-        p.terms = rows + 1 - 2 * p.m;
-        // σ² = τ0² ΣΔ²S² / (2 m² τ0² terms) = ΣΔ²S² / (2 m² terms): τ0 cancels, units of y².
-        const long double md = static_cast<long double>(p.m);
-        p.avar =
-            static_cast<double>(sum_sq[i] / (2.0L * md * md * static_cast<long double>(p.terms)));
-        p.adev = std::sqrt(p.avar);
-        curve.points.push_back(p);
-      }
-      set_confidence(curve, std::vector<NoiseType>(curve.points.size(), NoiseType::white_fm),
-                     options.confidence);
-    }
+    Pass pass(table, rows, row_stride, grid, on_rows_done, g1 == C,
+              std::vector<std::size_t>(columns.begin() + g0, columns.begin() + g1));
+    run_pass(pass, curves, g0, 1.0 / rate_hz, options);
   }
   return curves;
 }
@@ -265,7 +492,10 @@ double chi2_quantile(double p, double nu) {
   double lo_z = -40.0, hi_z = 40.0;
   for (int i = 0; i < 200; ++i) {
     const double mid = 0.5 * (lo_z + hi_z);
-    if (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p) lo_z = mid; else hi_z = mid;
+    if (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p)
+      lo_z = mid;
+    else
+      hi_z = mid;
   }
   const double z = 0.5 * (lo_z + hi_z);
   const double h = 2.0 / (9.0 * nu);
@@ -274,10 +504,13 @@ double chi2_quantile(double p, double nu) {
   while (gamma_p(a, hi / 2.0) < p) hi *= 2.0;
   for (int it = 0; it < 200; ++it) {
     const double f = gamma_p(a, x / 2.0) - p;
-    if (f < 0.0) lo = x; else hi = x;
+    if (f < 0.0)
+      lo = x;
+    else
+      hi = x;
     // χ² density at x: x^{a−1} e^{−x/2} / (2^a Γ(a)).
-    const double pdf = std::exp((a - 1.0) * std::log(x) - x / 2.0 - a * std::log(2.0) -
-                                std::lgamma(a));
+    const double pdf =
+        std::exp((a - 1.0) * std::log(x) - x / 2.0 - a * std::log(2.0) - std::lgamma(a));
     double next = (pdf > 0.0 && std::isfinite(pdf)) ? x - f / pdf : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
     if (std::fabs(next - x) <= 1e-14 * x) return next;

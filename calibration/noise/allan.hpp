@@ -17,11 +17,11 @@
 // Numerics: an offset — the mean of the first 2^16 samples — is removed before summing (σ² is
 // exactly invariant to a constant offset, since the second difference kills a linear θ; the
 // first samples' mean is within noise of the full mean and costs no extra pass), the running
-// sum is carried in long double and stored as double. Each stored θ_k then carries a rounding error ≤ ε|θ_k|, and the
-// relative error of a second difference is ~ε·|θ|/|Δ²θ| ~ ε·√(N/m) ≈ 1e-16·3e3 for a white
-// 10⁷-sample record — far below statistics. Without the mean removal an accelerometer reading
-// 9.8 m/s² would make |θ| ~ 10⁷·g·τ0 and lose ~7 digits to cancellation. Squares are summed in
-// blocks of at most 2048 terms in double and the block sums in long double, so the summation
+// sum is carried in long double and stored as double. Each stored θ_k then carries a rounding error
+// ≤ ε|θ_k|, and the relative error of a second difference is ~ε·|θ|/|Δ²θ| ~ ε·√(N/m) ≈ 1e-16·3e3
+// for a white 10⁷-sample record — far below statistics. Without the mean removal an accelerometer
+// reading 9.8 m/s² would make |θ| ~ 10⁷·g·τ0 and lose ~7 digits to cancellation. Squares are summed
+// in blocks of at most 2048 terms in double and the block sums in long double, so the summation
 // error stays ~2048·ε instead of N·ε.
 //
 // Confidence: σ²·edf/σ̂² is taken as χ²(edf); the bounds of a two-sided interval of probability
@@ -47,27 +47,28 @@ namespace calstand::noise {
 enum class NoiseType { white_pm, flicker_pm, white_fm, flicker_fm, random_walk_fm };
 
 struct AllanOptions {
-  int points_per_octave = 1;      // 1: m = 1, 2, 4, …; 4: quarter-octave grid (≈4× the work)
-  std::size_t max_m = 0;          // 0: up to N/4; else also capped at N/4
+  int points_per_octave = 1;  // 1: m = 1, 2, 4, …; 4: quarter-octave grid (≈4× the work)
+  std::size_t max_m = 0;      // 0: up to N/4; else also capped at N/4
   double confidence = 0.682689492137086;  // two-sided probability of [adev_lower, adev_upper]
   std::size_t columns_per_pass = 0;  // overlapping_adev_columns: columns summed per pass, 0 = all
+  std::size_t threads = 0;           // overlapping_adev_columns: workers per pass, 0 = one per core
 };
 
 struct AllanPoint {
-  std::size_t m = 0;         // samples per average
-  double tau_s = 0.0;        // m / rate_hz
-  double avar = 0.0;         // σ²(τ), unit²
-  double adev = 0.0;         // σ(τ), unit (rad/s or m/s²)
-  std::size_t terms = 0;     // N − 2m + 1 overlapping differences summed
+  std::size_t m = 0;                      // samples per average
+  double tau_s = 0.0;                     // m / rate_hz
+  double avar = 0.0;                      // σ²(τ), unit²
+  double adev = 0.0;                      // σ(τ), unit (rad/s or m/s²)
+  std::size_t terms = 0;                  // N − 2m + 1 overlapping differences summed
   NoiseType noise = NoiseType::white_fm;  // type the edf was computed for
-  double edf = 0.0;          // equivalent degrees of freedom of avar
-  double adev_lower = 0.0;   // confidence bounds of adev
+  double edf = 0.0;                       // equivalent degrees of freedom of avar
+  double adev_lower = 0.0;                // confidence bounds of adev
   double adev_upper = 0.0;
 };
 
 struct AllanCurve {
   double rate_hz = 0.0;
-  std::size_t samples = 0;   // N rate samples
+  std::size_t samples = 0;         // N rate samples
   std::vector<AllanPoint> points;  // increasing τ
 };
 
@@ -78,7 +79,8 @@ std::vector<std::size_t> allan_m_grid(std::size_t n_samples, const AllanOptions&
 struct NonFiniteSample : std::invalid_argument {
   NonFiniteSample(std::size_t row_, std::size_t column_)
       : std::invalid_argument("row " + std::to_string(row_) + ": sample is not finite"),
-        row(row_), column(column_) {}
+        row(row_),
+        column(column_) {}
   std::size_t row, column;
 };
 
@@ -90,11 +92,18 @@ AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, 
 
 // The same for several columns of one row-major table (rows × row_stride doubles): the
 // raw-samples file, t plus six channels. Columns are taken options.columns_per_pass at a
-// time (0: all at once), each group in one sequential pass over the table; memory is one
-// cumulative-sum array (8 bytes a row) per column of a group, reused by the next group.
-// During every pass on_rows_done(r, last_pass) is called once rows [0, r) have been read;
-// with last_pass true they will not be read again, so a caller holding the table in a memory
-// map can drop those pages (MappedNpy::release_rows).
+// time (0: all at once, at most 6). A pass reads the table once, in row order, and keeps
+// each column's cumulative sums in a ring of 2·m_max + a few blocks (8 bytes a slot, ~0.4 of
+// a column for the octave grid), not the whole record: the blocked sums of a column follow
+// the reading, block by block. options.threads threads (0: one per core; std::thread) run a
+// pass: each sums whichever column has a block ready, or reads the next rows when the rings
+// have room. Every column's curve is the same, bit for bit, whatever the threads and passes
+// and the same as over whole-record arrays: each block of a column is summed by one thread
+// at a time, in block order. During every pass on_rows_done(r, last_pass) is called once
+// rows [0, r) have been read — from one of the pass' threads, one call at a time; with
+// last_pass true they will not be read again, so a caller holding the table in a memory map
+// can drop those pages (MappedNpy::release_rows). An exception from it, or NonFiniteSample,
+// stops the pass and is rethrown to the caller.
 std::vector<AllanCurve> overlapping_adev_columns(
     const double* table, std::size_t rows, std::size_t row_stride,
     const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options = {},
@@ -129,12 +138,12 @@ class StreamingAllan {
  private:
   double rate_hz_;
   AllanOptions options_;
-  std::vector<std::size_t> m_;          // grid up to max_m
-  std::vector<long double> sum_sq_;     // Σ d² per m (in sample units, d = Δ²S)
-  std::vector<long double> ring_;       // S_k for the last ring_.size() k
+  std::vector<std::size_t> m_;       // grid up to max_m
+  std::vector<long double> sum_sq_;  // Σ d² per m (in sample units, d = Δ²S)
+  std::vector<long double> ring_;    // S_k for the last ring_.size() k
   std::size_t mask_ = 0;
-  std::size_t n_ = 0;                   // samples seen
-  long double s_ = 0.0L;                // S_n = Σ_{i<n} (y_i − offset)
+  std::size_t n_ = 0;     // samples seen
+  long double s_ = 0.0L;  // S_n = Σ_{i<n} (y_i − offset)
   bool have_offset_ = false;
   double offset_ = 0.0;
 };

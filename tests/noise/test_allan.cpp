@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "calibration/noise/allan.hpp"
@@ -71,8 +72,7 @@ TEST(Allan, StrideReadsOneColumnInPlace) {
   const AllanCurve a = overlapping_adev(y.data(), y.size(), 1, 100.0);
   const AllanCurve b = overlapping_adev(table.data() + 4, y.size(), 7, 100.0);
   ASSERT_EQ(a.points.size(), b.points.size());
-  for (std::size_t i = 0; i < a.points.size(); ++i)
-    EXPECT_EQ(a.points[i].avar, b.points[i].avar);
+  for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_EQ(a.points[i].avar, b.points[i].avar);
 }
 
 TEST(Allan, StreamingEqualsBatchForAnyChunking) {
@@ -104,6 +104,127 @@ TEST(Allan, StreamingEqualsBatchForAnyChunking) {
   ASSERT_EQ(sc.points.back().m, 64u);
   for (std::size_t i = 0; i < sc.points.size(); ++i)
     EXPECT_NEAR(sc.points[i].adev, batch.points[i].adev, 1e-10 * batch.points[i].adev);
+}
+
+namespace {
+
+// The estimator over whole-record arrays, written out plainly as it stood before the rings
+// and threads (allan.hpp: offset = mean of the first 2^16 samples, θ carried in long double
+// and stored as double, blocks of 2048 k with all m per block summed in double, block sums in
+// long double) — the reference the threaded ring pass must match bit for bit.
+std::vector<double> whole_record_avar(const std::vector<double>& table, std::size_t rows,
+                                      std::size_t col, const std::vector<std::size_t>& grid) {
+  const std::size_t head = std::min<std::size_t>(rows, 1u << 16);
+  long double offset = 0.0L;
+  for (std::size_t i = 0; i < head; ++i) offset += table[i * 7 + col];
+  const double off = static_cast<double>(offset / static_cast<long double>(head));
+  std::vector<double> th(rows + 1, 0.0);
+  long double s = 0.0L;
+  for (std::size_t i = 0; i < rows; ++i) {
+    s += table[i * 7 + col] - off;
+    th[i + 1] = static_cast<double>(s);
+  }
+  std::vector<long double> sum(grid.size(), 0.0L);
+  for (std::size_t k0 = 0; k0 < rows + 1 - 2 * grid.front(); k0 += 2048)
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      const std::size_t m = grid[i], k_end = rows + 1 - 2 * m;
+      if (k0 >= k_end) break;
+      double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+      const std::size_t n = std::min(k0 + 2048, k_end) - k0;
+      std::size_t k = 0;
+      for (; k + 8 <= n; k += 8)
+        for (std::size_t j = 0; j < 8; ++j) {
+          const std::size_t q = k0 + k + j;
+          const double d = th[q + 2 * m] - 2.0 * th[q + m] + th[q];
+          acc[j] += d * d;
+        }
+      for (; k < n; ++k) {
+        const std::size_t q = k0 + k;
+        const double d = th[q + 2 * m] - 2.0 * th[q + m] + th[q];
+        acc[0] += d * d;
+      }
+      sum[i] += ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+    }
+  std::vector<double> avar;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const long double md = static_cast<long double>(grid[i]);
+    avar.push_back(static_cast<double>(
+        sum[i] / (2.0L * md * md * static_cast<long double>(rows + 1 - 2 * grid[i]))));
+  }
+  return avar;
+}
+
+}  // namespace
+
+// Six channels of an (N, 7) table with rings that wrap many times (300,000 rows: m_max =
+// 65,536, a ring of ~137,000 slots) on 1, 2 and 3 threads and in 1, 2 and 6 passes: every
+// curve equals the whole-record reference exactly (the same terms in the same order), and
+// so every threading equals every other. FMA contraction in the vectorised clones may
+// differ from the reference's by an ulp a term: 1e-12 relative covers that, not a wrong term.
+TEST(Allan, ThreadedRingPassEqualsWholeRecordLoop) {
+  const std::size_t rows = 300000;
+  std::vector<double> table(rows * 7);
+  for (std::size_t c = 1; c < 7; ++c) {
+    synth::TrueTerms t;
+    t.N = 1e-3 * static_cast<double>(c);
+    t.K = 1e-4;
+    const std::vector<double> y = synth::synthesize(t, rows, 1000.0, 20 + c, c == 3 ? 9.81 : 0.0);
+    for (std::size_t i = 0; i < rows; ++i) table[i * 7 + c] = y[i];
+  }
+  for (std::size_t i = 0; i < rows; ++i) table[i * 7] = static_cast<double>(i) * 1e-3;
+  const std::vector<std::size_t> grid = allan_m_grid(rows);
+  std::vector<std::vector<double>> ref;
+  for (std::size_t c = 1; c < 7; ++c) ref.push_back(whole_record_avar(table, rows, c, grid));
+  std::vector<AllanCurve> first;
+  for (std::size_t threads : {1u, 2u, 3u})
+    for (std::size_t per_pass : {6u, 2u, 1u}) {
+      AllanOptions o;
+      o.threads = threads;
+      o.columns_per_pass = per_pass;
+      std::size_t calls = 0, last = 0;
+      const auto curves = overlapping_adev_columns(
+          table.data(), rows, 7, {1, 2, 3, 4, 5, 6}, 1000.0, o, [&](std::size_t r, bool) {
+            EXPECT_GT(r, last);        // rows done only grow within a pass…
+            last = r == rows ? 0 : r;  // …and start again with the next
+            ++calls;
+          });
+      EXPECT_EQ(calls, (6 / per_pass) * ((rows + 65535) / 65536));
+      ASSERT_EQ(curves.size(), 6u);
+      for (std::size_t c = 0; c < 6; ++c) {
+        ASSERT_EQ(curves[c].points.size(), grid.size());
+        for (std::size_t i = 0; i < grid.size(); ++i)
+          EXPECT_NEAR(curves[c].points[i].avar, ref[c][i], 1e-12 * ref[c][i])
+              << "threads " << threads << " per pass " << per_pass << " column " << c + 1 << " m "
+              << grid[i];
+      }
+      if (first.empty()) first = curves;
+      for (std::size_t c = 0; c < 6; ++c)
+        for (std::size_t i = 0; i < grid.size(); ++i)
+          EXPECT_EQ(curves[c].points[i].avar, first[c].points[i].avar);
+    }
+}
+
+// A non-finite sample found by whichever thread reads it stops the pass with its row and
+// column, and so does an exception from on_rows_done; no thread is left behind.
+TEST(Allan, ThreadedPassStopsOnErrors) {
+  const std::size_t rows = 200000;
+  std::vector<double> table(rows * 7, 0.5);
+  table[150000 * 7 + 4] = NAN;
+  AllanOptions o;
+  o.threads = 2;
+  try {
+    overlapping_adev_columns(table.data(), rows, 7, {1, 2, 3, 4, 5, 6}, 100.0, o);
+    FAIL() << "no NonFiniteSample";
+  } catch (const NonFiniteSample& e) {
+    EXPECT_EQ(e.row, 150000u);
+    EXPECT_EQ(e.column, 4u);
+  }
+  table[150000 * 7 + 4] = 0.5;
+  EXPECT_THROW(overlapping_adev_columns(table.data(), rows, 7, {1, 2}, 100.0, o,
+                                        [](std::size_t r, bool) {
+                                          if (r > 100000) throw std::runtime_error("stop");
+                                        }),
+               std::runtime_error);
 }
 
 TEST(Allan, RejectsBadInput) {

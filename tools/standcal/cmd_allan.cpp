@@ -2,9 +2,12 @@
 //
 // Reads the (N, 7) raw samples (t, acc_x…z, gyro_x…z), derives the sample rate from t,
 // computes the overlapping Allan deviation of each of the six channels and fits the IEEE 952
-// terms. NPY files are memory-mapped and each channel is read in place (stride 7), so peak
-// memory is the mapped file plus one channel's cumulative sums (8 bytes a sample).
+// terms. NPY files are memory-mapped and read in place, once, on every core; the rows read
+// leave the resident set behind the reader, so peak memory is the six channels' rings of
+// cumulative sums (~0.36 of the file for 10⁷ rows, calibration/noise/allan.hpp) and the part
+// of the file in flight.
 // Without --json a readable table goes to stdout; `--json -` prints the document instead.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -14,7 +17,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <vector>
-#include <algorithm>
 
 #include "calibration/noise/allan.hpp"
 #include "calibration/noise/noise_fit.hpp"
@@ -35,7 +37,8 @@ struct Samples {
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 Samples load(const std::string& path) {
@@ -57,8 +60,8 @@ Samples load(const std::string& path) {
     s.rows = s.npy->rows();
   }
   if (s.rows < 8)
-    throw LocatedError(path, 0, "", "need at least 8 samples for an Allan curve, found " +
-                                        std::to_string(s.rows));
+    throw LocatedError(
+        path, 0, "", "need at least 8 samples for an Allan curve, found " + std::to_string(s.rows));
   return s;
 }
 
@@ -68,7 +71,8 @@ double rate_from_t(const Samples& s, const std::string& path) {
   const double t0 = s.data[0];
   const double t1 = s.data[(s.rows - 1) * 7];
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 > t0))
-    throw LocatedError(path, 0, "t", "the time column does not increase from the first row to the last");
+    throw LocatedError(path, 0, "t",
+                       "the time column does not increase from the first row to the last");
   return static_cast<double>(s.rows - 1) / (t1 - t0);
 }
 
@@ -156,11 +160,14 @@ std::string kalibr_yaml(const ChannelResult (&r)[6], double rate_hz, const std::
 void print_table(std::ostream& out, const ChannelResult (&r)[6], double rate_hz, std::size_t rows,
                  std::size_t gaps) {
   char line[512];
-  std::snprintf(line, sizeof line, "%zu samples at %.6g Hz (%.6g s)%s\n", rows, rate_hz,
-                static_cast<double>(rows) / rate_hz,
-                gaps ? (", " + std::to_string(gaps) + " gaps in t: results assume equal spacing").c_str() : "");
+  std::snprintf(
+      line, sizeof line, "%zu samples at %.6g Hz (%.6g s)%s\n", rows, rate_hz,
+      static_cast<double>(rows) / rate_hz,
+      gaps ? (", " + std::to_string(gaps) + " gaps in t: results assume equal spacing").c_str()
+           : "");
   out << line;
-  out << "channel   white N        random walk K  bias inst. B   at tau (s)  quantization Q  ramp R\n";
+  out << "channel   white N        random walk K  bias inst. B   at tau (s)  quantization Q  ramp "
+         "R\n";
   for (int c = 0; c < 6; ++c) {
     const noise::NoiseTerms& t = r[c].fit.terms;
     std::snprintf(line, sizeof line, "%-8s  %-13.4e  %-13.4e  %-13.4e  %-10.4g  %-14.4e  %.4e\n",
@@ -181,7 +188,8 @@ void add_allan_command(CLI::App& app, int& exit_code) {
     std::string samples, json_out, kalibr_out;
     double rate_hz = 0.0;
     int points_per_octave = 1;
-    std::size_t columns_per_pass = 2;
+    std::size_t columns_per_pass = 6;
+    std::size_t threads = 0;
   };
   auto args = std::make_shared<Args>();
   cmd->add_option("samples", args->samples, "raw samples, NPY (N,7) or CSV")->required();
@@ -195,6 +203,8 @@ void add_allan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--columns-per-pass", args->columns_per_pass,
                   "channels summed per pass over the file (memory 8 bytes/sample each)")
       ->check(CLI::Range(1, 6));
+  cmd->add_option("--threads", args->threads, "worker threads (default: one per core)")
+      ->check(CLI::Range(1, 64));
   cmd->callback([args, &exit_code] {
     const Samples s = load(args->samples);
     const double rate_from_file = rate_from_t(s, args->samples);
@@ -202,23 +212,26 @@ void add_allan_command(CLI::App& app, int& exit_code) {
     noise::AllanOptions options;
     options.points_per_octave = args->points_per_octave;
     options.columns_per_pass = args->columns_per_pass;
+    options.threads = args->threads;
 
-    // Passes over the file, columns_per_pass channels each (default 2: sums of 2×8 bytes a
-    // sample beside the mapped file stay under the 2× input budget); rows already summed in
-    // the last pass leave the resident set.
+    // Passes over the file, columns_per_pass channels each (default 6: one pass, the file read
+    // once and its rows released behind the reader, so that the resident set is the channels'
+    // rings of cumulative sums, not file + sums).
     TimeCheck tcheck{&s, &args->samples, 1.0 / rate_from_file};
     std::vector<noise::AllanCurve> curves;
     std::size_t released = 0;
     try {
-      curves = noise::overlapping_adev_columns(
-          s.data, s.rows, 7, {1, 2, 3, 4, 5, 6}, rate_hz, options, [&](std::size_t done, bool last_pass) {
-            tcheck.upto(done);
-            if (!last_pass) return;
-            // Keep the last row: the next chunk's time check reads it.
-            const std::size_t upto = done > 1 ? done - 1 : 0;
-            if (s.npy && upto > released) s.npy->release_rows(released, upto);
-            released = std::max(released, upto);
-          });
+      curves = noise::overlapping_adev_columns(s.data, s.rows, 7, {1, 2, 3, 4, 5, 6}, rate_hz,
+                                               options, [&](std::size_t done, bool last_pass) {
+                                                 tcheck.upto(done);
+                                                 if (!last_pass) return;
+                                                 // Keep the last row: the next chunk's time check
+                                                 // reads it.
+                                                 const std::size_t upto = done > 1 ? done - 1 : 0;
+                                                 if (s.npy && upto > released)
+                                                   s.npy->release_rows(released, upto);
+                                                 released = std::max(released, upto);
+                                               });
     } catch (const noise::NonFiniteSample& e) {
       throw LocatedError(args->samples, 0, kChannels[e.column - 1], e.what());
     }
@@ -242,7 +255,8 @@ void add_allan_command(CLI::App& app, int& exit_code) {
       print_table(std::cout, results, rate_hz, s.rows, gaps);
     if (gaps != 0)
       std::cerr << "standcal allan: " << args->samples << ": " << gaps
-                << " gaps in t (steps over 1.5 sample periods); the Allan deviation assumes equal spacing\n";
+                << " gaps in t (steps over 1.5 sample periods); the Allan deviation assumes equal "
+                   "spacing\n";
     exit_code = 0;
   });
 }
