@@ -37,8 +37,10 @@ constexpr std::size_t kMaxColumnsPerPass = 6;
 // one of slack (see PhaseRing).
 constexpr std::size_t kRingBlocks = 3;
 
-// Rows read in one go: long enough runs for the prefetchers, short against the ring.
+// Rows read in one go: long enough runs for the prefetchers, short against the ring; read in
+// stretches that stay in L2 (230 KB of the table) while their columns are taken in turn.
 constexpr std::size_t kReadRows = 1u << 15;
+constexpr std::size_t kStretchRows = 1u << 12;
 
 // How far ahead of the row being read its lines are prefetched (3 pages).
 constexpr std::size_t kPrefetchDoubles = 3 * 4096 / sizeof(double);
@@ -172,6 +174,7 @@ class PhaseRing {
     if (at < kBlock) data_[slots_ + at] = theta;
   }
   const double* from(std::size_t j) const { return data_.get() + j % slots_; }
+  double* data() { return data_.get(); }
 
  private:
   std::size_t slots_;
@@ -273,59 +276,68 @@ void set_offsets(Pass& p) {
   }
 }
 
-// Reads the next rows (at most a block, never past the slot of the oldest θ a block still
+// θ of K columns (K ≤ 3, so that the long double running sums stay in x87 registers; six
+// of them do not, and their chains then go through memory) over rows [r0, r1), the first
+// into slot `at` of each ring (rings may be empty: nothing stored).
+template <std::size_t K>
+void accumulate(const Pass& p, std::size_t r0, std::size_t r1, std::size_t at,
+                const std::size_t* columns, const double* off, long double* s_io,
+                double* const* rings) {
+  long double s[K];
+  for (std::size_t c = 0; c < K; ++c) s[c] = s_io[c];
+  const std::size_t slots = p.slots;
+  for (std::size_t i = r0; i < r1; ++i) {
+    const double* row = p.table + i * p.row_stride;
+    // The rows are page-cache pages: the hardware prefetcher stops at every 4 KB page, so the
+    // reader asks for the lines a few pages ahead itself.
+    __builtin_prefetch(row + kPrefetchDoubles);
+#pragma GCC unroll 3
+    for (std::size_t c = 0; c < K; ++c) {
+      const double v = row[columns[c]];
+      if (!std::isfinite(v)) throw NonFiniteSample(i, columns[c]);
+      s[c] += v - off[c];
+      if (rings[c] == nullptr) continue;
+      const double theta = static_cast<double>(s[c]);
+      rings[c][at] = theta;
+      if (at < kBlock) rings[c][slots + at] = theta;  // the overhang (PhaseRing)
+    }
+    at = at + 1 == slots ? 0 : at + 1;
+  }
+  for (std::size_t c = 0; c < K; ++c) s_io[c] = s[c];
+}
+
+// Reads the next rows (at most kReadRows, never past the slot of the oldest θ a block still
 // reads): θ_k = Σ_{i<k} (y_i − offset) in sample units (τ0 is applied at the end), long
-// double running sums stored as double. G is a template parameter so that the running sums
-// stay in registers. False when there was no room.
-template <std::size_t G>
-bool read_rows(Pass& p) {
+// double running sums stored as double. In stretches of kStretchRows (in L2) taken three
+// columns at a time. False when there was no room.
+bool read_some(Pass& p) {
   const std::size_t read = p.read.load(std::memory_order_relaxed);
   std::size_t room = p.rows;
   for (const auto& c : p.channels)
     room = std::min(room, c->next_block.load(std::memory_order_acquire) + p.slots - 1);
   const std::size_t r1 = std::min({p.rows, read + kReadRows, room});
   if (r1 <= read) return false;
-  std::array<long double, G> s;
-  for (std::size_t c = 0; c < G; ++c) s[c] = p.s[c];
-  std::size_t at = p.channels.empty() ? 0 : p.channels.front()->ring.slot(read + 1);
-  for (std::size_t i = read; i < r1; ++i) {
-    const double* row = p.table + i * p.row_stride;
-    // The rows are page-cache pages: the hardware prefetcher stops at every 4 KB page, so the
-    // reader asks for the lines a few pages ahead itself (measured: docs/performance.md).
-    __builtin_prefetch(row + kPrefetchDoubles);
-#pragma GCC unroll 6
-    for (std::size_t c = 0; c < G; ++c) {
-      const double v = row[p.columns[c]];
-      if (!std::isfinite(v)) throw NonFiniteSample(i, p.columns[c]);
-      s[c] += v - p.off[c];
-      if (!p.channels.empty()) p.channels[c]->ring.put_at(at, static_cast<double>(s[c]));
+  const std::size_t G = p.columns.size();
+  std::array<double*, kMaxColumnsPerPass> rings{};
+  for (std::size_t c = 0; c < p.channels.size(); ++c) rings[c] = p.channels[c]->ring.data();
+  const std::size_t at0 = p.channels.empty() ? 0 : p.channels.front()->ring.slot(read + 1);
+  for (std::size_t a = read; a < r1; a += kStretchRows) {
+    const std::size_t b = std::min(r1, a + kStretchRows);
+    const std::size_t at = p.channels.empty() ? 0 : (at0 + (a - read)) % p.slots;
+    for (std::size_t c = 0; c < G; c += 3) {
+      const std::size_t* col = p.columns.data() + c;
+      if (G - c >= 3)
+        accumulate<3>(p, a, b, at, col, p.off.data() + c, p.s.data() + c, rings.data() + c);
+      else if (G - c == 2)
+        accumulate<2>(p, a, b, at, col, p.off.data() + c, p.s.data() + c, rings.data() + c);
+      else
+        accumulate<1>(p, a, b, at, col, p.off.data() + c, p.s.data() + c, rings.data() + c);
     }
-    if (!p.channels.empty()) at = p.channels.front()->ring.next(at);
   }
-  for (std::size_t c = 0; c < G; ++c) p.s[c] = s[c];
   p.read.store(r1, std::memory_order_release);
   if (p.on_rows_done && (r1 - p.reported >= kProgressRows || r1 == p.rows))
     p.on_rows_done(p.reported = r1, p.last_pass);
   return true;
-}
-
-bool read_some(Pass& p) {
-  switch (p.columns.size()) {
-    case 1:
-      return read_rows<1>(p);
-    case 2:
-      return read_rows<2>(p);
-    case 3:
-      return read_rows<3>(p);
-    case 4:
-      return read_rows<4>(p);
-    case 5:
-      return read_rows<5>(p);
-    case 6:
-      return read_rows<6>(p);
-    default:
-      throw std::logic_error("allan: 1 to 6 columns a pass");
-  }
 }
 
 // The blocks of one channel that the rows read so far allow, if no other thread has it.

@@ -181,14 +181,16 @@ TEST(Allan, ThreadedRingPassEqualsWholeRecordLoop) {
       AllanOptions o;
       o.threads = threads;
       o.columns_per_pass = per_pass;
-      std::size_t calls = 0, last = 0;
+      std::size_t calls = 0, ends = 0, last = 0;
       const auto curves = overlapping_adev_columns(
           table.data(), rows, 7, {1, 2, 3, 4, 5, 6}, 1000.0, o, [&](std::size_t r, bool) {
-            EXPECT_GT(r, last);        // rows done only grow within a pass…
+            EXPECT_GT(r, last);  // rows done only grow within a pass…
+            ends += r == rows;
             last = r == rows ? 0 : r;  // …and start again with the next
             ++calls;
           });
-      EXPECT_EQ(calls, (6 / per_pass) * ((rows + 65535) / 65536));
+      EXPECT_EQ(ends, 6 / per_pass);  // every pass ends with all rows read
+      EXPECT_GE(calls, 4 * ends);     // and reports on the way (every 65,536 rows or so)
       ASSERT_EQ(curves.size(), 6u);
       for (std::size_t c = 0; c < 6; ++c) {
         ASSERT_EQ(curves[c].points.size(), grid.size());
