@@ -88,27 +88,15 @@ Eigen::Matrix<double, 3, 9> z_jacobian(const Eigen::Matrix3d& Pinv, const Eigen:
   return -Pinv * D;
 }
 
-// A squared row's residual q − b with b the second-order bias correction for a given
-// covariance of θ̂ (scaled), `cov_s` (none: b = 0); see the header.
+// A squared row's residual q − b, b its second-order bias correction (0 before it is known).
 RowTerms squared_row(const Observation& o, const Eigen::Vector3d& y, const Eigen::Matrix3d& Pinv,
-                     const Eigen::Vector3d& B, double r0, const Matrix9d* keep,
-                     const Matrix9d* cov_s) {
+                     const Eigen::Vector3d& B, double r0, double b) {
   const Eigen::Vector3d z = Pinv * (y - B);
   const Eigen::Matrix3d C = Pinv * *o.cov_y * Pinv.transpose();
   const double xn = o.x.norm();
   const double trace = C.trace();
   const double sigma = std::sqrt(4.0 * o.x.dot(C * o.x) + 2.0 * C.squaredNorm());
-  Row9 J = 2.0 * xn * norm_jacobian(Pinv, o.x, o.x / xn, r0) / sigma;
-  if (keep) J = J * *keep;
-  double b = 0.0;
-  if (cov_s) {
-    const Eigen::Matrix<double, 3, 9> G = z_jacobian(Pinv, o.x, r0);
-    // Fixed-size products through lazyProduct: Eigen sends a 3×9·9×9 product to its GEMM
-    // kernel otherwise, a dispatch that costs more than the arithmetic here.
-    const Eigen::Matrix<double, 3, 9> GS = G.lazyProduct(*cov_s);
-    const Eigen::Vector3d lever = GS.lazyProduct(J.transpose());
-    b = GS.cwiseProduct(G).sum() - 4.0 / sigma * o.x.dot(C * lever);
-  }
+  const Row9 J = 2.0 * xn * norm_jacobian(Pinv, o.x, o.x / xn, r0) / sigma;
   const double zz = z.squaredNorm() - b;
   const double q = zz - xn * xn - trace;
   const double s2 = trace / 3.0;  // |z|²/s2 ≈ noncentral χ²(3, |x|²/s2)
@@ -120,7 +108,7 @@ RowTerms squared_row(const Observation& o, const Eigen::Vector3d& y, const Eigen
 // `ideal` every y is taken as its x (the noise-free design at P = I, B = 0).
 ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s, double r0,
                    bool stated, const Matrix9d* keep = nullptr, bool ideal = false,
-                   const Matrix9d* cov_s = nullptr) {
+                   const std::vector<double>* corrections = nullptr) {
   const int n = static_cast<int>(rows.size());
   ScalarFit f;
   f.r0 = r0;
@@ -136,9 +124,10 @@ ScalarFit evaluate(const std::vector<Observation>& rows, const Vector9d& theta_s
   for (int i = 0; i < n; ++i) {
     const Observation& o = rows[i];
     const Eigen::Vector3d& y = ideal ? o.x : o.y;
-    RowTerms t = o.residual == NormResidual::squared ? squared_row(o, y, Pinv, B, r0, keep, cov_s)
+    const double b = corrections ? (*corrections)[static_cast<std::size_t>(i)] : 0.0;
+    RowTerms t = o.residual == NormResidual::squared ? squared_row(o, y, Pinv, B, r0, b)
                                                      : norm_row(o, y, Pinv, B, r0, stated);
-    if (keep && o.residual == NormResidual::norm) t.J = t.J * *keep;
+    if (keep) t.J = t.J * *keep;
     f.J_w.row(i) = t.J;
     f.r_w(i) = t.r_w;
     f.r_abs(i) = t.r_abs;
@@ -177,13 +166,13 @@ struct Problem {
   const std::vector<Observation>& rows;
   double r0;
   bool stated;
-  const Matrix9d* keep;   // structural projector, or none
-  const Matrix9d* cov_s;  // squared rows' bias correction, or none
+  const Matrix9d* keep;                    // structural projector, or none
+  const std::vector<double>* corrections;  // squared rows' bias correction b_i, or none
 };
 
 Linearisation linearise(const Problem& pb, const Vector9d& theta_s, int rank) {
   Linearisation l;
-  l.fit = evaluate(pb.rows, theta_s, pb.r0, pb.stated, pb.keep, false, pb.cov_s);
+  l.fit = evaluate(pb.rows, theta_s, pb.r0, pb.stated, pb.keep, false, pb.corrections);
   const DesignSvd svd(l.fit.J_w);
   l.rank = rank >= 0 ? rank : numerical_rank(svd.singular_values());
   l.step = svd.solve(l.fit.J_w, l.fit.r_w, l.rank);
@@ -193,8 +182,7 @@ Linearisation linearise(const Problem& pb, const Vector9d& theta_s, int rank) {
 }
 
 // Gauss–Newton from θ_s (updated in place) to the fixed point; returns the fit there.
-Linearisation gauss_newton(const Problem& pb, Vector9d& theta_s, int rank) {
-  Linearisation cur = linearise(pb, theta_s, rank);
+Linearisation gauss_newton(const Problem& pb, Vector9d& theta_s, Linearisation cur) {
   const int n = static_cast<int>(pb.rows.size());
   for (int it = 0; it < kMaxIterations; ++it) {
     // Converged when the correction is below a thousandth of the parameters' sigma: ‖J_w δ‖²
@@ -203,7 +191,7 @@ Linearisation gauss_newton(const Problem& pb, Vector9d& theta_s, int rank) {
     const double dof = std::max(1, n - cur.rank);
     if (cur.merit <= 1e-6 * cur.cost / dof || cur.step.cwiseAbs().maxCoeff() < kStepTolerance) {
       theta_s += cur.step;
-      cur.fit = evaluate(pb.rows, theta_s, pb.r0, pb.stated, pb.keep, false, pb.cov_s);
+      cur.fit = evaluate(pb.rows, theta_s, pb.r0, pb.stated, pb.keep, false, pb.corrections);
       return cur;
     }
     double scale = 1.0;
@@ -229,6 +217,33 @@ Matrix9d unit_covariance(const Eigen::MatrixXd& J_w, int rank) {
   Matrix9d cov = Matrix9d::Zero();
   for (int i = 0; i < rank; ++i) cov += svd.V().col(i) * svd.V().col(i).transpose() / (s(i) * s(i));
   return cov;
+}
+
+// Per row the squared rows' second-order bias correction at θ_s for the covariance cov_s of
+// the estimate (scaled, unit noise), see the header; 0 for norm rows. Held fixed over the
+// corrected Gauss–Newton pass: it changes with θ only at third order.
+std::vector<double> bias_corrections(const Problem& pb, const Vector9d& theta_s,
+                                     const Matrix9d& cov_s) {
+  Vector9d theta = theta_s;
+  theta.head<3>() *= pb.r0;
+  const Eigen::Matrix3d Pinv = symmetric_factor(theta).inverse();
+  std::vector<double> b(pb.rows.size(), 0.0);
+  for (std::size_t i = 0; i < pb.rows.size(); ++i) {
+    const Observation& o = pb.rows[i];
+    if (o.residual != NormResidual::squared) continue;
+    const Eigen::Matrix3d C = Pinv * *o.cov_y * Pinv.transpose();
+    const double xn = o.x.norm();
+    const double sigma = std::sqrt(4.0 * o.x.dot(C * o.x) + 2.0 * C.squaredNorm());
+    Row9 J = 2.0 * xn * norm_jacobian(Pinv, o.x, o.x / xn, pb.r0) / sigma;
+    if (pb.keep) J = J * *pb.keep;
+    const Eigen::Matrix<double, 3, 9> G = z_jacobian(Pinv, o.x, pb.r0);
+    // Fixed-size products through lazyProduct: Eigen sends a 3×9·9×9 product to its GEMM
+    // kernel otherwise, a dispatch that costs more than the arithmetic here.
+    const Eigen::Matrix<double, 3, 9> GS = G.lazyProduct(cov_s);
+    const Eigen::Vector3d lever = GS.lazyProduct(J.transpose());
+    b[i] = GS.cwiseProduct(G).sum() - 4.0 / sigma * o.x.dot(C * lever);
+  }
+  return b;
 }
 
 // The covariance the squared rows add at second order (see the header): with Δ = θ̂ − θ,
@@ -270,23 +285,32 @@ Matrix9d second_order_covariance(const Problem& pb, const Vector9d& theta_s,
 // the second pass with their bias correction and the second-order covariance. `second_order`
 // gets the largest ratio of that covariance's diagonal to the first-order one (0 without
 // squared rows).
-Linearisation fit_rows(const std::vector<Observation>& rows, Vector9d& theta,
-                       double& second_order) {
+Linearisation fit_rows(const std::vector<Observation>& rows, Vector9d& theta, double& second_order,
+                       bool full_rank) {
   const double r0 = reference_magnitude(rows);
   const bool stated = noise_stated(rows);
   Vector9d theta_s = theta;
   theta_s.head<3>() /= r0;
-  const std::optional<Matrix9d> projector = structural_projector(rows, r0, stated);
+  const std::optional<Matrix9d> projector =
+      full_rank ? std::nullopt : structural_projector(rows, r0, stated);
   Problem pb{rows, r0, stated, projector ? &*projector : nullptr, nullptr};
-  Linearisation fit = gauss_newton(pb, theta_s, -1);
+  Linearisation start = linearise(pb, theta_s, -1);
   second_order = 0.0;
-  if (std::any_of(rows.begin(), rows.end(),
-                  [](const Observation& o) { return o.residual == NormResidual::squared; })) {
-    // The covariance of the first pass' estimate; the corrected pass moves θ̂ by a fraction
-    // of sigma, and the covariance not measurably.
-    const Matrix9d cov_s = unit_covariance(fit.fit.J_w, fit.rank);
-    pb.cov_s = &cov_s;
-    fit = gauss_newton(pb, theta_s, fit.rank);
+  if (!std::any_of(rows.begin(), rows.end(),
+                   [](const Observation& o) { return o.residual == NormResidual::squared; })) {
+    Linearisation fit = gauss_newton(pb, theta_s, std::move(start));
+    theta = theta_s;
+    theta.head<3>() *= r0;
+    return fit;
+  }
+  // The squared rows' bias correction needs the estimate's covariance; the one at the start
+  // serves: a start within a few sigma changes J, and so the covariance, at first order in
+  // the step — a relative change of the correction far below its own size.
+  const Matrix9d cov_s = unit_covariance(start.fit.J_w, start.rank);
+  const std::vector<double> corrections = bias_corrections(pb, theta_s, cov_s);
+  pb.corrections = &corrections;
+  Linearisation fit = gauss_newton(pb, theta_s, linearise(pb, theta_s, start.rank));
+  {
     fit.fit.extra_covariance = second_order_covariance(pb, theta_s, cov_s);
     for (int i = 0; i < 9; ++i)
       if (cov_s(i, i) > 0.0)
@@ -337,13 +361,13 @@ Vector9d refined_start(const std::vector<Observation>& rows, const TriadEstimate
   return theta;
 }
 
-}  // namespace
-
-TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows,
-                                   const Vector9d& theta_start) {
+// The fit from θ; with full_rank known (the attitude-based design resolves all nine) the
+// structural projector is not needed.
+TriadEstimate solve_from(const std::vector<Observation>& rows, const Vector9d& theta_start,
+                         bool full_rank) {
   Vector9d theta = theta_start;
   double second_order = 0.0;
-  Linearisation fit = fit_rows(rows, theta, second_order);
+  Linearisation fit = fit_rows(rows, theta, second_order, full_rank);
   const std::vector<Observation>* used = &rows;
   std::vector<Observation> norm_rows;
   if (second_order > kSecondOrderLimit) {
@@ -354,7 +378,7 @@ TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows,
     Vector9d theta_norm = theta;
     double unused = 0.0;
     if (!norm_rows.empty()) {
-      Linearisation fit_norm = fit_rows(norm_rows, theta_norm, unused);
+      Linearisation fit_norm = fit_rows(norm_rows, theta_norm, unused, false);
       if (fit_norm.rank >= fit.rank) {
         fit = std::move(fit_norm);
         theta = theta_norm;
@@ -368,9 +392,18 @@ TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows,
   return t;
 }
 
+}  // namespace
+
+TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows,
+                                   const Vector9d& theta_start) {
+  return solve_from(rows, theta_start, false);
+}
+
 TriadEstimate solve_nonlinear(const std::vector<Observation>& rows) {
   const TriadEstimate start = solve_linear(rows);
-  return solve_nonlinear_from(rows, refined_start(rows, start));
+  // The linear fit's design is the attitude-based one the projector is built from (up to row
+  // scaling), on the same rows or a subset: rank 9 there is rank 9 here.
+  return solve_from(rows, refined_start(rows, start), start.rank == 9);
 }
 
 }  // namespace calstand::calibration
