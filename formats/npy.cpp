@@ -112,8 +112,8 @@ class DictParser {
     while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t')) ++i_;
   }
   void expect(char c) {
-    if (peek() != c) fail(name_, "header", std::string("expected '") + c + "' at offset " +
-                                              std::to_string(i_));
+    if (peek() != c)
+      fail(name_, "header", std::string("expected '") + c + "' at offset " + std::to_string(i_));
     ++i_;
   }
   std::string string_literal(const char* what) {
@@ -158,8 +158,10 @@ class DictParser {
       }
       dims.push_back(v);
       skip_ws();
-      if (peek() == ',') ++i_;
-      else if (peek() != ')') fail(name_, "shape", "expected ',' or ')'");
+      if (peek() == ',')
+        ++i_;
+      else if (peek() != ')')
+        fail(name_, "shape", "expected ',' or ')'");
     }
     return dims;
   }
@@ -204,24 +206,27 @@ NpyHeader parse_npy_header(std::string_view bytes, const std::string& name) {
       header_len |= static_cast<std::size_t>(static_cast<unsigned char>(bytes[8 + k])) << (8 * k);
     prefix = 12;
   } else {
-    fail(name, "version", "unsupported NPY version " + std::to_string(major) + "." +
-                              std::to_string(minor) + " (1.0, 2.0 and 3.0 are read)");
+    fail(name, "version",
+         "unsupported NPY version " + std::to_string(major) + "." + std::to_string(minor) +
+             " (1.0, 2.0 and 3.0 are read)");
   }
   if (bytes.size() < prefix + header_len) fail(name, "header", "file ends inside the header");
-  const DictParser::Fields f =
-      DictParser(bytes.substr(prefix, header_len), name).parse();
+  const DictParser::Fields f = DictParser(bytes.substr(prefix, header_len), name).parse();
   if (!f.descr) fail(name, "descr", "missing from the header");
   if (*f.descr != "<f8" && *f.descr != "=f8" && *f.descr != "f8")
-    fail(name, "descr", "dtype '" + *f.descr + "' is not supported; expected '<f8' (float64, "
-                        "little-endian): convert with numpy.asarray(a, dtype='<f8')");
+    fail(name, "descr",
+         "dtype '" + *f.descr +
+             "' is not supported; expected '<f8' (float64, "
+             "little-endian): convert with numpy.asarray(a, dtype='<f8')");
   if (!f.fortran_order) fail(name, "fortran_order", "missing from the header");
   if (*f.fortran_order)
-    fail(name, "fortran_order", "Fortran-order arrays are not supported; save a C-order array "
-                                "(numpy.ascontiguousarray)");
+    fail(name, "fortran_order",
+         "Fortran-order arrays are not supported; save a C-order array "
+         "(numpy.ascontiguousarray)");
   if (!f.shape) fail(name, "shape", "missing from the header");
   if (f.shape->empty() || f.shape->size() > 2)
-    fail(name, "shape", "expected a 1-D or 2-D array, got " + std::to_string(f.shape->size()) +
-                            " dimensions");
+    fail(name, "shape",
+         "expected a 1-D or 2-D array, got " + std::to_string(f.shape->size()) + " dimensions");
   return NpyHeader{*f.shape, prefix + header_len};
 }
 
@@ -230,9 +235,9 @@ NpyArray decode_npy_f64(std::string_view bytes, const std::string& name) {
   const std::size_t count = element_count(h.shape, name);
   const std::size_t have = bytes.size() - h.data_offset;
   if (have != count * sizeof(double))
-    fail(name, "data", "expected " + std::to_string(count * sizeof(double)) +
-                           " data bytes for the shape in the header, found " +
-                           std::to_string(have));
+    fail(name, "data",
+         "expected " + std::to_string(count * sizeof(double)) +
+             " data bytes for the shape in the header, found " + std::to_string(have));
   NpyArray out;
   out.shape = h.shape;
   out.data.resize(count);
@@ -265,9 +270,10 @@ MappedNpy::MappedNpy(const std::string& path) {
     const NpyHeader h = parse_npy_header(bytes, path);
     const std::size_t count = element_count(h.shape, path);
     if (size - h.data_offset != count * sizeof(double))
-      fail(path, "data", "expected " + std::to_string(count * sizeof(double)) +
-                             " data bytes for the shape in the header, found " +
-                             std::to_string(size - h.data_offset));
+      fail(path, "data",
+           "expected " + std::to_string(count * sizeof(double)) +
+               " data bytes for the shape in the header, found " +
+               std::to_string(size - h.data_offset));
     shape_ = h.shape;
     const char* first = bytes.data() + h.data_offset;
     if (reinterpret_cast<std::uintptr_t>(first) % alignof(double) == 0) {
@@ -321,6 +327,74 @@ void MappedNpy::release() noexcept {
   if (map_ != nullptr) ::munmap(map_, map_bytes_);
   map_ = nullptr;
   map_bytes_ = 0;
+}
+
+namespace {
+
+// Reads exactly `bytes` at `offset` (retrying short reads and EINTR); false at end of file.
+bool pread_fully(int fd, void* to, std::size_t bytes, std::size_t offset) {
+  auto* out = static_cast<char*>(to);
+  while (bytes > 0) {
+    const ssize_t got = ::pread(fd, out, bytes, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    out += got;
+    offset += static_cast<std::size_t>(got);
+    bytes -= static_cast<std::size_t>(got);
+  }
+  return true;
+}
+
+}  // namespace
+
+NpyFileRows::NpyFileRows(const std::string& path) : path_(path) {
+  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) fail(path, "", std::string("cannot open: ") + std::strerror(errno));
+  try {
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) fail(path, "", std::string("cannot stat: ") + std::strerror(errno));
+    const auto size = static_cast<std::size_t>(st.st_size);
+    // The prefix (magic, version, header length), then the whole header.
+    std::string head(std::min<std::size_t>(size, 12), '\0');
+    if (size < 10 || !pread_fully(fd_, head.data(), head.size(), 0))
+      fail(path, "magic", "not an NPY file (shorter than its fixed prefix)");
+    std::size_t header_end = head.size();
+    if (head.compare(0, 6, kMagic) == 0 && static_cast<unsigned char>(head[6]) == 1)
+      header_end = 10 + (static_cast<unsigned char>(head[8]) |
+                         (static_cast<std::size_t>(static_cast<unsigned char>(head[9])) << 8));
+    else if (head.size() >= 12 && head.compare(0, 6, kMagic) == 0)
+      for (int k = 0; k < 4; ++k)
+        header_end += static_cast<std::size_t>(static_cast<unsigned char>(head[8 + k])) << (8 * k);
+    head.resize(std::min(size, header_end));
+    if (!pread_fully(fd_, head.data(), head.size(), 0)) fail(path, "header", "cannot read");
+    const NpyHeader h = parse_npy_header(head, path);
+    const std::size_t count = element_count(h.shape, path);
+    if (size - h.data_offset != count * sizeof(double))
+      fail(path, "data",
+           "expected " + std::to_string(count * sizeof(double)) +
+               " data bytes for the shape in the header, found " +
+               std::to_string(size - h.data_offset));
+    shape_ = h.shape;
+    data_offset_ = h.data_offset;
+  } catch (...) {
+    ::close(fd_);
+    throw;
+  }
+}
+
+NpyFileRows::~NpyFileRows() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+const double* NpyFileRows::read(std::size_t first, std::size_t count) {
+  const std::size_t n = count * cols();
+  if (buffer_.size() < n) buffer_.resize(n);
+  if (first + count > rows() || !pread_fully(fd_, buffer_.data(), n * sizeof(double),
+                                             data_offset_ + first * cols() * sizeof(double)))
+    fail(path_, "data",
+         "cannot read rows " + std::to_string(first) + " to " + std::to_string(first + count) +
+             " (the file ends early or is unreadable)");
+  return buffer_.data();
 }
 
 NpyArray read_npy_f64_file(const std::string& path) {

@@ -77,6 +77,34 @@ class MappedNpy {
   std::vector<double> copy_;
 };
 
+// The rows of a float64 NPY file read in order, a chunk at a time, with pread into one
+// reused buffer. For one sequential pass over a large file (standcal allan) this is the
+// cheap way on a VM: first touches of a fresh memory map cost a page-table update and often
+// a fault every 4 KB (measured: 560 MB in ~400 ms mapped, ~100 ms read in 4 MB chunks), and
+// only the chunk is resident. Non-copyable; closes the file on destruction.
+class NpyFileRows {
+ public:
+  explicit NpyFileRows(const std::string& path);  // throws calstand::LocatedError
+  NpyFileRows(const NpyFileRows&) = delete;
+  NpyFileRows& operator=(const NpyFileRows&) = delete;
+  ~NpyFileRows();
+
+  const std::vector<std::size_t>& shape() const { return shape_; }
+  std::size_t rows() const { return shape_.empty() ? 0 : shape_[0]; }
+  std::size_t cols() const { return shape_.size() < 2 ? 1 : shape_[1]; }
+
+  // Rows [first, first + count), row-major, valid until the next call. Throws LocatedError
+  // when the file cannot be read (or has shrunk).
+  const double* read(std::size_t first, std::size_t count);
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::vector<std::size_t> shape_;
+  std::size_t data_offset_ = 0;
+  std::vector<double> buffer_;
+};
+
 // Whole-file helpers. read_npy_f64_file copies into memory (small files); write replaces the
 // file atomically (written to PATH.tmp, then renamed). Both throw calstand::LocatedError.
 NpyArray read_npy_f64_file(const std::string& path);

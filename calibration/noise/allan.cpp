@@ -37,13 +37,19 @@ constexpr std::size_t kMaxColumnsPerPass = 6;
 // one of slack (see PhaseRing).
 constexpr std::size_t kRingBlocks = 3;
 
+// And rows of slack (at most m_max), so that the reader can run ahead and a thread then sums one
+// channel for a long run of blocks before it turns to the next: the θ a block reads far ahead is
+// still in the cache from the blocks before only while few channels share it. 2^20 rows (8 MB a
+// channel) cut the sums' user time by ~20 % for 10⁷ samples (docs/performance.md).
+constexpr std::size_t kRingSlackRows = 1u << 20;
+
 // Rows read in one go: long enough runs for the prefetchers, short against the ring; read in
 // stretches that stay in L2 (230 KB of the table) while their columns are taken in turn.
 constexpr std::size_t kReadRows = 1u << 15;
 constexpr std::size_t kStretchRows = 1u << 12;
 
-// How far ahead of the row being read its lines are prefetched (3 pages).
-constexpr std::size_t kPrefetchDoubles = 3 * 4096 / sizeof(double);
+// Ring slots an idle thread faults in at a time (2 MB of each ring).
+constexpr std::size_t kPopulateSlots = (2u << 20) / sizeof(double);
 
 // Rows between two on_rows_done calls.
 constexpr std::size_t kProgressRows = 1u << 16;
@@ -55,11 +61,13 @@ std::size_t max_m_for(std::size_t n, const AllanOptions& options) {
 }
 
 // Σ_{k<n} (c[k] − 2b[k] + a[k])² with a = θ_{k0…}, b = θ_{k0+m…}, c = θ_{k0+2m…}: one block of
-// the sum for one m. Eight independent accumulators so that the
-// adds of consecutive k overlap in the pipeline and map onto SIMD lanes (no -ffast-math
-// needed to reassociate). This loop is nearly all of `standcal allan`'s time, so it is built
-// for AVX2/FMA and AVX-512 as well and picked at load time (GCC target_clones, an ifunc);
-// the clones sum the same terms in the same order up to FMA contraction, ~1 ulp a term.
+// the sum for one m. Eight independent accumulators so that the adds of consecutive k
+// overlap in the pipeline and map onto SIMD lanes (no -ffast-math needed to reassociate).
+// This loop is nearly all of the sums' time, so it is built for AVX2/FMA and AVX-512 as well
+// and picked at load time (GCC target_clones, an ifunc); the clones sum the same terms in the
+// same order up to FMA contraction, ~1 ulp a term. (Four times as many accumulators were
+// measured no faster: for 10⁷ samples the loop waits for memory, 3.7·10⁹ terms/s, not for
+// its adds.)
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
@@ -175,44 +183,61 @@ class PhaseRing {
   }
   const double* from(std::size_t j) const { return data_.get() + j % slots_; }
   double* data() { return data_.get(); }
+  // Faults in slots [from, to) ahead of the reader (their content is untouched): the kernel's
+  // zeroing of fresh pages then happens on an otherwise idle thread (a hint only).
+  void populate(std::size_t from, std::size_t to) {
+#if defined(__linux__) && defined(MADV_POPULATE_WRITE)
+    const auto page = static_cast<std::uintptr_t>(4096);
+    const auto a = (reinterpret_cast<std::uintptr_t>(data_.get() + from) + page - 1) / page * page;
+    const auto b =
+        reinterpret_cast<std::uintptr_t>(data_.get() + std::min(to, slots_)) / page * page;
+    if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_POPULATE_WRITE);
+#else
+    (void)from, (void)to;
+#endif
+  }
 
  private:
   std::size_t slots_;
   std::unique_ptr<double[]> data_;
 };
 
-// The blocked sums of one channel, block by block as the ring fills: Σ over k of the squared
-// second differences for every m of the grid, k in blocks of kBlock with all m per block (see
-// kBlock). The same terms, in the same order, as over a whole-record array.
+// The blocked sums of one channel as the ring fills: Σ over k of the squared second
+// differences for every m of the grid, k in blocks of kBlock with all m per block (see
+// kBlock), blocks in k order — the same terms in the same order as over a whole-record array.
+// A block is summed once the ring holds what its largest m reads, θ up to k0 + kBlock − 1 +
+// 2m. (Letting each m run as soon as its own θ are in was measured no faster.)
 class ChannelSums {
  public:
   ChannelSums(const std::vector<std::size_t>& grid, std::size_t rows)
       : grid_(grid), rows_(rows), sum_sq_(grid.size(), 0.0L) {}
 
   bool done() const { return k0_ >= rows_ + 1 - 2 * grid_.front(); }
-  // The newest θ index block k0_ reads.
-  std::size_t needs() const {
-    std::size_t m_top = 0;
-    for (std::size_t m : grid_)
-      if (k0_ < rows_ + 1 - 2 * m) m_top = m;
-    return std::min(rows_, k0_ + kBlock - 1 + 2 * m_top);
-  }
-  std::size_t next_block() const { return k0_; }
-  void sum_block(const PhaseRing& ring) {
-    for (std::size_t i = 0; i < grid_.size(); ++i) {
-      const std::size_t m = grid_[i];
-      const std::size_t k_end = rows_ + 1 - 2 * m;  // k = 0 … N − 2m
-      if (k0_ >= k_end) break;                      // larger m end even earlier
-      const std::size_t n = std::min(k0_ + kBlock, k_end) - k0_;
-      sum_sq_[i] += block_sum(ring.from(k0_), ring.from(k0_ + m), ring.from(k0_ + 2 * m), n);
+  // The oldest θ index a block still reads (rows_ when every block is done).
+  std::size_t oldest() const { return done() ? rows_ : k0_; }
+  // Sums every block whose θ are among θ_0 … θ_read; false when there was none.
+  bool sum_ready(const PhaseRing& ring, std::size_t read) {
+    bool any = false;
+    for (std::size_t k0 = k0_; k0 < rows_ + 1 - 2 * grid_.front(); k0 = k0_) {
+      std::size_t m_top = 0;  // the largest m whose k still reach this block
+      for (std::size_t i = 0; i < grid_.size(); ++i)
+        if (k0 < k_end(i)) m_top = grid_[i];
+      if (std::min(rows_, k0 + kBlock - 1 + 2 * m_top) > read) break;
+      for (std::size_t i = 0; i < grid_.size() && k0 < k_end(i); ++i) {
+        const std::size_t m = grid_[i], k1 = std::min(k0 + kBlock, k_end(i));
+        sum_sq_[i] += block_sum(ring.from(k0), ring.from(k0 + m), ring.from(k0 + 2 * m), k1 - k0);
+      }
+      k0_ += kBlock;
+      any = true;
     }
-    k0_ += kBlock;
+    return any;
   }
   const std::vector<long double>& sums() const { return sum_sq_; }
 
  private:
+  std::size_t k_end(std::size_t i) const { return rows_ + 1 - 2 * grid_[i]; }  // k = 0 … N − 2m
   const std::vector<std::size_t>& grid_;
-  std::size_t rows_, k0_ = 0;
+  std::size_t rows_, k0_ = 0;  // the next block
   std::vector<long double> sum_sq_;
 };
 
@@ -229,24 +254,24 @@ struct Channel {
   std::size_t column;
   PhaseRing ring;
   ChannelSums sums;
-  std::atomic<std::size_t> next_block{0};  // sums.next_block(), for the reader's room check
+  std::atomic<std::size_t> oldest{0};  // sums.oldest(), for the reader's room check
   std::atomic<bool> finished{false};
   std::atomic_flag busy = ATOMIC_FLAG_INIT;
 };
 
 struct Pass {
-  Pass(const double* table_, std::size_t rows_, std::size_t row_stride_,
+  Pass(const RowReader& reader_, std::size_t rows_, std::size_t row_stride_,
        const std::vector<std::size_t>& grid_,
        const std::function<void(std::size_t, bool)>& on_rows_done_, bool last_pass_,
        std::vector<std::size_t> columns_)
-      : table(table_),
+      : reader(reader_),
         rows(rows_),
         row_stride(row_stride_),
         grid(grid_),
         on_rows_done(on_rows_done_),
         last_pass(last_pass_),
         columns(std::move(columns_)) {}
-  const double* table;
+  const RowReader& reader;
   std::size_t rows, row_stride;
   const std::vector<std::size_t>& grid;
   const std::function<void(std::size_t, bool)>& on_rows_done;
@@ -260,6 +285,7 @@ struct Pass {
   std::array<double, kMaxColumnsPerPass> off{};
   std::size_t reported = 0;
   std::atomic<std::size_t> read{0};          // rows read: θ_0 … θ_read are in the rings
+  std::atomic<std::size_t> populated{0};     // ring slots [0, populated) handed out to populate
   std::atomic<std::uint64_t> generation{0};  // bumped on every step forward, for waiting
   std::atomic<bool> failed{false};
   std::mutex error_mutex;
@@ -269,28 +295,27 @@ struct Pass {
 // The offsets removed before summing: the mean of the first kOffsetRows rows (allan.hpp).
 void set_offsets(Pass& p) {
   const std::size_t head = std::min(p.rows, kOffsetRows);
+  const double* rows = head ? p.reader(0, head) : nullptr;
   for (std::size_t c = 0; c < p.columns.size(); ++c) {
     long double offset = 0.0L;
-    for (std::size_t i = 0; i < head; ++i) offset += p.table[i * p.row_stride + p.columns[c]];
+    for (std::size_t i = 0; i < head; ++i) offset += rows[i * p.row_stride + p.columns[c]];
     p.off[c] = head ? static_cast<double>(offset / static_cast<long double>(head)) : 0.0;
   }
 }
 
 // θ of K columns (K ≤ 3, so that the long double running sums stay in x87 registers; six
-// of them do not, and their chains then go through memory) over rows [r0, r1), the first
-// into slot `at` of each ring (rings may be empty: nothing stored).
+// of them do not, and their chains then go through memory) over rows [r0, r1) of the chunk
+// that starts at row `base`, the first into slot `at` of each ring (rings may be empty:
+// nothing stored).
 template <std::size_t K>
-void accumulate(const Pass& p, std::size_t r0, std::size_t r1, std::size_t at,
-                const std::size_t* columns, const double* off, long double* s_io,
-                double* const* rings) {
+void accumulate(const Pass& p, const double* chunk, std::size_t base, std::size_t r0,
+                std::size_t r1, std::size_t at, const std::size_t* columns, const double* off,
+                long double* s_io, double* const* rings) {
   long double s[K];
   for (std::size_t c = 0; c < K; ++c) s[c] = s_io[c];
   const std::size_t slots = p.slots;
   for (std::size_t i = r0; i < r1; ++i) {
-    const double* row = p.table + i * p.row_stride;
-    // The rows are page-cache pages: the hardware prefetcher stops at every 4 KB page, so the
-    // reader asks for the lines a few pages ahead itself.
-    __builtin_prefetch(row + kPrefetchDoubles);
+    const double* row = chunk + (i - base) * p.row_stride;
 #pragma GCC unroll 3
     for (std::size_t c = 0; c < K; ++c) {
       const double v = row[columns[c]];
@@ -314,12 +339,13 @@ bool read_some(Pass& p) {
   const std::size_t read = p.read.load(std::memory_order_relaxed);
   std::size_t room = p.rows;
   for (const auto& c : p.channels)
-    room = std::min(room, c->next_block.load(std::memory_order_acquire) + p.slots - 1);
+    room = std::min(room, c->oldest.load(std::memory_order_acquire) + p.slots - 1);
   const std::size_t r1 = std::min({p.rows, read + kReadRows, room});
   if (r1 <= read) return false;
   const std::size_t G = p.columns.size();
   std::array<double*, kMaxColumnsPerPass> rings{};
   for (std::size_t c = 0; c < p.channels.size(); ++c) rings[c] = p.channels[c]->ring.data();
+  const double* chunk = p.reader(read, r1 - read);
   const std::size_t at0 = p.channels.empty() ? 0 : p.channels.front()->ring.slot(read + 1);
   for (std::size_t a = read; a < r1; a += kStretchRows) {
     const std::size_t b = std::min(r1, a + kStretchRows);
@@ -327,11 +353,14 @@ bool read_some(Pass& p) {
     for (std::size_t c = 0; c < G; c += 3) {
       const std::size_t* col = p.columns.data() + c;
       if (G - c >= 3)
-        accumulate<3>(p, a, b, at, col, p.off.data() + c, p.s.data() + c, rings.data() + c);
+        accumulate<3>(p, chunk, read, a, b, at, col, p.off.data() + c, p.s.data() + c,
+                      rings.data() + c);
       else if (G - c == 2)
-        accumulate<2>(p, a, b, at, col, p.off.data() + c, p.s.data() + c, rings.data() + c);
+        accumulate<2>(p, chunk, read, a, b, at, col, p.off.data() + c, p.s.data() + c,
+                      rings.data() + c);
       else
-        accumulate<1>(p, a, b, at, col, p.off.data() + c, p.s.data() + c, rings.data() + c);
+        accumulate<1>(p, chunk, read, a, b, at, col, p.off.data() + c, p.s.data() + c,
+                      rings.data() + c);
     }
   }
   p.read.store(r1, std::memory_order_release);
@@ -344,16 +373,22 @@ bool read_some(Pass& p) {
 bool sum_some(Pass& p, Channel& c) {
   if (c.finished.load(std::memory_order_acquire) || c.busy.test_and_set(std::memory_order_acquire))
     return false;
-  bool any = false;
-  const std::size_t read = p.read.load(std::memory_order_acquire);
-  while (!c.sums.done() && c.sums.needs() <= read) {
-    c.sums.sum_block(c.ring);
-    c.next_block.store(c.sums.next_block(), std::memory_order_release);
-    any = true;
-  }
+  const bool any = c.sums.sum_ready(c.ring, p.read.load(std::memory_order_acquire));
+  c.oldest.store(c.sums.oldest(), std::memory_order_release);
   if (c.sums.done()) c.finished.store(true, std::memory_order_release);
   c.busy.clear(std::memory_order_release);
   return any;
+}
+
+// Faults in the next kPopulateSlots of every ring, ahead of the reader's first lap; false
+// when there is nothing left to do.
+bool populate_some(Pass& p) {
+  if (p.channels.empty() || p.populated.load(std::memory_order_relaxed) >= p.slots) return false;
+  const std::size_t from = p.populated.fetch_add(kPopulateSlots, std::memory_order_relaxed);
+  if (from >= p.slots || from + kPopulateSlots <= p.read.load(std::memory_order_relaxed))
+    return from < p.slots;  // the reader is past it already: nothing to gain
+  for (auto& c : p.channels) c->ring.populate(from, from + kPopulateSlots);
+  return true;
 }
 
 // One thread of a pass: sums whatever channel is ready and reads rows when there is room,
@@ -384,7 +419,7 @@ void run_thread(Pass& p, std::size_t first) {
     if (progressed) {
       p.generation.fetch_add(1, std::memory_order_acq_rel);
       p.generation.notify_all();
-    } else {
+    } else if (!populate_some(p)) {
       p.generation.wait(seen, std::memory_order_acquire);
     }
   }
@@ -420,7 +455,9 @@ std::size_t thread_count(const AllanOptions& options) {
 void run_pass(Pass& p, std::vector<AllanCurve>& curves, std::size_t g0, double tau0,
               const AllanOptions& options) {
   if (!p.grid.empty()) {
-    p.slots = (2 * p.grid.back() + kReadRows) / kBlock * kBlock + kRingBlocks * kBlock;
+    const std::size_t m_max = p.grid.back();
+    p.slots = (2 * m_max + kReadRows + std::min(kRingSlackRows, m_max)) / kBlock * kBlock +
+              kRingBlocks * kBlock;
     for (std::size_t c : p.columns)
       p.channels.push_back(std::make_unique<Channel>(c, p.slots, p.grid, p.rows));
   }
@@ -441,6 +478,17 @@ std::vector<AllanCurve> overlapping_adev_columns(
     const double* table, std::size_t rows, std::size_t row_stride,
     const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options,
     const std::function<void(std::size_t, bool)>& on_rows_done) {
+  const RowReader in_memory = [table, row_stride](std::size_t first, std::size_t) {
+    return table + first * row_stride;
+  };
+  return overlapping_adev_columns(in_memory, rows, row_stride, columns, rate_hz, options,
+                                  on_rows_done);
+}
+
+std::vector<AllanCurve> overlapping_adev_columns(
+    const RowReader& read, std::size_t rows, std::size_t row_stride,
+    const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options,
+    const std::function<void(std::size_t, bool)>& on_rows_done) {
   check_rate(rate_hz);
   const std::size_t C = columns.size();
   std::vector<AllanCurve> curves(C);
@@ -454,7 +502,7 @@ std::vector<AllanCurve> overlapping_adev_columns(
       std::min(options.columns_per_pass == 0 ? C : options.columns_per_pass, kMaxColumnsPerPass);
   for (std::size_t g0 = 0; g0 < C; g0 += G) {
     const std::size_t g1 = std::min(C, g0 + G);
-    Pass pass(table, rows, row_stride, grid, on_rows_done, g1 == C,
+    Pass pass(read, rows, row_stride, grid, on_rows_done, g1 == C,
               std::vector<std::size_t>(columns.begin() + g0, columns.begin() + g1));
     run_pass(pass, curves, g0, 1.0 / rate_hz, options);
   }

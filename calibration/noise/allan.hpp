@@ -109,6 +109,20 @@ std::vector<AllanCurve> overlapping_adev_columns(
     const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options = {},
     const std::function<void(std::size_t, bool)>& on_rows_done = {});
 
+// Rows [first, first + count) of a row-major table (count · row_stride doubles), valid until
+// the next call; count ≤ 2^16. Called by one thread at a time, in row order: first the rows
+// the offsets are taken from, then every pass from row 0 to the end. Exceptions propagate as
+// from on_rows_done.
+using RowReader = std::function<const double*(std::size_t first, std::size_t count)>;
+
+// The same over a table that is read a chunk at a time (a file read sequentially: a single
+// pass over a large file costs far less as pread into one buffer than as first touches of a
+// memory map on a VM, and holds only the chunk; formats::NpyFileRows).
+std::vector<AllanCurve> overlapping_adev_columns(
+    const RowReader& read, std::size_t rows, std::size_t row_stride,
+    const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options = {},
+    const std::function<void(std::size_t, bool)>& on_rows_done = {});
+
 // Equivalent degrees of freedom of the overlapping Allan variance at averaging factor m for
 // n rate samples (n + 1 phase points), NIST SP 1065 Table 5. Always ≥ 1e-3 (never 0).
 double edf_overlapping(NoiseType noise, std::size_t n_samples, std::size_t m);

@@ -30,8 +30,8 @@ fs::path temp_dir() {
 int run_python(const std::string& code) {
   // One script per test: ctest may run the tests of this file in parallel.
   const fs::path script =
-      temp_dir() / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                    ".py");
+      temp_dir() /
+      (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".py");
   std::ofstream(script) << code;
   const std::string cmd = "/usr/bin/python3 " + script.string();
   return std::system(cmd.c_str());
@@ -58,7 +58,8 @@ TEST(Npy, ReadsWhatNumpyWrites) {
   ASSERT_EQ(run_python("import numpy as np\n"
                        "i = np.arange(1001)[:, None]; j = np.arange(7)[None, :]\n"
                        "a = np.sin(0.37*i + 1.1*j)*1e3 + j\n"
-                       "np.save('" + p.string() + "', a)\n"),
+                       "np.save('" +
+                       p.string() + "', a)\n"),
             0);
   const NpyArray a = read_npy_f64_file(p.string());
   ASSERT_EQ(a.shape.size(), 2u);
@@ -92,13 +93,18 @@ TEST(Npy, NumpyReadsWhatWeWriteAndHeaderIsByteIdentical) {
   }
   const fs::path theirs = temp_dir() / "theirs.npy";
   ASSERT_EQ(run_python("import numpy as np, sys\n"
-                       "a = np.load('" + ours.string() + "')\n"
+                       "a = np.load('" +
+                       ours.string() +
+                       "')\n"
                        "assert a.dtype == np.dtype('<f8'), a.dtype\n"
                        "assert a.shape == (513, 7), a.shape\n"
                        "assert a.flags['C_CONTIGUOUS']\n"
-                       "b = np.loadtxt('" + txt.string() + "').reshape(513, 7)\n"
+                       "b = np.loadtxt('" +
+                       txt.string() +
+                       "').reshape(513, 7)\n"
                        "assert np.array_equal(a, b), 'values differ'\n"
-                       "np.save('" + theirs.string() + "', b)\n"),
+                       "np.save('" +
+                       theirs.string() + "', b)\n"),
             0);
   // numpy's own file of the same array must be byte-identical to ours (header padding too).
   EXPECT_EQ(file_bytes(ours), file_bytes(theirs));
@@ -123,10 +129,17 @@ TEST(Npy, NumpyVersion2AndFloat32Files) {
   ASSERT_EQ(run_python("import numpy as np\n"
                        "from numpy.lib import format as F\n"
                        "a = np.arange(14, dtype='<f8').reshape(7, 2)\n"
-                       "with open('" + v2.string() + "', 'wb') as f: F.write_array(f, a, version=(2, 0))\n"
-                       "np.save('" + f4.string() + "', a.astype('<f4'))\n"
-                       "np.save('" + fo.string() + "', np.asfortranarray(a))\n"
-                       "np.save('" + be.string() + "', a.astype('>f8'))\n"),
+                       "with open('" +
+                       v2.string() +
+                       "', 'wb') as f: F.write_array(f, a, version=(2, 0))\n"
+                       "np.save('" +
+                       f4.string() +
+                       "', a.astype('<f4'))\n"
+                       "np.save('" +
+                       fo.string() +
+                       "', np.asfortranarray(a))\n"
+                       "np.save('" +
+                       be.string() + "', a.astype('>f8'))\n"),
             0);
   const NpyArray a = read_npy_f64_file(v2.string());
   EXPECT_EQ(a.rows(), 7u);
@@ -190,4 +203,49 @@ TEST(Npy, RandomlyCorruptedHeadersGiveLocatedErrorsNeverCrashes) {
   }
   EXPECT_GT(rejected, 10000);  // most corruptions hit the magic or the dict
   EXPECT_GT(decoded, 0);       // padding bytes are free to change
+}
+
+// The chunked reader standcal allan streams a file with: the same rows as numpy wrote, in any
+// chunking, for version 1 and 2 headers; bad files are located errors, as with MappedNpy.
+TEST(Npy, FileRowsReadsChunksInOrderAndRefusesBadFiles) {
+  const fs::path p = temp_dir() / "rows.npy";
+  const fs::path v2 = temp_dir() / "rows_v2.npy";
+  ASSERT_EQ(run_python("import numpy as np\n"
+                       "from numpy.lib import format as F\n"
+                       "i = np.arange(1001)[:, None]; j = np.arange(7)[None, :]\n"
+                       "a = np.sin(0.37*i + 1.1*j)*1e3 + j\n"
+                       "np.save('" +
+                       p.string() +
+                       "', a)\n"
+                       "with open('" +
+                       v2.string() + "', 'wb') as f: F.write_array(f, a, version=(2, 0))\n"),
+            0);
+  const NpyArray ref = read_npy_f64_file(p.string());
+  for (const fs::path& file : {p, v2}) {
+    NpyFileRows rows(file.string());
+    ASSERT_EQ(rows.rows(), 1001u);
+    ASSERT_EQ(rows.cols(), 7u);
+    std::size_t at = 0;
+    for (std::size_t chunk : {1u, 7u, 300u, 64u, 629u}) {
+      const double* d = rows.read(at, chunk);
+      for (std::size_t k = 0; k < chunk * 7; ++k) ASSERT_EQ(d[k], ref.data[at * 7 + k]) << file;
+      at += chunk;
+    }
+    EXPECT_EQ(at, 1001u);
+    EXPECT_EQ(rows.read(1000, 1)[6], ref.at(1000, 6));  // and again from anywhere
+    EXPECT_THROW(rows.read(1000, 2), LocatedError);     // past the end
+  }
+  const std::string bytes = file_bytes(p);
+  const fs::path cut = temp_dir() / "rows_cut.npy";
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 8);
+  try {
+    NpyFileRows bad(cut.string());
+    ADD_FAILURE() << "a truncated file was accepted";
+  } catch (const LocatedError& e) {
+    EXPECT_EQ(e.key(), "data") << e.what();
+  }
+  const fs::path junk = temp_dir() / "rows_junk.npy";
+  std::ofstream(junk, std::ios::binary) << "PK\x03\x04 not npy at all";
+  EXPECT_THROW(NpyFileRows(junk.string()), LocatedError);
+  EXPECT_THROW(NpyFileRows((temp_dir() / "does_not_exist.npy").string()), LocatedError);
 }

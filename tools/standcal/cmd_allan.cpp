@@ -2,10 +2,9 @@
 //
 // Reads the (N, 7) raw samples (t, acc_x…z, gyro_x…z), derives the sample rate from t,
 // computes the overlapping Allan deviation of each of the six channels and fits the IEEE 952
-// terms. NPY files are memory-mapped and read in place, once, on every core; the rows read
-// leave the resident set behind the reader, so peak memory is the six channels' rings of
-// cumulative sums (~0.36 of the file for 10⁷ rows, calibration/noise/allan.hpp) and the part
-// of the file in flight.
+// terms. NPY files are read once, in order, a chunk at a time (formats::NpyFileRows), while
+// both cores sum; peak memory is the six channels' rings of cumulative sums (~0.36 of the
+// file for 10⁷ rows, calibration/noise/allan.hpp) and one chunk.
 // Without --json a readable table goes to stdout; `--json -` prints the document instead.
 #include <algorithm>
 #include <cmath>
@@ -29,11 +28,16 @@
 namespace calstand::standcal {
 namespace {
 
+// The raw samples: an NPY file read a chunk at a time (formats::NpyFileRows), or a CSV file
+// parsed into memory.
 struct Samples {
-  std::unique_ptr<formats::MappedNpy> npy;
+  std::unique_ptr<formats::NpyFileRows> npy;
   formats::SampleTable csv;
-  const double* data = nullptr;  // rows × 7, row-major
   std::size_t rows = 0;
+  // Rows [first, first + count), 7 doubles each, valid until the next call.
+  const double* read(std::size_t first, std::size_t count) const {
+    return npy ? npy->read(first, count) : csv.data.data() + first * 7;
+  }
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -49,14 +53,12 @@ Samples load(const std::string& path) {
     std::ostringstream ss;
     ss << in.rdbuf();
     s.csv = formats::parse_samples_csv(ss.str(), path);
-    s.data = s.csv.data.data();
     s.rows = s.csv.rows;
   } else {
-    s.npy = std::make_unique<formats::MappedNpy>(path);
+    s.npy = std::make_unique<formats::NpyFileRows>(path);
     if (s.npy->shape().size() != 2 || s.npy->cols() != 7)
       throw LocatedError(path, 0, "shape",
                          "expected (N, 7): t, acc_x, acc_y, acc_z, gyro_x, gyro_y, gyro_z");
-    s.data = s.npy->data();
     s.rows = s.npy->rows();
   }
   if (s.rows < 8)
@@ -68,8 +70,8 @@ Samples load(const std::string& path) {
 // Rate from the first and last t; the rows in between are checked as they stream past
 // (TimeCheck), in the same pass that builds the Allan sums.
 double rate_from_t(const Samples& s, const std::string& path) {
-  const double t0 = s.data[0];
-  const double t1 = s.data[(s.rows - 1) * 7];
+  const double t0 = s.read(0, 1)[0];
+  const double t1 = s.read(s.rows - 1, 1)[0];
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(t1 > t0))
     throw LocatedError(path, 0, "t",
                        "the time column does not increase from the first row to the last");
@@ -77,23 +79,25 @@ double rate_from_t(const Samples& s, const std::string& path) {
 }
 
 // t must increase; gaps (a step over 1.5 nominal periods) are counted and reported: the
-// Allan variance assumes equally spaced samples.
+// Allan variance assumes equally spaced samples. Fed every chunk as it is read; rows seen
+// before (a pass starting again at row 0) are skipped.
 struct TimeCheck {
-  const Samples* s;
   const std::string* path;
   double dt;
-  std::size_t checked = 1;  // rows [0, checked) done
+  std::size_t checked = 0;  // rows [0, checked) done
+  double last_t = 0.0;      // t of row checked − 1
   std::size_t gaps = 0;
-  void upto(std::size_t end) {
-    for (std::size_t i = checked; i < end; ++i) {
-      const double prev = s->data[(i - 1) * 7], t = s->data[i * 7];
-      if (!(t > prev))
+  void rows(const double* chunk, std::size_t first, std::size_t count) {
+    for (std::size_t i = std::max(first, checked); i < first + count; ++i) {
+      const double t = chunk[(i - first) * 7];
+      if (i > 0 && !(t > last_t))
         throw LocatedError(*path, 0, "t",
                            "row " + std::to_string(i) + ": time does not increase (" +
-                               std::to_string(t) + " after " + std::to_string(prev) + ")");
-      if (t - prev > 1.5 * dt) ++gaps;
+                               std::to_string(t) + " after " + std::to_string(last_t) + ")");
+      if (i > 0 && t - last_t > 1.5 * dt) ++gaps;
+      last_t = t;
+      checked = i + 1;
     }
-    checked = std::max(checked, end);
   }
 };
 
@@ -215,23 +219,18 @@ void add_allan_command(CLI::App& app, int& exit_code) {
     options.threads = args->threads;
 
     // Passes over the file, columns_per_pass channels each (default 6: one pass, the file read
-    // once and its rows released behind the reader, so that the resident set is the channels'
-    // rings of cumulative sums, not file + sums).
-    TimeCheck tcheck{&s, &args->samples, 1.0 / rate_from_file};
+    // once, a chunk at a time, so that the resident set is the channels' rings of cumulative
+    // sums and one chunk).
+    TimeCheck tcheck{&args->samples, 1.0 / rate_from_file};
+    const noise::RowReader reader = [&](std::size_t first, std::size_t count) {
+      const double* chunk = s.read(first, count);
+      tcheck.rows(chunk, first, count);
+      return chunk;
+    };
     std::vector<noise::AllanCurve> curves;
-    std::size_t released = 0;
     try {
-      curves = noise::overlapping_adev_columns(s.data, s.rows, 7, {1, 2, 3, 4, 5, 6}, rate_hz,
-                                               options, [&](std::size_t done, bool last_pass) {
-                                                 tcheck.upto(done);
-                                                 if (!last_pass) return;
-                                                 // Keep the last row: the next chunk's time check
-                                                 // reads it.
-                                                 const std::size_t upto = done > 1 ? done - 1 : 0;
-                                                 if (s.npy && upto > released)
-                                                   s.npy->release_rows(released, upto);
-                                                 released = std::max(released, upto);
-                                               });
+      curves =
+          noise::overlapping_adev_columns(reader, s.rows, 7, {1, 2, 3, 4, 5, 6}, rate_hz, options);
     } catch (const noise::NonFiniteSample& e) {
       throw LocatedError(args->samples, 0, kChannels[e.column - 1], e.what());
     }
