@@ -1,5 +1,6 @@
 #include "calibration/calibrate.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -21,9 +22,12 @@ TriadEstimate not_identifiable(std::string reason) {
 
 TriadEstimate solve_rows(const std::vector<Observation>& rows, Method method) {
   switch (method) {
-    case Method::linear: return solve_linear(rows);
-    case Method::nonlinear: return solve_nonlinear(rows);
-    case Method::vector: return solve_vector(rows);
+    case Method::linear:
+      return solve_linear(rows);
+    case Method::nonlinear:
+      return solve_nonlinear(rows);
+    case Method::vector:
+      return solve_vector(rows);
   }
   return not_identifiable("unknown method");
 }
@@ -33,17 +37,25 @@ TriadEstimate solve_rows(const std::vector<Observation>& rows, Method method) {
 // rest, repeat while the refit still flags a row. The estimate reported is the one from all
 // rows (the data as given); outlier_rows lists the dropped ones, for the operator or the
 // daemon to repeat those steps.
-TriadEstimate solve_flagging_outliers(std::vector<Observation> rows, Method method) {
-  TriadEstimate all = solve_rows(rows, method);
+TriadEstimate solve_flagging_outliers(const std::vector<Observation>& all_rows, Method method) {
+  TriadEstimate all = solve_rows(all_rows, method);
   if (!all.identifiable || all.outlier_rows.empty()) return all;
+  std::vector<Observation> rows = all_rows;
   std::vector<int> flagged;
   TriadEstimate fit = all;
   while (fit.identifiable && !fit.outlier_rows.empty() && !fit.studentized_residuals.empty()) {
     std::size_t worst = 0;
     for (std::size_t i = 1; i < fit.studentized_residuals.size(); ++i)
-      if (std::abs(fit.studentized_residuals[i]) > std::abs(fit.studentized_residuals[worst])) worst = i;
-    flagged.push_back(rows[worst].position_index);
-    rows.erase(rows.begin() + static_cast<std::ptrdiff_t>(worst));
+      if (std::abs(fit.studentized_residuals[i]) > std::abs(fit.studentized_residuals[worst]))
+        worst = i;
+    // By position: a fit may have used a subset of the rows (nonlinear_scalar.hpp).
+    const int position = fit.row_positions[worst];
+    flagged.push_back(position);
+    const auto it = std::find_if(rows.begin(), rows.end(), [&](const Observation& o) {
+      return o.position_index == position;
+    });
+    if (it == rows.end()) break;
+    rows.erase(it);
     fit = solve_rows(rows, method);
   }
   all.outlier_rows = flagged;
@@ -51,6 +63,12 @@ TriadEstimate solve_flagging_outliers(std::vector<Observation> rows, Method meth
 }
 
 TriadEstimate solve_triad(const Positions& positions, const SolveOptions& options, Triad triad) {
+  const bool gyro = triad == Triad::gyroscope;
+  bool held = false;
+  for (const auto& p : positions) held |= gyro ? p.has_gyro : p.has_acc;
+  if (!held)
+    return not_identifiable(gyro ? "no gyroscope columns (gyro_x, gyro_y, gyro_z)"
+                                 : "no accelerometer columns (acc_x, acc_y, acc_z)");
   const bool scalar = options.method != Method::vector;
   TriadRows rows;
   try {

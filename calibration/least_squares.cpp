@@ -1,23 +1,40 @@
 #include "calibration/least_squares.hpp"
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 namespace calstand::calibration {
 
+DesignSvd::DesignSvd(const Eigen::MatrixXd& J) {
+  const Eigen::Index p = J.cols();
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(p, p);
+  gram.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(gram);
+  // Eigen sorts eigenvalues increasingly; singular values go largest first.
+  s_ = es.eigenvalues().reverse().cwiseMax(0.0).cwiseSqrt();
+  V_ = es.eigenvectors().rowwise().reverse();
+}
+
+Eigen::VectorXd DesignSvd::solve(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                                 int rank) const {
+  const int k = std::clamp(rank, 0, static_cast<int>(s_.size()));
+  const Eigen::VectorXd c = V_.leftCols(k).transpose() * (J.transpose() * r);
+  return V_.leftCols(k) * c.cwiseQuotient(s_.head(k).cwiseAbs2());
+}
+
+Eigen::VectorXd DesignSvd::leverages(const Eigen::MatrixXd& J, int rank) const {
+  const int k = std::clamp(rank, 0, static_cast<int>(s_.size()));
+  const Eigen::MatrixXd U = J * (V_.leftCols(k) * s_.head(k).cwiseInverse().asDiagonal());
+  return U.rowwise().squaredNorm();
+}
+
 Eigen::VectorXd truncated_solve(const Eigen::MatrixXd& J, const Eigen::VectorXd& r, int rank) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const int k = std::min<int>(rank, static_cast<int>(svd.singularValues().size()));
-  const Eigen::VectorXd s = svd.singularValues().head(k);
-  const Eigen::VectorXd c = (svd.matrixU().leftCols(k).transpose() * r).cwiseQuotient(s);
-  return svd.matrixV().leftCols(k) * c;
+  return DesignSvd(J).solve(J, r, rank);
 }
 
 Eigen::VectorXd leverages(const Eigen::MatrixXd& J, int rank) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU);
-  const int k = std::min<int>(rank, static_cast<int>(svd.singularValues().size()));
-  return svd.matrixU().leftCols(k).rowwise().squaredNorm();
+  return DesignSvd(J).leverages(J, rank);
 }
 
 std::vector<int> outlier_rows(const Eigen::VectorXd& t, int columns, double scale_floor) {
