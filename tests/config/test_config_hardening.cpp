@@ -33,6 +33,12 @@ int line_of(const std::string& text, const std::string& part) {
                  std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
 }
 
+// The example's outer axis with a cable wrap of ±180° instead of its slip rings: soft limits
+// are what the target and encoder registers must then carry.
+std::string limited_example_text() {
+  return replace(example_text(), "continuous = true", "min_deg = -180.0\nmax_deg = 180.0");
+}
+
 LocatedError error_of(const std::string& text) {
   try {
     parse_stand_config(text, "t.toml");
@@ -56,7 +62,7 @@ const std::string kRate =
 TEST(AxisEncoding, SoftLimitsTheTargetRegisterCannotHoldAreRefused) {
   // The outer axis's target and encoder are int32 at 1e-5°/count (±21,474°): soft limits of
   // ±40,000° need raw ±4e9, which they cannot hold.
-  const std::string text = example_text();
+  const std::string text = limited_example_text();
   ASSERT_NE(text.find(kTarget), std::string::npos) << "the example changed; adapt this test";
   const std::string wide = replace(replace(text, "min_deg = -180.0", "min_deg = -40000.0"),
                                    "max_deg = 180.0", "max_deg = 40000.0");
@@ -74,7 +80,7 @@ TEST(AxisEncoding, SoftLimitsTheTargetRegisterCannotHoldAreRefused) {
 }
 
 TEST(AxisEncoding, EncoderAndRateRegistersToo) {
-  const std::string text = example_text();
+  const std::string text = limited_example_text();
   ASSERT_NE(text.find(kEncoder), std::string::npos) << "the example changed; adapt this test";
   const std::string int32 = "type = \"int32\", word_order = \"big\", scale = 1.0e-5";
   // An int16 encoder at 0.01°/count reads ±327°: enough for ±180°; at 0.001° it is not.
@@ -99,6 +105,21 @@ TEST(AxisEncoding, EncoderAndRateRegistersToo) {
   EXPECT_NE(std::string(r.what()).find("200°/s does not fit the rate register (int16"),
             std::string::npos)
       << r.what();
+}
+
+TEST(AxisEncoding, AContinuousAxisCarriesATurnEitherWay) {
+  // Slip rings and a multi-turn encoder: the registers must hold at least ±360° (the axis
+  // goes to the nearest equivalent of a target). int16 at 0.01°/count reads ±327°.
+  const std::string text = example_text();
+  const std::string int32 = "type = \"int32\", word_order = \"big\", scale = 1.0e-5";
+  const auto e =
+      error_of(replace(text, kEncoder, replace(kEncoder, int32, "type = \"int16\", scale = 0.01")));
+  EXPECT_EQ(e.key(), "table.axis.continuous");
+  EXPECT_NE(std::string(e.what()).find("-360° does not fit the encoder register (int16 at scale 0.01)"),
+            std::string::npos)
+      << e.what();
+  EXPECT_NO_THROW(parse_stand_config(
+      replace(text, kEncoder, replace(kEncoder, int32, "type = \"int16\", scale = 0.02")), "t.toml"));
 }
 
 TEST(DaemonKeys, MinFreeMb) {

@@ -16,7 +16,7 @@
 #include <fstream>
 #include <thread>
 
-#include "daemon/durable_file.hpp"
+#include "common/durable_file.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "rig.hpp"
 
@@ -300,7 +300,13 @@ TEST(Recovery, DamagedRecordsAreListedAndTheRestLoad) {
   EXPECT_FALSE(by_id["4"].contains("damaged"));
   EXPECT_EQ(by_id["5"]["damaged"], "record.json: a JSON array, expected an object");
   EXPECT_EQ(temporary_files(dir), std::vector<std::string>{});
-  EXPECT_EQ(json::parse(rig->backend_->health().body)["status"], "ok");
+  // Damaged records do not make the daemon unready: once the table and the IMU are up (the
+  // readiness rule), health is ok.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (rig->backend_->health().status != 200 && std::chrono::steady_clock::now() < end)
+    rig->io_.run_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(json::parse(rig->backend_->health().body)["status"], "ok")
+      << rig->backend_->health().body;
 }
 
 // ---- the engine races of the code review ----
