@@ -1,4 +1,4 @@
-#include "daemon/http/listen_address.hpp"
+#include "api/listen_address.hpp"
 
 #include <charconv>
 

@@ -1,4 +1,4 @@
-#include "daemon/http/sse.hpp"
+#include "api/sse.hpp"
 
 namespace calstand::http {
 

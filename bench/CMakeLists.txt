@@ -4,5 +4,5 @@ foreach(src ${_benches})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE benchmark::benchmark calstand_calibration calstand_noise
-    calstand_protocol calstand_formats calstand_config calstand_plans)
+    calstand_protocol calstand_formats calstand_config calstand_planning)
 endforeach()

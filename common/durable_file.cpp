@@ -1,4 +1,4 @@
-#include "daemon/durable_file.hpp"
+#include "common/durable_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

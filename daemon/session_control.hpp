@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "daemon/session_state.hpp"
+#include "session/session_state.hpp"
 #include "drivers/table_driver.hpp"
 
 namespace calstand::daemon {

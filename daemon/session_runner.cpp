@@ -13,9 +13,9 @@
 
 #include "daemon/clock.hpp"
 #include "daemon/heartbeat_keeper.hpp"
-#include "daemon/program_travel.hpp"
-#include "daemon/session_result.hpp"
-#include "plans/travel_plan.hpp"
+#include "session/program_travel.hpp"
+#include "session/session_result.hpp"
+#include "planning/travel_plan.hpp"
 
 namespace calstand::daemon {
 

@@ -16,7 +16,7 @@
 // own thread (HeartbeatKeeper); a fault that comes with the heartbeat missing for longer than
 // the drive's watchdog time, or with the drive's watchdog bit, says so.
 //
-// Travel: at the start the steps still to run are planned again (plans/travel_plan.hpp)
+// Travel: at the start the steps still to run are planned again (planning/travel_plan.hpp)
 // from the angles the encoders read, and each move goes to the planned absolute angle
 // (continuous axes: the equivalent nearest to where the axis is). The travel guard watches
 // every limited axis that moves or spins: from its encoder's rate it predicts where the axis
@@ -35,11 +35,11 @@
 #include "calibration/position.hpp"
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
-#include "daemon/live_estimate.hpp"
+#include "session/live_estimate.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
-#include "daemon/session_dir.hpp"
-#include "daemon/step_program.hpp"
+#include "storage/session_dir.hpp"
+#include "session/step_program.hpp"
 #include "drivers/table_driver.hpp"
 
 namespace calstand::daemon {

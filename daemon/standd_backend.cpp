@@ -13,12 +13,12 @@
 #include <sstream>
 
 #include "daemon/clock.hpp"
-#include "daemon/durable_file.hpp"
-#include "daemon/free_space.hpp"
-#include "daemon/plan_admission.hpp"
-#include "daemon/session_dir.hpp"
-#include "daemon/session_recovery.hpp"
-#include "daemon/session_result.hpp"
+#include "common/durable_file.hpp"
+#include "storage/free_space.hpp"
+#include "session/plan_admission.hpp"
+#include "storage/session_dir.hpp"
+#include "storage/session_recovery.hpp"
+#include "session/session_result.hpp"
 
 namespace calstand::daemon {
 

@@ -35,13 +35,13 @@
 
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
-#include "daemon/api_backend.hpp"
+#include "api/server/api_backend.hpp"
 #include "daemon/imu_supervisor.hpp"
-#include "daemon/plan_admission.hpp"
-#include "daemon/pending_writes.hpp"
+#include "session/plan_admission.hpp"
+#include "storage/pending_writes.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
-#include "daemon/session_store.hpp"
+#include "storage/session_store.hpp"
 #include "daemon/table_worker.hpp"
 #include "drivers/imu_source.hpp"
 

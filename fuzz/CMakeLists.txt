@@ -17,8 +17,8 @@ endforeach()
 # The HTTP request path of standd: Beast's parser (header-only, so instrumented), auth, the
 # router and the JSON body checks, against a backend without hardware.
 add_executable(fuzz_http_request fuzz_http_request.cpp
-  ${PROJECT_SOURCE_DIR}/daemon/http/router.cpp ${PROJECT_SOURCE_DIR}/daemon/http/json_body.cpp
-  ${PROJECT_SOURCE_DIR}/daemon/http/auth.cpp ${PROJECT_SOURCE_DIR}/common/safe_text.cpp)
+  ${PROJECT_SOURCE_DIR}/api/server/router.cpp ${PROJECT_SOURCE_DIR}/api/server/json_body.cpp
+  ${PROJECT_SOURCE_DIR}/api/server/auth.cpp ${PROJECT_SOURCE_DIR}/common/safe_text.cpp)
 target_include_directories(fuzz_http_request PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fuzz_http_request PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
 target_compile_options(fuzz_http_request PRIVATE ${_fuzz_flags})
@@ -32,8 +32,8 @@ add_executable(fuzz_plan_config fuzz_plan_config.cpp ${_protocol_src}
   ${PROJECT_SOURCE_DIR}/config/load_config.cpp ${PROJECT_SOURCE_DIR}/config/toml_reader.cpp
   ${PROJECT_SOURCE_DIR}/config/read_text_file.cpp ${PROJECT_SOURCE_DIR}/config/axis_encoding.cpp
   ${PROJECT_SOURCE_DIR}/config/toml_prescan.cpp
-  ${PROJECT_SOURCE_DIR}/plans/parse_plan.cpp ${PROJECT_SOURCE_DIR}/plans/validate_plan.cpp
-  ${PROJECT_SOURCE_DIR}/plans/plan_limits.cpp ${PROJECT_SOURCE_DIR}/calibration/reference.cpp)
+  ${PROJECT_SOURCE_DIR}/planning/parse_plan.cpp ${PROJECT_SOURCE_DIR}/planning/validate_plan.cpp
+  ${PROJECT_SOURCE_DIR}/planning/plan_limits.cpp ${PROJECT_SOURCE_DIR}/calibration/reference.cpp)
 target_include_directories(fuzz_plan_config PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(fuzz_plan_config PRIVATE TOML_HEADER_ONLY=1
   CALSTAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,9 +16,9 @@
 #include <string>
 
 #include "common/safe_text.hpp"
-#include "daemon/http/auth.hpp"
-#include "daemon/http/json_body.hpp"
-#include "daemon/http/router.hpp"
+#include "api/server/auth.hpp"
+#include "api/server/json_body.hpp"
+#include "api/server/router.hpp"
 
 namespace bhttp = boost::beast::http;
 using calstand::daemon::ApiReply;

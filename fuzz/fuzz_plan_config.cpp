@@ -6,7 +6,7 @@
 //   - bad input ends in a LocatedError whose line lies within the text; nothing else is thrown;
 //   - a config that loads has, for every axis, finite limits min < max that its target and
 //     encoder registers can encode (config/axis_encoding.hpp);
-//   - a plan that passes validation keeps every bound of plans/plan_limits.hpp, re-checked
+//   - a plan that passes validation keeps every bound of planning/plan_limits.hpp, re-checked
 //     here independently: ≤ 10,000 steps, settle and dwell finite in 0..3600 s, angles finite
 //     and within the axis limits, rates within 0.1..max_rate_dps, a rate step's turns ≤ 3600 s.
 #include <algorithm>
@@ -18,8 +18,8 @@
 #include "common/located_error.hpp"
 #include "config/load_config.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/plan.hpp"
-#include "plans/validate_plan.hpp"
+#include "planning/plan.hpp"
+#include "planning/validate_plan.hpp"
 #include "protocol/register_codec.hpp"
 
 using namespace calstand;

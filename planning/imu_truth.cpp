@@ -1,4 +1,4 @@
-#include "plans/imu_truth.hpp"
+#include "planning/imu_truth.hpp"
 
 namespace calstand::plans {
 

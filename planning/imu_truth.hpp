@@ -1,7 +1,7 @@
 #pragma once
 // A known IMU error model, y = (I + M)·x + B per triad (SPEC §2), and noise-free synthetic
 // positions of a plan on a stand with given stand-angle errors. The truth side of the
-// sensitivity study (plans/sensitivity_study.hpp) and of tests; pure, no I/O.
+// sensitivity study (planning/sensitivity_study.hpp) and of tests; pure, no I/O.
 
 #include <Eigen/Core>
 #include <vector>
@@ -10,7 +10,7 @@
 #include "calibration/reference.hpp"
 #include "calibration/stand_chain.hpp"
 #include "calibration/triad_estimate.hpp"
-#include "plans/nominal_steps.hpp"
+#include "planning/nominal_steps.hpp"
 
 namespace calstand::plans {
 

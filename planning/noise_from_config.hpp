@@ -3,7 +3,7 @@
 // MEMS defaults of NoiseDensities (docs/plans.md). For standd's 422 check and standcal.
 
 #include "config/stand_config.hpp"
-#include "plans/plan_observability.hpp"
+#include "planning/plan_observability.hpp"
 
 namespace calstand::plans {
 

@@ -1,4 +1,4 @@
-#include "plans/nominal_steps.hpp"
+#include "planning/nominal_steps.hpp"
 
 #include <cmath>
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "calibration/stand_chain.hpp"
-#include "plans/plan.hpp"
+#include "planning/plan.hpp"
 
 namespace calstand::plans {
 

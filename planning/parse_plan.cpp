@@ -3,7 +3,7 @@
 
 #include "common/located_error.hpp"
 #include "config/toml_reader.hpp"
-#include "plans/plan.hpp"
+#include "planning/plan.hpp"
 
 namespace calstand::plans {
 

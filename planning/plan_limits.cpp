@@ -1,4 +1,4 @@
-#include "plans/plan_limits.hpp"
+#include "planning/plan_limits.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -21,7 +21,7 @@
 
 #include "common/located_error.hpp"
 #include "config/stand_config.hpp"
-#include "plans/plan.hpp"
+#include "planning/plan.hpp"
 
 namespace calstand::plans {
 

@@ -1,4 +1,4 @@
-#include "plans/plan_observability.hpp"
+#include "planning/plan_observability.hpp"
 
 #include <cmath>
 

@@ -26,8 +26,8 @@
 #include "calibration/reference.hpp"
 #include "calibration/stand_chain.hpp"
 #include "calibration/triad_estimate.hpp"
-#include "plans/nominal_steps.hpp"
-#include "plans/plan.hpp"
+#include "planning/nominal_steps.hpp"
+#include "planning/plan.hpp"
 
 namespace calstand::plans {
 

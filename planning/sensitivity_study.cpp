@@ -1,4 +1,4 @@
-#include "plans/sensitivity_study.hpp"
+#include "planning/sensitivity_study.hpp"
 
 #include <Eigen/SVD>
 #include <stdexcept>
@@ -6,7 +6,7 @@
 
 #include "calibration/observability.hpp"
 #include "calibration/scalar_regressors.hpp"
-#include "plans/nominal_steps.hpp"
+#include "planning/nominal_steps.hpp"
 
 namespace calstand::plans {
 

@@ -17,8 +17,8 @@
 #include "calibration/reference.hpp"
 #include "calibration/stand_chain.hpp"
 #include "calibration/triad_estimate.hpp"
-#include "plans/imu_truth.hpp"
-#include "plans/plan.hpp"
+#include "planning/imu_truth.hpp"
+#include "planning/plan.hpp"
 
 namespace calstand::plans {
 

@@ -1,4 +1,4 @@
-#include "plans/travel_plan.hpp"
+#include "planning/travel_plan.hpp"
 
 #include <algorithm>
 #include <cmath>

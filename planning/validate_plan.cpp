@@ -1,8 +1,8 @@
-#include "plans/validate_plan.hpp"
+#include "planning/validate_plan.hpp"
 
 #include <cmath>
 
-#include "plans/plan_limits.hpp"
+#include "planning/plan_limits.hpp"
 #include <sstream>
 
 namespace calstand::plans {

@@ -1,4 +1,4 @@
-#include "daemon/live_estimate.hpp"
+#include "session/live_estimate.hpp"
 
 #include <algorithm>
 #include <cmath>

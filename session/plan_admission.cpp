@@ -1,4 +1,4 @@
-#include "daemon/plan_admission.hpp"
+#include "session/plan_admission.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -7,14 +7,14 @@
 #include <toml++/toml.h>
 
 #include "common/located_error.hpp"
-#include "daemon/durable_file.hpp"
-#include "daemon/program_travel.hpp"
-#include "plans/nominal_steps.hpp"
-#include "plans/plan.hpp"
-#include "plans/noise_from_config.hpp"
-#include "plans/plan_limits.hpp"
-#include "plans/plan_observability.hpp"
-#include "plans/validate_plan.hpp"
+#include "common/durable_file.hpp"
+#include "session/program_travel.hpp"
+#include "planning/nominal_steps.hpp"
+#include "planning/plan.hpp"
+#include "planning/noise_from_config.hpp"
+#include "planning/plan_limits.hpp"
+#include "planning/plan_observability.hpp"
+#include "planning/validate_plan.hpp"
 
 namespace calstand::daemon {
 

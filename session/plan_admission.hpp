@@ -5,7 +5,7 @@
 //   404 no plan of that name in plans_dirs,
 //   422 the plan does not fit the stand (rates, axes, or its travel: followed through every
 //       move and spin from where the table stands, with k·360° equivalents chosen by
-//       plans/travel_plan.hpp, naming step, axis and angle) or leaves a triad it must
+//       planning/travel_plan.hpp, naming step, axis and angle) or leaves a triad it must
 //       calibrate unobservable (naming the combinations).
 // A named plan is NAME.toml in the first of daemon.plans_dirs that has it; names are
 // [A-Za-z0-9_.-]+ without "..", so a request cannot reach outside those folders.
@@ -21,7 +21,7 @@
 
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
-#include "daemon/step_program.hpp"
+#include "session/step_program.hpp"
 
 namespace calstand::daemon {
 

@@ -1,4 +1,4 @@
-#include "daemon/program_travel.hpp"
+#include "session/program_travel.hpp"
 
 namespace calstand::daemon {
 

@@ -1,5 +1,5 @@
 #pragma once
-// Travel planning (plans/travel_plan.hpp) for a StepProgram: the program's steps as the
+// Travel planning (planning/travel_plan.hpp) for a StepProgram: the program's steps as the
 // planner sees them, and the planner's choice written back into the steps (target_deg,
 // low_deg, high_deg). Admission plans from the table's last known angles; the session engine
 // plans again from the encoders it reads at the session's start (a resumed session from where
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "config/stand_config.hpp"
-#include "daemon/step_program.hpp"
-#include "plans/travel_plan.hpp"
+#include "session/step_program.hpp"
+#include "planning/travel_plan.hpp"
 
 namespace calstand::daemon {
 

@@ -1,4 +1,4 @@
-#include "daemon/session_result.hpp"
+#include "session/session_result.hpp"
 
 #include <cmath>
 

@@ -17,7 +17,7 @@
 
 #include "calibration/position.hpp"
 #include "calibration/reference.hpp"
-#include "daemon/step_program.hpp"
+#include "session/step_program.hpp"
 
 namespace calstand::daemon {
 

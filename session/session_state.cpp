@@ -1,4 +1,4 @@
-#include "daemon/session_state.hpp"
+#include "session/session_state.hpp"
 
 #include <array>
 

@@ -4,7 +4,7 @@
 // session is created, so the table thread never looks a name up and never meets an unknown
 // axis. A static step's axis without an angle stays where the previous step left it.
 // Limits are kept as in the plan: triad → parameter group → absolute limit (SI).
-// Travel (plans/travel_plan.hpp) fills target_deg: the absolute angle, in the table's
+// Travel (planning/travel_plan.hpp) fills target_deg: the absolute angle, in the table's
 // continuous frame, each axis moves to before the step (k·360° equivalents chosen so that the
 // plan stays within the soft limits), and the envelope the step may sweep.
 

@@ -1,4 +1,4 @@
-#include "daemon/config_hash.hpp"
+#include "storage/config_hash.hpp"
 
 #include <openssl/evp.h>
 

@@ -1,4 +1,4 @@
-#include "daemon/free_space.hpp"
+#include "storage/free_space.hpp"
 
 #include <sys/statvfs.h>
 

@@ -1,6 +1,6 @@
-#include "daemon/pending_writes.hpp"
+#include "storage/pending_writes.hpp"
 
-#include "daemon/durable_file.hpp"
+#include "common/durable_file.hpp"
 
 namespace calstand::daemon {
 

@@ -1,10 +1,10 @@
-#include "daemon/session_dir.hpp"
+#include "storage/session_dir.hpp"
 
 #include <cstdio>
 #include <filesystem>
 
 #include "common/located_error.hpp"
-#include "daemon/durable_file.hpp"
+#include "common/durable_file.hpp"
 #include "formats/npy.hpp"
 #include "formats/positions_csv.hpp"
 

@@ -1,11 +1,11 @@
-#include "daemon/session_recovery.hpp"
+#include "storage/session_recovery.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "daemon/session_dir.hpp"
+#include "storage/session_dir.hpp"
 
 namespace calstand::daemon {
 

@@ -13,7 +13,7 @@
 
 #include <string>
 
-#include "daemon/session_store.hpp"
+#include "storage/session_store.hpp"
 
 namespace calstand::daemon {
 

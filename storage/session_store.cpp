@@ -1,4 +1,4 @@
-#include "daemon/session_store.hpp"
+#include "storage/session_store.hpp"
 
 #include <sys/stat.h>
 

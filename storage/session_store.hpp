@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "common/result.hpp"
-#include "daemon/session_state.hpp"
+#include "session/session_state.hpp"
 
 namespace calstand::daemon {
 

@@ -1,4 +1,4 @@
-#include "drivers/fake_imu_source.hpp"
+#include "test_support/fake_imu_source.hpp"
 
 #include <chrono>
 

@@ -9,7 +9,7 @@
 #include <memory>
 #include <optional>
 
-#include "drivers/fake_stand.hpp"
+#include "test_support/fake_stand.hpp"
 #include "drivers/imu_source.hpp"
 
 namespace calstand::drivers {

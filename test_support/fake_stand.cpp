@@ -1,4 +1,4 @@
-#include "drivers/fake_stand.hpp"
+#include "test_support/fake_stand.hpp"
 
 #include <algorithm>
 #include <cmath>

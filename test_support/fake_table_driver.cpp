@@ -1,4 +1,4 @@
-#include "drivers/fake_table_driver.hpp"
+#include "test_support/fake_table_driver.hpp"
 
 #include <cmath>
 

@@ -18,7 +18,7 @@
 
 #include "config/stand_config.hpp"
 #include "drivers/encoder_unwrap.hpp"
-#include "drivers/fake_stand.hpp"
+#include "test_support/fake_stand.hpp"
 #include "drivers/table_driver.hpp"
 
 namespace calstand::drivers {

@@ -8,7 +8,7 @@ target_link_libraries(standcal PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
 # the page faults of mapping them). So standcal is one static, non-PIE executable
 # (docs/performance.md has the measurements): our own libraries as archives, libstdc++ and
 # glibc static, toml++'s compiled part from static/toml_implementation.cpp. calstand_config
-# and calstand_plans are linked by file, not as targets, so that their link interface
+# and calstand_planning are linked by file, not as targets, so that their link interface
 # (libtomlplusplus.so) stays out. Sanitizer builds cannot link statically: they keep the
 # ordinary dynamic link, as does -DCALSTAND_STATIC_STANDCAL=OFF.
 option(CALSTAND_STATIC_STANDCAL "Link standcal as one static executable" ON)
@@ -18,13 +18,15 @@ if(CALSTAND_STATIC_STANDCAL AND NOT CALSTAND_SANITIZE)
     $<TARGET_PROPERTY:PkgConfig::TOMLPP,INTERFACE_COMPILE_OPTIONS>)
   target_include_directories(standcal PRIVATE
     $<TARGET_PROPERTY:PkgConfig::TOMLPP,INTERFACE_INCLUDE_DIRECTORIES>)
-  add_dependencies(standcal calstand_plans calstand_config)
-  target_link_libraries(standcal PRIVATE $<TARGET_FILE:calstand_plans>
+  add_dependencies(standcal calstand_planning calstand_config)
+  target_link_libraries(standcal PRIVATE $<TARGET_FILE:calstand_planning>
     $<TARGET_FILE:calstand_config> calstand_noise calstand_formats calstand_calibration
     calstand_protocol)
   target_link_options(standcal PRIVATE -static)
 else()
   target_link_libraries(standcal PRIVATE calstand_calibration calstand_noise calstand_formats
-    calstand_config calstand_plans)
+    calstand_config calstand_planning)
 endif()
 install(TARGETS standcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+add_subdirectory(standctl)

@@ -1,5 +1,5 @@
 #pragma once
-// ApiBackend: what the HTTP layer (daemon/http/) asks of the daemon, one call per route of
+// ApiBackend: what the HTTP layer (api/server/) asks of the daemon, one call per route of
 // SPEC §7. The HTTP layer owns sockets, parsing, authentication, size limits and SSE framing;
 // the backend owns sessions, storage and the stand. Every call is made on the io_context thread
 // that runs the HTTP server and must not block on the table or the IMU.

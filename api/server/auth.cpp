@@ -1,4 +1,4 @@
-#include "daemon/http/auth.hpp"
+#include "api/server/auth.hpp"
 
 #include <cstddef>
 

@@ -25,13 +25,13 @@
 #include <string>
 #include <unordered_map>
 
-#include "daemon/http/auth.hpp"
-#include "daemon/http/connection_slots.hpp"
-#include "daemon/http/limits.hpp"
-#include "daemon/http/printable.hpp"
-#include "daemon/http/refusal_log.hpp"
-#include "daemon/http/router.hpp"
-#include "daemon/http/sse.hpp"
+#include "api/server/auth.hpp"
+#include "api/server/connection_slots.hpp"
+#include "api/server/limits.hpp"
+#include "api/server/printable.hpp"
+#include "api/server/refusal_log.hpp"
+#include "api/server/router.hpp"
+#include "api/sse.hpp"
 
 namespace calstand::http {
 

@@ -1,4 +1,4 @@
-#include "daemon/http/connection_slots.hpp"
+#include "api/server/connection_slots.hpp"
 
 namespace calstand::http {
 

@@ -1,4 +1,4 @@
-#include "daemon/http/http_server.hpp"
+#include "api/server/http_server.hpp"
 
 #include <spdlog/spdlog.h>
 #include <sys/socket.h>
@@ -10,8 +10,8 @@
 #include <cstring>
 #include <vector>
 
-#include "daemon/http/connection.hpp"
-#include "daemon/http/listen_address.hpp"
+#include "api/server/connection.hpp"
+#include "api/listen_address.hpp"
 
 namespace calstand::http {
 

@@ -17,8 +17,8 @@
 #include <string>
 
 #include "common/result.hpp"
-#include "daemon/api_backend.hpp"
-#include "daemon/http/limits.hpp"
+#include "api/server/api_backend.hpp"
+#include "api/server/limits.hpp"
 
 namespace calstand::http {
 

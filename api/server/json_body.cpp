@@ -1,10 +1,10 @@
-#include "daemon/http/json_body.hpp"
+#include "api/server/json_body.hpp"
 
 #include <set>
 #include <vector>
 
 #include "common/safe_text.hpp"
-#include "daemon/http/printable.hpp"
+#include "api/server/printable.hpp"
 
 namespace calstand::http {
 

@@ -1,4 +1,4 @@
-#include "daemon/http/prometheus.hpp"
+#include "api/server/prometheus.hpp"
 
 #include <cmath>
 #include <cstdio>

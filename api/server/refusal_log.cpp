@@ -1,4 +1,4 @@
-#include "daemon/http/refusal_log.hpp"
+#include "api/server/refusal_log.hpp"
 
 #include <spdlog/spdlog.h>
 

@@ -1,4 +1,4 @@
-#include "daemon/http/router.hpp"
+#include "api/server/router.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -6,8 +6,8 @@
 #include <exception>
 #include <memory>
 
-#include "daemon/http/json_body.hpp"
-#include "daemon/http/printable.hpp"
+#include "api/server/json_body.hpp"
+#include "api/server/printable.hpp"
 
 namespace calstand::http {
 

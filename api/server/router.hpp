@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "daemon/api_backend.hpp"
+#include "api/server/api_backend.hpp"
 
 namespace calstand::http {
 

@@ -1,8 +1,8 @@
 # standd's engine against in-process fakes (no sockets), and the real binaries end to end.
-calstand_test(test_daemon_engine SOURCES test_session_engine.cpp DEPS calstand_daemon calstand_plans)
-calstand_test(test_daemon_storage SOURCES test_storage.cpp DEPS calstand_daemon)
+calstand_test(test_daemon_engine SOURCES test_session_engine.cpp DEPS calstand_daemon calstand_test_support calstand_planning)
+calstand_test(test_daemon_storage SOURCES test_storage.cpp DEPS calstand_daemon calstand_test_support)
 # The live Kalman estimate, [stop_early] and record = "allan" steps (issue 7).
-calstand_test(test_daemon_live SOURCES test_session_live.cpp DEPS calstand_daemon calstand_http calstand_standctl calstand_plans)
+calstand_test(test_daemon_live SOURCES test_session_live.cpp DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning)
 
 # The real standd against the real sim_stand (Modbus TCP / RTU on a pty, SLCAN on a pty),
 # driven with curl: one ctest per case of e2e_standd.py.
@@ -59,10 +59,10 @@ if(SYSTEMD_ANALYZE AND TARGET standd)
 endif()
 
 # The motion envelope, latched faults and recovery (issue 10) against the in-process fakes.
-calstand_test(test_stand_safety SOURCES test_stand_safety.cpp DEPS calstand_daemon calstand_plans)
+calstand_test(test_stand_safety SOURCES test_stand_safety.cpp DEPS calstand_daemon calstand_test_support calstand_planning)
 # Issue 11: disk full / EIO on every write path (fault seam and a real tmpfs), 507, damaged
 # records at startup, and the engine races of the code review.
-calstand_test(test_daemon_storage_faults SOURCES test_storage_faults.cpp DEPS calstand_daemon)
+calstand_test(test_daemon_storage_faults SOURCES test_storage_faults.cpp DEPS calstand_daemon calstand_test_support)
 
 # Issue 11 acceptance: the real standd against sim_stand under a careless client (80 idle
 # connections, 3,000 unauthenticated requests, oversized and absurd input), a loose umask, a

@@ -3,7 +3,7 @@
 real standd (issue 11), against the real sim_stand, over the Unix socket and over TCP.
 
     e2e_hardening.py --standd BUILD/daemon/standd --sim BUILD/sim_stand/sim_stand \
-                     --standctl BUILD/daemon/standctl/standctl --source SRC CASE
+                     --standctl BUILD/tools/standctl/standctl --source SRC CASE
 
 Cases (each well under a minute): idle_connections, unauth_log, bad_input, umask000,
 full_tmpfs, damaged_records, token_whitespace, config_read_once. Exit 0 = pass, 77 = skipped

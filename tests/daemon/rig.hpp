@@ -19,11 +19,11 @@
 #include "config/make_stand_chain.hpp"
 #include "daemon/imu_supervisor.hpp"
 #include "daemon/sample_buffer.hpp"
-#include "daemon/session_store.hpp"
+#include "storage/session_store.hpp"
 #include "daemon/standd_backend.hpp"
 #include "daemon/table_worker.hpp"
-#include "drivers/fake_imu_source.hpp"
-#include "drivers/fake_table_driver.hpp"
+#include "test_support/fake_imu_source.hpp"
+#include "test_support/fake_table_driver.hpp"
 
 namespace calstand::daemon::testing {
 

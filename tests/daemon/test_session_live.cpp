@@ -12,8 +12,8 @@
 #include <filesystem>
 
 #include "calibration/triad_estimate.hpp"
-#include "daemon/http/router.hpp"
-#include "daemon/standctl/progress.hpp"
+#include "api/server/router.hpp"
+#include "tools/standctl/progress.hpp"
 #include "formats/npy.hpp"
 #include "rig.hpp"
 

@@ -5,10 +5,10 @@
 #include <filesystem>
 
 #include "common/located_error.hpp"
-#include "daemon/config_hash.hpp"
-#include "daemon/durable_file.hpp"
-#include "daemon/plan_admission.hpp"
-#include "daemon/session_store.hpp"
+#include "storage/config_hash.hpp"
+#include "common/durable_file.hpp"
+#include "session/plan_admission.hpp"
+#include "storage/session_store.hpp"
 #include "rig.hpp"
 
 namespace calstand::daemon {

@@ -1,4 +1,4 @@
-# Tests of the HTTP API layer (daemon/http) and of standctl (daemon/standctl).
+# Tests of the HTTP API layer (api/, api/server/) and of standctl (tools/standctl/).
 calstand_test(test_http_units SOURCES test_http_units.cpp DEPS calstand_http)
 calstand_test(test_http_server SOURCES test_http_server.cpp DEPS calstand_http calstand_standctl)
 calstand_test(test_standctl SOURCES test_standctl.cpp DEPS calstand_http calstand_standctl)

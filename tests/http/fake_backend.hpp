@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "daemon/api_backend.hpp"
+#include "api/server/api_backend.hpp"
 
 namespace calstand::test {
 

@@ -8,10 +8,10 @@
 #include <chrono>
 
 #include "common/safe_text.hpp"
-#include "daemon/http/connection_slots.hpp"
-#include "daemon/http/json_body.hpp"
-#include "daemon/http/refusal_log.hpp"
-#include "daemon/http/router.hpp"
+#include "api/server/connection_slots.hpp"
+#include "api/server/json_body.hpp"
+#include "api/server/refusal_log.hpp"
+#include "api/server/router.hpp"
 #include "fake_backend.hpp"
 
 namespace calstand::test {

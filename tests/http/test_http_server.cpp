@@ -15,8 +15,8 @@
 #include <atomic>
 #include <chrono>
 
-#include "daemon/http/sse.hpp"
-#include "daemon/standctl/api_client.hpp"
+#include "api/sse.hpp"
+#include "tools/standctl/api_client.hpp"
 #include "test_server.hpp"
 
 namespace calstand::test {

@@ -4,12 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/http/auth.hpp"
-#include "daemon/http/json_body.hpp"
-#include "daemon/http/listen_address.hpp"
-#include "daemon/http/prometheus.hpp"
-#include "daemon/http/router.hpp"
-#include "daemon/http/sse.hpp"
+#include "api/server/auth.hpp"
+#include "api/server/json_body.hpp"
+#include "api/listen_address.hpp"
+#include "api/server/prometheus.hpp"
+#include "api/server/router.hpp"
+#include "api/sse.hpp"
 #include "fake_backend.hpp"
 
 namespace calstand::test {

@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/http/http_server.hpp"
-#include "daemon/http/listen_address.hpp"
+#include "api/server/http_server.hpp"
+#include "api/listen_address.hpp"
 #include "fake_backend.hpp"
 
 namespace calstand::test {

@@ -8,9 +8,9 @@
 
 #include <thread>
 
-#include "daemon/standctl/junit.hpp"
-#include "daemon/standctl/progress.hpp"
-#include "daemon/standctl/text_table.hpp"
+#include "tools/standctl/junit.hpp"
+#include "tools/standctl/progress.hpp"
+#include "tools/standctl/text_table.hpp"
 #include "test_server.hpp"
 
 namespace calstand::test {
@@ -24,7 +24,7 @@ struct Run {
   std::string out, err;
 };
 
-const std::string kStandctl = std::string(CALSTAND_BINARY_DIR) + "/daemon/standctl/standctl";
+const std::string kStandctl = std::string(CALSTAND_BINARY_DIR) + "/tools/standctl/standctl";
 
 // Runs standctl with `args`; `env` is prepended (VAR=value …). --api is not added: tests
 // pass it, or STANDD_API in env.

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "common/located_error.hpp"
-#include "plans/plan.hpp"
+#include "planning/plan.hpp"
 
 inline calstand::LocatedError plan_error_of(const std::string& text) {
   try {

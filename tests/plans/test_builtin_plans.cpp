@@ -12,8 +12,8 @@
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/plan_observability.hpp"
-#include "plans/validate_plan.hpp"
+#include "planning/plan_observability.hpp"
+#include "planning/validate_plan.hpp"
 
 namespace fs = std::filesystem;
 using namespace calstand;

@@ -1,4 +1,4 @@
-// The bounds of plans/plan_limits.hpp: plans that parse but would misbehave on a stand (the
+// The bounds of planning/plan_limits.hpp: plans that parse but would misbehave on a stand (the
 // absurd numbers of issue 11, NaN and infinity, 10⁵ steps, a 1 MiB+ text) are refused by
 // validate_plan_against_stand with the step and key located; every built-in plan keeps them.
 #include <gtest/gtest.h>
@@ -7,9 +7,9 @@
 
 #include "config/load_config.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/plan.hpp"
-#include "plans/plan_limits.hpp"
-#include "plans/validate_plan.hpp"
+#include "planning/plan.hpp"
+#include "planning/plan_limits.hpp"
+#include "planning/validate_plan.hpp"
 
 namespace calstand::plans {
 namespace {

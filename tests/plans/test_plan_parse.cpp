@@ -8,9 +8,9 @@
 #include "common/located_error.hpp"
 #include "config/load_config.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/plan.hpp"
+#include "planning/plan.hpp"
 #include "tests/plans/plan_error_of.hpp"
-#include "plans/validate_plan.hpp"
+#include "planning/validate_plan.hpp"
 
 using calstand::LocatedError;
 using calstand::plans::parse_plan;

@@ -10,9 +10,9 @@
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/imu_truth.hpp"
-#include "plans/noise_from_config.hpp"
-#include "plans/plan_observability.hpp"
+#include "planning/imu_truth.hpp"
+#include "planning/noise_from_config.hpp"
+#include "planning/plan_observability.hpp"
 
 using namespace calstand;
 

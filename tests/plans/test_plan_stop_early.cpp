@@ -5,7 +5,7 @@
 #include <string>
 
 #include "common/located_error.hpp"
-#include "plans/plan.hpp"
+#include "planning/plan.hpp"
 #include "tests/plans/plan_error_of.hpp"
 
 using calstand::LocatedError;

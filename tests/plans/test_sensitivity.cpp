@@ -14,8 +14,8 @@
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/nominal_steps.hpp"
-#include "plans/sensitivity_study.hpp"
+#include "planning/nominal_steps.hpp"
+#include "planning/sensitivity_study.hpp"
 
 using namespace calstand;
 using Eigen::MatrixXd;

@@ -1,4 +1,4 @@
-// Travel planning (plans/travel_plan.hpp) against independent constructions: the spin's angle
+// Travel planning (planning/travel_plan.hpp) against independent constructions: the spin's angle
 // from integrating its rate profile step by step, the least-motion choice of equivalents from
 // an exhaustive search over every k·360° combination, and the limits from the axes
 // themselves. Refusals name the step, the axis and the angle.
@@ -9,7 +9,7 @@
 #include <functional>
 #include <limits>
 
-#include "plans/travel_plan.hpp"
+#include "planning/travel_plan.hpp"
 
 namespace calstand::plans {
 namespace {

@@ -1,7 +1,7 @@
 // standcal plan-check PLAN.toml --config standd.toml [--json] (SPEC §4): what a plan can
 // identify on a stand, and where it takes the table, before anything moves. Exit 0 when every
 // triad the plan calibrates is fully observable and the travel fits the axes' limits (travel
-// planned from 0° on every axis, plans/travel_plan.hpp), 3 otherwise, 1 for a bad plan or
+// planned from 0° on every axis, planning/travel_plan.hpp), 3 otherwise, 1 for a bad plan or
 // config (every problem listed).
 #include <cmath>
 #include <cstdio>
@@ -11,10 +11,10 @@
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/noise_from_config.hpp"
-#include "plans/plan_observability.hpp"
-#include "plans/travel_plan.hpp"
-#include "plans/validate_plan.hpp"
+#include "planning/noise_from_config.hpp"
+#include "planning/plan_observability.hpp"
+#include "planning/travel_plan.hpp"
+#include "planning/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
 
 namespace calstand::standcal {

@@ -1,6 +1,6 @@
 // standcal sensitivity --plan PLAN.toml --config standd.toml [--truth params.json]
 //   [--max-arcsec N] [--step-arcsec N] [--axis NAME|all] [--csv OUT] [--svg OUT]
-// The paper's Fig. 1–2 study (plans/sensitivity_study.hpp): relative error of each linear
+// The paper's Fig. 1–2 study (planning/sensitivity_study.hpp): relative error of each linear
 // scalar estimate against the stand-angle error Δ, with commanded and with encoder angles.
 // CSV (SPEC §4) on --csv or stdout; --svg renders the 9 lines per triad with gnuplot.
 #include <sys/wait.h>
@@ -17,8 +17,8 @@
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
-#include "plans/sensitivity_study.hpp"
-#include "plans/validate_plan.hpp"
+#include "planning/sensitivity_study.hpp"
+#include "planning/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
 
 namespace calstand::standcal {

@@ -1,4 +1,4 @@
-#include "daemon/standctl/api_client.hpp"
+#include "tools/standctl/api_client.hpp"
 
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>

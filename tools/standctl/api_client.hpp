@@ -13,8 +13,8 @@
 #include <string_view>
 
 #include "common/result.hpp"
-#include "daemon/http/listen_address.hpp"
-#include "daemon/http/sse.hpp"
+#include "api/listen_address.hpp"
+#include "api/sse.hpp"
 
 namespace calstand::standctl {
 

@@ -1,4 +1,4 @@
-#include "daemon/standctl/commands.hpp"
+#include "tools/standctl/commands.hpp"
 
 #include <CLI/CLI.hpp>
 #include <toml++/toml.h>
@@ -13,12 +13,12 @@
 #include "common/safe_text.hpp"
 #include "common/token_file.hpp"
 #include "config/toml_prescan.hpp"
-#include "daemon/standctl/api_client.hpp"
-#include "daemon/standctl/junit.hpp"
-#include "daemon/standctl/progress.hpp"
-#include "daemon/standctl/sanitize.hpp"
-#include "daemon/standctl/serial_ports.hpp"
-#include "daemon/standctl/text_table.hpp"
+#include "tools/standctl/api_client.hpp"
+#include "tools/standctl/junit.hpp"
+#include "tools/standctl/progress.hpp"
+#include "tools/standctl/sanitize.hpp"
+#include "tools/standctl/serial_ports.hpp"
+#include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
 

@@ -1,4 +1,4 @@
-#include "daemon/standctl/junit.hpp"
+#include "tools/standctl/junit.hpp"
 
 #include <cstdio>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 // JUnit XML for CI from a session's result (`standctl result ID --junit FILE`): one test case
 // per judged parameter (record.json "parameters": triad, parameter, value, sigma, limit,
-// pass — written by daemon/session_result.cpp), classname "calstand.<triad>", name the
+// pass — written by session/session_result.cpp), classname "calstand.<triad>", name the
 // parameter ("bias.x", "nonorthogonality.xy"). A parameter over its limit is a <failure
 // type="limit">, one the plan could not estimate a <failure type="unobservable">. A plan
 // without limits has no parameters; the session's outcome is then the one test case.

@@ -3,7 +3,7 @@
 
 #include <iostream>
 
-#include "daemon/standctl/commands.hpp"
+#include "tools/standctl/commands.hpp"
 
 int main(int argc, char** argv) {
   return calstand::standctl::standctl_main(argc, argv, std::cout, std::cerr, ::isatty(STDOUT_FILENO) == 1);

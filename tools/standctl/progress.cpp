@@ -1,9 +1,9 @@
-#include "daemon/standctl/progress.hpp"
+#include "tools/standctl/progress.hpp"
 
 #include <algorithm>
 #include <cstdio>
 
-#include "daemon/standctl/text_table.hpp"
+#include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
 

@@ -1,4 +1,4 @@
-#include "daemon/standctl/sanitize.hpp"
+#include "tools/standctl/sanitize.hpp"
 
 #include <cstdio>
 

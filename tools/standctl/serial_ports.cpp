@@ -1,4 +1,4 @@
-#include "daemon/standctl/serial_ports.hpp"
+#include "tools/standctl/serial_ports.hpp"
 
 #include <libserialport.h>
 

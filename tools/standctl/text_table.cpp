@@ -1,4 +1,4 @@
-#include "daemon/standctl/text_table.hpp"
+#include "tools/standctl/text_table.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,3 @@
+# The plan model: parsing, validation, travel, observability and the sensitivity study.
+# Pure: no I/O, no clocks (the shipped plan files are in plans/).
+calstand_library(calstand_planning DEPS calstand_calibration calstand_config PkgConfig::TOMLPP)
