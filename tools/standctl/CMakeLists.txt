@@ -11,3 +11,4 @@ target_compile_definitions(calstand_standctl PUBLIC BOOST_BEAST_USE_STD_STRING_V
 add_executable(standctl main.cpp)
 target_link_libraries(standctl PRIVATE calstand_standctl)
 install(TARGETS standctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+calstand_pch(calstand_standctl <nlohmann/json.hpp>)
