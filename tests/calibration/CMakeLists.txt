@@ -1,4 +1,4 @@
-calstand_test(test_attitude SOURCES test_attitude.cpp DEPS calstand_calibration)
-calstand_test(test_observability SOURCES test_observability.cpp DEPS calstand_calibration)
-calstand_test(test_calibrate SOURCES test_calibrate.cpp DEPS calstand_calibration)
-calstand_test(test_squared_rows SOURCES test_squared_rows.cpp DEPS calstand_calibration)
+# The calibration core: attitude conventions, observability, the scalar solvers.
+calstand_test(test_calibration
+  SOURCES test_attitude.cpp test_observability.cpp test_calibrate.cpp test_squared_rows.cpp
+  DEPS calstand_calibration)

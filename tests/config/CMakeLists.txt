@@ -1,2 +1,3 @@
-calstand_test(test_load_config SOURCES test_load_config.cpp DEPS calstand_config)
-calstand_test(test_config_hardening SOURCES test_config_hardening.cpp DEPS calstand_config)
+# standd.toml: keys, located errors, and careless input.
+calstand_test(test_config SOURCES test_load_config.cpp test_config_hardening.cpp
+  DEPS calstand_config)

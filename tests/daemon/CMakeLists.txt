@@ -1,8 +1,10 @@
 # standd's engine against in-process fakes (no sockets), and the real binaries end to end.
-calstand_test(test_daemon_engine SOURCES test_session_engine.cpp DEPS calstand_daemon calstand_test_support calstand_planning)
-calstand_test(test_daemon_storage SOURCES test_storage.cpp DEPS calstand_daemon calstand_test_support)
-# The live Kalman estimate, [stop_early] and record = "allan" steps (issue 7).
-calstand_test(test_daemon_live SOURCES test_session_live.cpp DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning)
+# The engine, storage, the live Kalman estimate with [stop_early], the motion envelope and
+# latched faults, disk full and damaged records: one executable.
+calstand_test(test_daemon
+  SOURCES test_session_engine.cpp test_storage.cpp test_session_live.cpp test_stand_safety.cpp
+          test_storage_faults.cpp
+  DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning)
 
 # The real standd against the real sim_stand (Modbus TCP / RTU on a pty, SLCAN on a pty),
 # driven with curl: one ctest per case of e2e_standd.py.
@@ -57,12 +59,6 @@ if(SYSTEMD_ANALYZE AND TARGET standd)
             ${PROJECT_SOURCE_DIR}/systemd/standd.service $<TARGET_FILE:standd>)
   set_tests_properties(systemd_unit_verify PROPERTIES LABELS "daemon")
 endif()
-
-# The motion envelope, latched faults and recovery (issue 10) against the in-process fakes.
-calstand_test(test_stand_safety SOURCES test_stand_safety.cpp DEPS calstand_daemon calstand_test_support calstand_planning)
-# Issue 11: disk full / EIO on every write path (fault seam and a real tmpfs), 507, damaged
-# records at startup, and the engine races of the code review.
-calstand_test(test_daemon_storage_faults SOURCES test_storage_faults.cpp DEPS calstand_daemon calstand_test_support)
 
 # Issue 11 acceptance: the real standd against sim_stand under a careless client (80 idle
 # connections, 3,000 unauthenticated requests, oversized and absurd input), a loose umask, a

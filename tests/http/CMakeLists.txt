@@ -1,8 +1,6 @@
-# Tests of the HTTP API layer (api/, api/server/) and of standctl (tools/standctl/).
-calstand_test(test_http_units SOURCES test_http_units.cpp DEPS calstand_http)
-calstand_test(test_http_server SOURCES test_http_server.cpp DEPS calstand_http calstand_standctl)
-calstand_test(test_standctl SOURCES test_standctl.cpp DEPS calstand_http calstand_standctl)
-# test_standctl runs the standctl executable.
-add_dependencies(test_standctl standctl)
-# Issue 11: strict bodies, terminal-safe text, slot eviction policy, refusal log rate limit.
-calstand_test(test_http_hardening SOURCES test_http_hardening.cpp DEPS calstand_http)
+# The HTTP API (api/, api/server/) and standctl (tools/standctl/; test_standctl.cpp runs the
+# executable): units, the server over real sockets, strict bodies, slots and the refusal log.
+calstand_test(test_api
+  SOURCES test_http_units.cpp test_http_server.cpp test_standctl.cpp test_http_hardening.cpp
+  DEPS calstand_http calstand_standctl)
+add_dependencies(test_api standctl)

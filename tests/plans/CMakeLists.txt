@@ -1,9 +1,7 @@
-calstand_test(test_plan_parse SOURCES test_plan_parse.cpp DEPS calstand_planning calstand_config)
-calstand_test(test_builtin_plans SOURCES test_builtin_plans.cpp DEPS calstand_planning calstand_config)
-add_dependencies(test_builtin_plans standcal)  # runs `standcal plan-check`
-calstand_test(test_sensitivity SOURCES test_sensitivity.cpp DEPS calstand_planning calstand_config)
-add_dependencies(test_sensitivity standcal)  # runs `standcal sensitivity`
-calstand_test(test_plan_sigma SOURCES test_plan_sigma.cpp DEPS calstand_planning calstand_config)
-calstand_test(test_plan_stop_early SOURCES test_plan_stop_early.cpp DEPS calstand_planning calstand_config)
-calstand_test(test_travel_plan SOURCES test_travel_plan.cpp DEPS calstand_planning calstand_config)
-calstand_test(test_plan_limits SOURCES test_plan_limits.cpp DEPS calstand_planning calstand_config)
+# The plan model (planning/) and the shipped plans (plans/), some through `standcal
+# plan-check` and `standcal sensitivity`.
+calstand_test(test_planning
+  SOURCES test_plan_parse.cpp test_builtin_plans.cpp test_sensitivity.cpp test_plan_sigma.cpp
+          test_plan_stop_early.cpp test_travel_plan.cpp test_plan_limits.cpp
+  DEPS calstand_planning calstand_config)
+add_dependencies(test_planning standcal)

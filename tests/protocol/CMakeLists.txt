@@ -1,6 +1,5 @@
-calstand_test(test_slcan SOURCES test_slcan.cpp DEPS calstand_protocol)
-calstand_test(test_can_signal SOURCES test_can_signal.cpp DEPS calstand_protocol)
-calstand_test(test_register_codec SOURCES test_register_codec.cpp DEPS calstand_protocol)
-calstand_test(test_serial_frame SOURCES test_serial_frame.cpp DEPS calstand_protocol)
-calstand_test(test_dbc SOURCES test_dbc.cpp DEPS calstand_protocol)
-calstand_test(test_sample_assembler SOURCES test_sample_assembler.cpp DEPS calstand_protocol)
+# The pure codecs: SLCAN, CAN signals, DBC, register values, serial IMU frames.
+calstand_test(test_protocol
+  SOURCES test_slcan.cpp test_can_signal.cpp test_register_codec.cpp test_serial_frame.cpp
+          test_dbc.cpp test_sample_assembler.cpp
+  DEPS calstand_protocol)
