@@ -24,6 +24,14 @@ endif()
 option(CALSTAND_WERROR "Treat warnings as errors" OFF)
 option(CALSTAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CALSTAND_BENCH "Build the benchmarks in bench/" ON)
+option(CALSTAND_TESTS "Build the tests (GoogleTest) and the in-process fakes" ON)
+option(CALSTAND_PCH "Precompile the heavy third-party headers (Beast, Eigen, JSON, spdlog)" ON)
+
+# ccache when present: a rebuild after a branch switch or a clean is mostly cache hits.
+find_program(CALSTAND_CCACHE ccache)
+if(CALSTAND_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CALSTAND_CCACHE})
+endif()
 option(CALSTAND_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -44,7 +52,9 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
-find_package(GTest REQUIRED)
+if(CALSTAND_TESTS)
+  find_package(GTest REQUIRED)
+endif()
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
@@ -68,12 +78,27 @@ function(calstand_library name)
   endif()
 endfunction()
 
+# Precompiled headers for a target whose units include the heavy header-only libraries: each
+# such unit otherwise parses ~100k lines of Beast or Eigen before its own code
+# (docs/development.md has the measurements). calstand_pch(TARGET HEADER…).
+function(calstand_pch target)
+  if(CALSTAND_PCH)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
+# ccache caches a unit built with a PCH only when GCC records the header in the preprocessed
+# output; with it, rebuilds through ccache still hit.
+if(CALSTAND_PCH AND CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fpch-preprocess)
+endif()
+
 # A GoogleTest executable registered with ctest: calstand_test(NAME SOURCES … DEPS …).
 include(GoogleTest)
 function(calstand_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
+  calstand_pch(${name} <gtest/gtest.h>)
   # Tests find checked-in data and the built binaries through these two paths.
   target_compile_definitions(${name} PRIVATE CALSTAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CALSTAND_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -97,9 +122,11 @@ add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(systemd)
 
-enable_testing()
-add_subdirectory(test_support)
-add_subdirectory(tests)
+if(CALSTAND_TESTS)
+  enable_testing()
+  add_subdirectory(test_support)
+  add_subdirectory(tests)
+endif()
 if(CALSTAND_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

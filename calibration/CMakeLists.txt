@@ -1,1 +1,2 @@
 calstand_library(calstand_calibration DEPS Eigen3::Eigen calstand_common)
+calstand_pch(calstand_calibration <Eigen/Core> <Eigen/LU> <Eigen/QR> <Eigen/SVD>)

@@ -14,3 +14,5 @@ target_compile_definitions(calstand_daemon PRIVATE CALSTAND_VERSION="${PROJECT_V
 add_executable(standd ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(standd PRIVATE calstand_daemon calstand_http CLI11::CLI11)
 install(TARGETS standd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+calstand_pch(calstand_daemon <boost/asio/io_context.hpp> <boost/asio/steady_timer.hpp>
+  <boost/asio/post.hpp> <spdlog/spdlog.h> <nlohmann/json.hpp>)

@@ -12,3 +12,4 @@ target_link_libraries(calstand_sim PUBLIC calstand_config calstand_calibration c
 add_executable(sim_stand main.cpp)
 target_link_libraries(sim_stand PRIVATE calstand_sim CLI11::CLI11)
 install(TARGETS sim_stand RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+calstand_pch(calstand_sim <Eigen/Core> <nlohmann/json.hpp>)

@@ -2,6 +2,9 @@
 
 #include <sys/stat.h>
 
+#include <string>
+#include <string_view>
+
 namespace calstand::daemon {
 
 namespace {
@@ -68,6 +71,13 @@ SessionRow row_from(sqlite3_stmt* s) {
 constexpr const char* kColumns =
     "id, state, step, steps, plan_name, dut, label, error, created_utc, started_utc, "
     "ended_utc, summary";
+
+// Built by append: GCC 12 warns falsely (-Warray-bounds) on `std::string(…) + kColumns + …`.
+std::string select_sql(std::string_view tail) {
+  std::string sql = "SELECT ";
+  sql.append(kColumns).append(" FROM sessions ").append(tail);
+  return sql;
+}
 }  // namespace
 
 Result<SessionStore> SessionStore::open(const std::string& path) {
@@ -135,7 +145,7 @@ Result<void> SessionStore::remove(const std::string& id) {
 }
 
 Result<std::vector<SessionRow>> SessionStore::list() const {
-  const std::string sql = std::string("SELECT ") + kColumns + " FROM sessions ORDER BY created_utc, id;";
+  const std::string sql = select_sql("ORDER BY created_utc, id;");
   Statement st(db_, sql.c_str());
   if (!st.get()) return sql_error(db_, "prepare list");
   std::vector<SessionRow> out;
@@ -146,7 +156,7 @@ Result<std::vector<SessionRow>> SessionStore::list() const {
 }
 
 Result<std::optional<SessionRow>> SessionStore::get(const std::string& id) const {
-  const std::string sql = std::string("SELECT ") + kColumns + " FROM sessions WHERE id = ?;";
+  const std::string sql = select_sql("WHERE id = ?;");
   Statement st(db_, sql.c_str());
   if (!st.get()) return sql_error(db_, "prepare get");
   st.bind(1, id);
