@@ -2,12 +2,6 @@
 
 namespace calstand::plans {
 
-calibration::Vector9d TriadTruth::theta() const {
-  calibration::Vector9d t;
-  t << bias, M(0, 0), M(1, 1), M(2, 2), M(0, 1) + M(1, 0), M(0, 2) + M(2, 0), M(1, 2) + M(2, 1);
-  return t;
-}
-
 ImuTruth paper_truth(double g_mps2, double gyro_reference_radps) {
   Eigen::Matrix3d M;
   // rows: x, y, z sensor; M = [[e_x, δ_xy, δ_xz], [δ_yx, e_y, δ_yz], [δ_zx, δ_zy, e_z]]
@@ -15,8 +9,8 @@ ImuTruth paper_truth(double g_mps2, double gyro_reference_radps) {
       2e-4, 4e-4, -2e-4,   //
       2e-4, -2e-4, 4e-4;
   ImuTruth t;
-  t.accelerometer = {Eigen::Vector3d::Constant(2e-4 * g_mps2), M};
-  t.gyroscope = {Eigen::Vector3d::Constant(2e-4 * gyro_reference_radps), M};
+  t.accelerometer = {M, Eigen::Vector3d::Constant(2e-4 * g_mps2)};
+  t.gyroscope = {M, Eigen::Vector3d::Constant(2e-4 * gyro_reference_radps)};
   return t;
 }
 
@@ -26,7 +20,6 @@ calibration::Positions synthetic_positions(const std::vector<NominalStep>& steps
                                            const ImuTruth& truth, const calibration::Site& site) {
   const double g = calibration::site_gravity_mps2(site);
   const Eigen::Vector3d omega_enu = calibration::earth_rate_enu_radps(site.latitude_deg);
-  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   calibration::Positions out;
   for (const NominalStep& n : steps) {
     const calibration::StandChain c = n.remount_ek_deg ? chain.with_mount(*n.remount_ek_deg) : chain;
@@ -52,8 +45,8 @@ calibration::Positions synthetic_positions(const std::vector<NominalStep>& steps
                                                           site.latitude_deg);
     }
     const Eigen::Vector3d f = A_true * Eigen::Vector3d(0, 0, g);
-    p.acc_mean_mps2 = (I + truth.accelerometer.M) * f + truth.accelerometer.bias;
-    p.gyro_mean_radps = (I + truth.gyroscope.M) * omega + truth.gyroscope.bias;
+    p.acc_mean_mps2 = truth.accelerometer.measure(f);
+    p.gyro_mean_radps = truth.gyroscope.measure(omega);
     out.push_back(p);
   }
   return out;

@@ -1,5 +1,5 @@
 #pragma once
-// A known IMU error model, y = (I + M)·x + B per triad (SPEC §2), and noise-free synthetic
+// A known IMU error model, y = (I + M)·x + B per triad (calibration/triad_model.hpp), and noise-free synthetic
 // positions of a plan on a stand with given stand-angle errors. The truth side of the
 // sensitivity study (planning/sensitivity_study.hpp) and of tests; pure, no I/O.
 
@@ -9,18 +9,13 @@
 #include "calibration/position.hpp"
 #include "calibration/reference.hpp"
 #include "calibration/stand_chain.hpp"
-#include "calibration/triad_estimate.hpp"
+#include "calibration/triad_model.hpp"
 #include "planning/nominal_steps.hpp"
 
 namespace calstand::plans {
 
-struct TriadTruth {
-  Eigen::Vector3d bias = Eigen::Vector3d::Zero();  // m/s² or rad/s
-  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();     // full; the scalar method sees diag and pairs
-
-  // In triad_estimate.hpp's order: bias, scale_error = diag(M), pairs p_jk = M_jk + M_kj.
-  calibration::Vector9d theta() const;
-};
+// M full (the scalar method sees its diagonal and pairs), B in m/s² or rad/s.
+using TriadTruth = calibration::TriadModel;
 
 struct ImuTruth {
   TriadTruth accelerometer;

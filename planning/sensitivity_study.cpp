@@ -115,7 +115,7 @@ std::vector<SensitivityPoint> run_sensitivity(const Plan& plan,
       const Estimate c = paper_linear(xc, yc);
       const Estimate e = paper_linear(xe, ye);
       const bool acc = triad == calibration::Triad::accelerometer;
-      const calibration::Vector9d t = (acc ? truth.accelerometer : truth.gyroscope).theta();
+      const calibration::Vector9d t = (acc ? truth.accelerometer : truth.gyroscope).scalar_parameters();
       for (int k = 0; k < 9; ++k) {
         SensitivityPoint p;
         p.delta_arcsec = delta;

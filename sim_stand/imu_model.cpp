@@ -29,7 +29,7 @@ TriadModel::TriadModel(const TriadTruth& truth, double rate_hz, uint64_t seed, S
 }
 
 Eigen::Vector3d TriadModel::deterministic(const Eigen::Vector3d& x) const {
-  return (Eigen::Matrix3d::Identity() + truth_.misalignment) * x + truth_.bias;
+  return truth_.measure(x);
 }
 
 Eigen::Vector3d TriadModel::sample(const Eigen::Vector3d& x) {

@@ -137,11 +137,11 @@ const toml::table* subtable(TableReader& r, const std::string& key) {
 void read_triad(const toml::table& t, const std::string& prefix, const std::string& file,
                 TriadTruth& out) {
   TableReader r(t, prefix, file);
-  r.vector3("bias", out.bias);
-  r.matrix3("misalignment", out.misalignment);
+  r.vector3("bias", out.B);
+  r.matrix3("misalignment", out.M);
   // scale_error and nonorthogonality are the short form: diagonal, and symmetric pairs split
   // evenly (δ_jk = δ_kj = p_jk / 2). misalignment, when also given, wins.
-  Eigen::Vector3d scale = out.misalignment.diagonal();
+  Eigen::Vector3d scale = out.M.diagonal();
   const bool has_scale = t.contains("scale_error");
   r.vector3("scale_error", scale);
   const bool has_pairs = t.contains("nonorthogonality");
@@ -157,19 +157,15 @@ void read_triad(const toml::table& t, const std::string& prefix, const std::stri
     r.fail(t.get("misalignment"), "misalignment",
            "give either misalignment or scale_error/nonorthogonality, not both");
   }
-  if (has_scale) out.misalignment.diagonal() = scale;
-  if (has_pairs) {
-    out.misalignment(0, 1) = out.misalignment(1, 0) = pairs[0] / 2;
-    out.misalignment(0, 2) = out.misalignment(2, 0) = pairs[1] / 2;
-    out.misalignment(1, 2) = out.misalignment(2, 1) = pairs[2] / 2;
-  }
+  if (has_scale) out.M.diagonal() = scale;
+  if (has_pairs) out.set_nonorthogonality(pairs);
   r.number("white", out.white, 0.0);
   r.number("bias_instability", out.bias_instability, 0.0);
   r.number("bias_instability_tau_s", out.bias_instability_tau_s, 1e-3);
   r.number("random_walk", out.random_walk, 0.0);
   r.number("quantization", out.quantization, 0.0);
   r.reject_unknown();
-  if ((Eigen::Matrix3d::Identity() + out.misalignment).determinant() <= 0.1) {
+  if ((Eigen::Matrix3d::Identity() + out.M).determinant() <= 0.1) {
     throw LocatedError(file, static_cast<int>(t.source().begin.line), prefix + "misalignment",
                        "I + M is singular or far from identity");
   }

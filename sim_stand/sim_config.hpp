@@ -17,11 +17,12 @@
 #include <string_view>
 #include <vector>
 
+#include "calibration/triad_model.hpp"
+
 namespace calstand::sim {
 
-struct TriadTruth {
-  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d misalignment = Eigen::Matrix3d::Zero();  // full M, diagonal = scale errors
+// The deterministic part, y = (I + M)·x + B, plus the noise terms on top of it.
+struct TriadTruth : calibration::TriadModel {
   double white = 0.0;                   // noise density, unit/√Hz
   double bias_instability = 0.0;        // Gauss–Markov 1σ, unit
   double bias_instability_tau_s = 100.0;

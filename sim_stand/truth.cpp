@@ -29,16 +29,17 @@ Eigen::Matrix3d symmetric_factor(const Eigen::Matrix3d& misalignment) {
 }
 
 nlohmann::json triad_truth_json(const TriadTruth& t) {
-  const Eigen::Matrix3d& M = t.misalignment;
+  const Eigen::Matrix3d& M = t.M;
   const Eigen::Matrix3d P = symmetric_factor(M);
   nlohmann::json j;
-  j["bias"] = vec(t.bias);
+  j["bias"] = vec(t.B);
   j["scale_error"] = vec(M.diagonal());
-  j["nonorthogonality"] = pairs(M(0, 1) + M(1, 0), M(0, 2) + M(2, 0), M(1, 2) + M(2, 1));
+  const Eigen::Vector3d p = t.nonorthogonality();
+  j["nonorthogonality"] = pairs(p[0], p[1], p[2]);
   j["exact"] = {
       {"scale_error", vec(P.diagonal() - Eigen::Vector3d::Ones())},
       {"nonorthogonality", pairs(2 * P(0, 1), 2 * P(0, 2), 2 * P(1, 2))},
-      {"compensation", {{"matrix", mat(P.inverse())}, {"bias", vec(t.bias)}}},
+      {"compensation", {{"matrix", mat(P.inverse())}, {"bias", vec(t.B)}}},
   };
   j["misalignment"] = mat(M);
   j["noise"] = {{"white", t.white},

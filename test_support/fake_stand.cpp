@@ -234,8 +234,8 @@ void FakeStand::imu_sample(int64_t now_ns, Eigen::Vector3d& acc_mps2,
   Eigen::Vector3d n_acc, n_gyro;
   for (int k = 0; k < 3; ++k) n_acc[k] = normal_(rng_) * truth_.acc.noise_sd;
   for (int k = 0; k < 3; ++k) n_gyro[k] = normal_(rng_) * truth_.gyro.noise_sd;
-  acc_mps2 = (Eigen::Matrix3d::Identity() + truth_.acc.M) * f + truth_.acc.B + n_acc;
-  gyro_radps = (Eigen::Matrix3d::Identity() + truth_.gyro.M) * w + truth_.gyro.B + n_gyro;
+  acc_mps2 = truth_.acc.measure(f) + n_acc;
+  gyro_radps = truth_.gyro.measure(w) + n_gyro;
 }
 
 }  // namespace calstand::drivers

@@ -24,13 +24,12 @@
 #include <random>
 #include <vector>
 
+#include "calibration/triad_model.hpp"
 #include "config/stand_config.hpp"
 
 namespace calstand::drivers {
 
-struct FakeTriadTruth {
-  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();  // y = (I + M) x + B
-  Eigen::Vector3d B = Eigen::Vector3d::Zero();
+struct FakeTriadTruth : calibration::TriadModel {  // y = (I + M) x + B
   double noise_sd = 0.0;  // white noise per sample, SI units
 };
 

@@ -57,7 +57,7 @@ Design design(const StudySetup& s, double delta_deg) {
     for (double& a : true_deg) a += delta_deg;
     const Eigen::Vector3d up_true = s.chain.dcm(true_deg).col(2);  // A·[0,0,1]
     const Eigen::Vector3d up_cmd = s.chain.dcm(steps[i].angles_deg).col(2);
-    const Eigen::Vector3d y = IM * (s.g * up_true) + s.truth.accelerometer.bias;
+    const Eigen::Vector3d y = IM * (s.g * up_true) + s.truth.accelerometer.B;
     d.X.row(i) = regressor(up_true);
     d.X_cmd.row(i) = regressor(up_cmd);
     d.u(i) = 0.5 * (y.squaredNorm() / (s.g * s.g) - 1.0);

@@ -59,9 +59,9 @@ TEST(ImuModel, AtRestLevelZUpMeansMatchTheTruthModel) {
   gyro /= n;
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const Eigen::Vector3d acc_expected =
-      (I + sim.accelerometer.misalignment) * Eigen::Vector3d(0, 0, g) + sim.accelerometer.bias;
-  const Eigen::Vector3d gyro_expected = (I + sim.gyroscope.misalignment) * omega +
-                                        sim.gyroscope.bias;
+      (I + sim.accelerometer.M) * Eigen::Vector3d(0, 0, g) + sim.accelerometer.B;
+  const Eigen::Vector3d gyro_expected = (I + sim.gyroscope.M) * omega +
+                                        sim.gyroscope.B;
   // Noise of the mean: white σ/√n per channel, plus the Gauss–Markov bias, which barely moves
   // in 20 s (τ = 300 s) and so shifts the mean by about one draw of σ_bi. 4σ of both.
   auto tol = [&](const TriadTruth& t) {

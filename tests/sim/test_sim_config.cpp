@@ -47,14 +47,14 @@ fault_on_move = 3
                                        "t.toml");
   EXPECT_EQ(c.seed, 42u);
   EXPECT_DOUBLE_EQ(c.imu_rate_hz, 500.0);
-  EXPECT_DOUBLE_EQ(c.accelerometer.bias.y(), -0.2);
-  EXPECT_DOUBLE_EQ(c.accelerometer.misalignment(2, 2), 0.03);
+  EXPECT_DOUBLE_EQ(c.accelerometer.B.y(), -0.2);
+  EXPECT_DOUBLE_EQ(c.accelerometer.M(2, 2), 0.03);
   // The short form splits each pair evenly between δ_jk and δ_kj.
-  EXPECT_DOUBLE_EQ(c.accelerometer.misalignment(0, 1), 0.001);
-  EXPECT_DOUBLE_EQ(c.accelerometer.misalignment(1, 0), 0.001);
-  EXPECT_DOUBLE_EQ(c.accelerometer.misalignment(2, 1), -0.003);
-  EXPECT_DOUBLE_EQ(c.gyroscope.misalignment(2, 0), 0.003);
-  EXPECT_DOUBLE_EQ(c.gyroscope.misalignment(0, 2), 0.0);
+  EXPECT_DOUBLE_EQ(c.accelerometer.M(0, 1), 0.001);
+  EXPECT_DOUBLE_EQ(c.accelerometer.M(1, 0), 0.001);
+  EXPECT_DOUBLE_EQ(c.accelerometer.M(2, 1), -0.003);
+  EXPECT_DOUBLE_EQ(c.gyroscope.M(2, 0), 0.003);
+  EXPECT_DOUBLE_EQ(c.gyroscope.M(0, 2), 0.0);
   EXPECT_DOUBLE_EQ(c.table.max_accel_dps2, 50.0);
   ASSERT_EQ(c.table.axes.size(), 1u);
   EXPECT_DOUBLE_EQ(find_axis_truth(c.table, "outer")->bias_arcsec, 40.0);
@@ -65,8 +65,8 @@ fault_on_move = 3
 
 TEST(SimConfig, NoSimTableGivesAPerfectImu) {
   const SimConfig c = parse_sim_config("[site]\nlatitude_deg = 1\n", "t.toml");
-  EXPECT_EQ(c.accelerometer.bias, Eigen::Vector3d::Zero());
-  EXPECT_EQ(c.gyroscope.misalignment, Eigen::Matrix3d::Zero());
+  EXPECT_EQ(c.accelerometer.B, Eigen::Vector3d::Zero());
+  EXPECT_EQ(c.gyroscope.M, Eigen::Matrix3d::Zero());
 }
 
 TEST(SimConfig, PowerCycleAndBacklogKeys) {

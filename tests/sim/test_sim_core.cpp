@@ -77,7 +77,7 @@ TEST(SimCore, GyroSeesTheTableRateAboutTheSpunAxis) {
   const Eigen::Vector3d w_table =
       60.0 * calibration::kDegToRad * stand.table.axes[1].axis.normalized();
   const Eigen::Vector3d expected =
-      (Eigen::Matrix3d::Identity() + sim.gyroscope.misalignment) * w_table + sim.gyroscope.bias;
+      (Eigen::Matrix3d::Identity() + sim.gyroscope.M) * w_table + sim.gyroscope.B;
   const double white_sd = sim.gyroscope.white * std::sqrt(sim.imu_rate_hz);
   const double tol = 4 * white_sd / std::sqrt(500.0) + 7.3e-5 * 1.03 + 4 * sim.gyroscope.bias_instability;
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(gyro[i], expected[i], tol) << "axis " << i;

@@ -16,7 +16,7 @@ namespace {
 TEST(Truth, SymmetricMisalignmentExactEqualsFirstOrder) {
   // I + M symmetric positive definite → P = I + M: both forms agree exactly.
   TriadTruth t;
-  t.misalignment << 0.01, 0.002, -0.001, 0.002, -0.02, 0.0005, -0.001, 0.0005, 0.015;
+  t.M << 0.01, 0.002, -0.001, 0.002, -0.02, 0.0005, -0.001, 0.0005, 0.015;
   const nlohmann::json j = triad_truth_json(t);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(j["exact"]["scale_error"][i].get<double>(), j["scale_error"][i].get<double>(),
@@ -34,7 +34,7 @@ TEST(Truth, PureRotationHasNoScaleOrPairs) {
   TriadTruth t;
   const Eigen::Vector3d n = Eigen::Vector3d(1, 2, 3).normalized();
   const double theta = 0.05;
-  t.misalignment = calibration::rotation_about(n, theta) - Eigen::Matrix3d::Identity();
+  t.M = calibration::rotation_about(n, theta) - Eigen::Matrix3d::Identity();
   const nlohmann::json j = triad_truth_json(t);
   const double k = 1 - std::cos(theta);
   for (int i = 0; i < 3; ++i) {
@@ -64,12 +64,12 @@ TEST(Truth, CompensationRestoresTheNorm) {
   std::normal_distribution<double> n;
   for (int k = 0; k < 20; ++k) {
     const Eigen::Vector3d x(n(rng), n(rng), n(rng));
-    const Eigen::Vector3d y = (Eigen::Matrix3d::Identity() + t.misalignment) * x + t.bias;
-    EXPECT_NEAR((C * (y - t.bias)).norm(), x.norm(), 1e-12);
+    const Eigen::Vector3d y = (Eigen::Matrix3d::Identity() + t.M) * x + t.B;
+    EXPECT_NEAR((C * (y - t.B)).norm(), x.norm(), 1e-12);
   }
   EXPECT_EQ(j["seed"].get<uint64_t>(), sim.seed);
   EXPECT_DOUBLE_EQ(j["table"]["axes"]["outer"]["bias_arcsec"].get<double>(), 45.0);
-  EXPECT_EQ(j["accelerometer"]["misalignment"][0][1].get<double>(), t.misalignment(0, 1));
+  EXPECT_EQ(j["accelerometer"]["misalignment"][0][1].get<double>(), t.M(0, 1));
 }
 
 }  // namespace

@@ -48,7 +48,7 @@ void read_truth_triad(const nlohmann::json& j, const std::string& path, const st
     return out;
   };
   if (!j.is_object()) fail("", "expected an object");
-  if (j.contains("bias")) t.bias = vec3(j["bias"], "bias");
+  if (j.contains("bias")) t.B = vec3(j["bias"], "bias");
   if (j.contains("misalignment")) {
     const auto& m = j["misalignment"];
     if (!m.is_array() || m.size() != 3) fail("misalignment", "expected 3 rows of 3 numbers");
