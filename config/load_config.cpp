@@ -8,6 +8,7 @@
 #include <set>
 
 #include "config/axis_encoding.hpp"
+#include "config/can_signal_map.hpp"
 #include "config/read_text_file.hpp"
 #include "protocol/dbc.hpp"
 #include "protocol/register_codec.hpp"
@@ -542,34 +543,92 @@ void require_six(TomlTable& t, std::string_view key,
     if (n > 1) t.fail(key, "two " + what + "s for the same quantity");
 }
 
-void read_imu(TomlTable& root, ImuConfig& imu) {
-  auto t = root.table("imu");
-  if (!t) root.fail("imu", "is required (how the IMU stream arrives)");
+// transport, device or interface, and the line's speeds.
+void read_imu_link(TomlTable& t, ImuConfig& imu) {
   static const std::map<std::string, ImuTransport> transports = {
       {"slcan", ImuTransport::slcan},
       {"socketcan", ImuTransport::socketcan},
       {"serial", ImuTransport::serial}};
-  imu.transport = pick(*t, "transport", transports, std::optional<ImuTransport>());
+  imu.transport = pick(t, "transport", transports, std::optional<ImuTransport>());
   if (imu.transport == ImuTransport::socketcan) {
-    imu.interface = t->required_string("interface");
-    if (imu.interface.empty()) t->fail("interface", "must not be empty (like \"can0\")");
-    if (t->has("device")) t->fail("device", "socketcan uses interface, not device");
+    imu.interface = t.required_string("interface");
+    if (imu.interface.empty()) t.fail("interface", "must not be empty (like \"can0\")");
+    if (t.has("device")) t.fail("device", "socketcan uses interface, not device");
   } else {
-    imu.device = t->required_string("device");
-    if (imu.device.empty()) t->fail("device", "must not be empty");
-    if (t->has("interface")) t->fail("interface", "only transport \"socketcan\" has an interface");
+    imu.device = t.required_string("device");
+    if (imu.device.empty()) t.fail("device", "must not be empty");
+    if (t.has("interface")) t.fail("interface", "only transport \"socketcan\" has an interface");
   }
-  imu.baud = static_cast<int>(t->integer_in("baud", 300, 16000000).value_or(115200));
-  imu.can_bitrate = static_cast<int>(t->integer_in("can_bitrate", 10000, 1000000).value_or(1000000));
-  if (auto ms = t->number("read_interval_ms")) {
-    if (!(*ms >= 0.0 && *ms <= 50.0)) t->fail("read_interval_ms", "must be within 0..50 ms");
-    if (imu.transport == ImuTransport::socketcan) t->fail("read_interval_ms", "serial transports only");
+  imu.baud = static_cast<int>(t.integer_in("baud", 300, 16000000).value_or(115200));
+  imu.can_bitrate = static_cast<int>(t.integer_in("can_bitrate", 10000, 1000000).value_or(1000000));
+  if (auto ms = t.number("read_interval_ms")) {
+    if (!(*ms >= 0.0 && *ms <= 50.0)) t.fail("read_interval_ms", "must be within 0..50 ms");
+    if (imu.transport == ImuTransport::socketcan) t.fail("read_interval_ms", "serial transports only");
     imu.read_interval_ms = *ms;
   }
+}
+
+// A CAN IMU's signals and sample_frame. With a DBC file the signals are its own, overridden
+// per quantity by [[imu.signal]] (config/can_signal_map.hpp); load_stand_config checks the
+// union once it has the file.
+void check_can_signals(TomlTable& t, ImuConfig& imu,
+                       const std::vector<protocol::Quantity>& quantities,
+                       const std::set<std::pair<uint32_t, bool>>& frames) {
+  const bool dbc = !imu.dbc.empty();
+  if (!dbc) {
+    if (imu.signals.empty()) t.fail("signal", "a CAN IMU needs [[imu.signal]] entries or a dbc file");
+    require_six(t, "signal", quantities, "[[imu.signal]]");
+  }
+  if (auto id = t.integer("sample_frame")) {
+    if (*id < 0 || *id > 0x1FFFFFFF) t.fail("sample_frame", "is not a CAN id");
+    imu.sample_frame = static_cast<uint32_t>(*id);
+    if (!dbc) {
+      bool found = false;
+      for (const auto& f : frames) found = found || f.first == imu.sample_frame;
+      if (!found) t.fail("sample_frame", "no [[imu.signal]] uses this frame");
+    }
+  } else if (dbc) {
+    // decided by load_stand_config from the DBC's frames
+  } else if (frames.size() == 1) {
+    imu.sample_frame = frames.begin()->first;
+  } else {
+    t.fail("sample_frame",
+           "is required when the signals span several frames (the frame that completes a "
+           "sample)");
+  }
+}
+
+// A serial IMU is described by its frame alone.
+void check_serial_frame(TomlTable& t, const ImuConfig& imu) {
+  if (!imu.signals.empty()) t.fail("signal", "a serial IMU is described by [imu.serial_frame]");
+  if (!imu.serial_frame) t.fail("serial_frame", "is required for transport \"serial\"");
+  std::vector<protocol::Quantity> q;
+  for (const auto& f : imu.serial_frame->fields) q.push_back(f.quantity);
+  require_six(t, "serial_frame", q, "field");
+  if (t.has("sample_frame")) t.fail("sample_frame", "only CAN transports have frames");
+}
+
+std::optional<ImuNoise> read_imu_noise(TomlTable& t) {
+  auto n = t.table("noise");
+  if (!n) return std::nullopt;
+  ImuNoise noise;
+  noise.acc_density_mps2_per_rthz = n->required_number("acc_density");
+  noise.gyro_density_radps_per_rthz = n->required_number("gyro_density");
+  if (!(noise.acc_density_mps2_per_rthz > 0)) n->fail("acc_density", "must be greater than 0");
+  if (!(noise.gyro_density_radps_per_rthz > 0)) n->fail("gyro_density", "must be greater than 0");
+  n->finish();
+  return noise;
+}
+
+void read_imu(TomlTable& root, ImuConfig& imu) {
+  auto t = root.table("imu");
+  if (!t) root.fail("imu", "is required (how the IMU stream arrives)");
+  read_imu_link(*t, imu);
   if (auto d = t->string("dbc")) {
     if (d->empty()) t->fail("dbc", "must not be empty");
     if (imu.transport == ImuTransport::serial) t->fail("dbc", "only CAN transports use a DBC file");
     imu.dbc = *d;
+    imu.dbc_line = t->line_of("dbc");
   }
   const bool is_can = imu.transport != ImuTransport::serial;
   std::vector<protocol::Quantity> quantities;
@@ -583,48 +642,11 @@ void read_imu(TomlTable& root, ImuConfig& imu) {
     if (is_can) sf->fail("", "belongs to transport \"serial\"");
     imu.serial_frame = read_serial_frame(*sf);
   }
-  if (is_can) {
-    // With a DBC file the signals are its own, overridden per quantity by [[imu.signal]]
-    // (drivers/make_drivers.cpp); load_stand_config checks the union once it has the file.
-    const bool dbc = !imu.dbc.empty();
-    if (!dbc) {
-      if (imu.signals.empty()) t->fail("signal", "a CAN IMU needs [[imu.signal]] entries or a dbc file");
-      require_six(*t, "signal", quantities, "[[imu.signal]]");
-    }
-    if (auto id = t->integer("sample_frame")) {
-      if (*id < 0 || *id > 0x1FFFFFFF) t->fail("sample_frame", "is not a CAN id");
-      imu.sample_frame = static_cast<uint32_t>(*id);
-      if (!dbc) {
-        bool found = false;
-        for (const auto& f : frames) found = found || f.first == imu.sample_frame;
-        if (!found) t->fail("sample_frame", "no [[imu.signal]] uses this frame");
-      }
-    } else if (dbc) {
-      // decided by load_stand_config from the DBC's frames
-    } else if (frames.size() == 1) {
-      imu.sample_frame = frames.begin()->first;
-    } else {
-      t->fail("sample_frame",
-              "is required when the signals span several frames (the frame that completes a "
-              "sample)");
-    }
-  } else {
-    if (!imu.signals.empty()) t->fail("signal", "a serial IMU is described by [imu.serial_frame]");
-    if (!imu.serial_frame) t->fail("serial_frame", "is required for transport \"serial\"");
-    std::vector<protocol::Quantity> q;
-    for (const auto& f : imu.serial_frame->fields) q.push_back(f.quantity);
-    require_six(*t, "serial_frame", q, "field");
-    if (t->has("sample_frame")) t->fail("sample_frame", "only CAN transports have frames");
-  }
-  if (auto n = t->table("noise")) {
-    ImuNoise noise;
-    noise.acc_density_mps2_per_rthz = n->required_number("acc_density");
-    noise.gyro_density_radps_per_rthz = n->required_number("gyro_density");
-    if (!(noise.acc_density_mps2_per_rthz > 0)) n->fail("acc_density", "must be greater than 0");
-    if (!(noise.gyro_density_radps_per_rthz > 0)) n->fail("gyro_density", "must be greater than 0");
-    n->finish();
-    imu.noise = noise;
-  }
+  if (is_can)
+    check_can_signals(*t, imu, quantities, frames);
+  else
+    check_serial_frame(*t, imu);
+  imu.noise = read_imu_noise(*t);
   t->finish();
 }
 
@@ -649,20 +671,15 @@ namespace {
 
 // The union of the DBC's signals and [[imu.signal]] (the latter win per quantity) must carry
 // the six quantities, and sample_frame must be one of its frames.
-void check_dbc(StandConfig& c, std::string_view text) {
+void check_dbc(StandConfig& c) {
   ImuConfig& imu = c.imu;
-  const toml::table doc = parse_toml(text, c.source_path);
-  const toml::node* dbc_node = doc.at_path("imu.dbc").node();
-  const int line = dbc_node ? line_of(*dbc_node) : 0;
+  const int line = imu.dbc_line;
   const std::filesystem::path config_dir = std::filesystem::path(c.source_path).parent_path();
   if (std::filesystem::path(imu.dbc).is_relative() && !config_dir.empty())
     imu.dbc = (config_dir / imu.dbc).lexically_normal().string();
-  std::vector<protocol::CanSignalSpec> merged = protocol::dbc_signals(
-      protocol::parse_dbc(read_text_file(imu.dbc), imu.dbc), imu.dbc);
-  for (const auto& s : imu.signals) {
-    std::erase_if(merged, [&](const protocol::CanSignalSpec& d) { return d.quantity == s.quantity; });
-    merged.push_back(s);
-  }
+  const std::vector<protocol::CanSignalSpec> merged = merge_can_signals(
+      protocol::dbc_signals(protocol::parse_dbc(read_text_file(imu.dbc), imu.dbc), imu.dbc),
+      imu.signals);
   static const protocol::Quantity kSix[] = {protocol::Quantity::acc_x, protocol::Quantity::acc_y,
                                             protocol::Quantity::acc_z, protocol::Quantity::gyro_x,
                                             protocol::Quantity::gyro_y, protocol::Quantity::gyro_z};
@@ -682,6 +699,7 @@ void check_dbc(StandConfig& c, std::string_view text) {
     throw LocatedError(c.source_path, line, "imu.sample_frame",
                        "is required and must be one of the signals' frames (the frame that "
                        "completes a sample)");
+  imu.resolved_signals = merged;
 }
 
 }  // namespace
@@ -692,7 +710,7 @@ StandConfig load_stand_config(const std::string& path) {
 
 StandConfig load_stand_config_text(std::string_view text, const std::string& path) {
   StandConfig c = parse_stand_config(text, path);
-  if (!c.imu.dbc.empty() && c.imu.transport != ImuTransport::serial) check_dbc(c, text);
+  if (!c.imu.dbc.empty() && c.imu.transport != ImuTransport::serial) check_dbc(c);
   return c;
 }
 

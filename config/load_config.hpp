@@ -5,7 +5,8 @@
 // errors (typo protection) except the whole [sim] table, which sim_stand parses itself from
 // the same text (sim_stand/sim_config.hpp). Defaults and every key: docs/configuration.md.
 // Devices ("/dev/ttyUSB0" or "usb:VID:PID[:SERIAL]") are kept as strings; drivers/ resolves
-// them. imu.dbc is stored as a path: the DBC file is read by whoever opens the IMU.
+// them. imu.dbc is stored as a path; load_stand_config reads that file once and keeps the
+// merged CAN signal map in imu.resolved_signals (config/can_signal_map.hpp).
 
 #include <string>
 #include <string_view>

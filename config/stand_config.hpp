@@ -118,7 +118,11 @@ struct ImuConfig {
   double read_interval_ms = 10.0;
   uint32_t sample_frame = 0;  // CAN id whose arrival completes a sample
   std::string dbc;            // optional DBC file supplying signals
-  std::vector<protocol::CanSignalSpec> signals;
+  int dbc_line = 0;           // where imu.dbc is set, for messages about the DBC's signals
+  std::vector<protocol::CanSignalSpec> signals;  // [[imu.signal]] as written
+  // The merged map (config/can_signal_map.hpp) once load_stand_config has read the DBC;
+  // unset after parse_stand_config alone.
+  std::optional<std::vector<protocol::CanSignalSpec>> resolved_signals;
   std::optional<protocol::SerialFrameSpec> serial_frame;
   std::optional<ImuNoise> noise;
 };

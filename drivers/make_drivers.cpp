@@ -1,15 +1,12 @@
 #include "drivers/make_drivers.hpp"
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
-#include "common/located_error.hpp"
+#include "config/can_signal_map.hpp"
 #include "drivers/modbus_table.hpp"
 #include "drivers/serial_imu.hpp"
 #include "drivers/slcan_imu.hpp"
 #include "drivers/socketcan_imu.hpp"
-#include "protocol/dbc.hpp"
 
 namespace calstand::drivers {
 
@@ -18,28 +15,12 @@ std::unique_ptr<TableDriver> make_table_driver(const config::TableConfig& config
   return std::make_unique<ModbusTable>(config);
 }
 
-std::vector<protocol::CanSignalSpec> resolve_can_signals(const config::ImuConfig& config) {
-  std::vector<protocol::CanSignalSpec> out;
-  if (!config.dbc.empty()) {
-    std::ifstream in(config.dbc, std::ios::binary);
-    if (!in) throw LocatedError(config.dbc, 0, "", "cannot read the DBC file (imu.dbc)");
-    std::ostringstream text;
-    text << in.rdbuf();
-    out = protocol::dbc_signals(protocol::parse_dbc(text.str(), config.dbc), config.dbc);
-  }
-  for (const protocol::CanSignalSpec& s : config.signals) {
-    std::erase_if(out, [&](const protocol::CanSignalSpec& d) { return d.quantity == s.quantity; });
-    out.push_back(s);
-  }
-  return out;
-}
-
 std::unique_ptr<ImuSource> make_imu_source(const config::ImuConfig& config) {
   switch (config.transport) {
     case config::ImuTransport::slcan:
-      return std::make_unique<SlcanImu>(config, resolve_can_signals(config));
+      return std::make_unique<SlcanImu>(config, config::can_signal_map(config));
     case config::ImuTransport::socketcan:
-      return std::make_unique<SocketCanImu>(config, resolve_can_signals(config));
+      return std::make_unique<SocketCanImu>(config, config::can_signal_map(config));
     case config::ImuTransport::serial:
       return std::make_unique<SerialImu>(config);
   }

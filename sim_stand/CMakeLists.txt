@@ -5,7 +5,6 @@ list(REMOVE_ITEM _sim_src ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(calstand_sim STATIC ${_sim_src})
 target_include_directories(calstand_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calstand_sim PUBLIC calstand_config calstand_calibration calstand_protocol
-  calstand_drivers
   calstand_common Eigen3::Eigen nlohmann_json::nlohmann_json PkgConfig::TOMLPP
   PkgConfig::MODBUS)
 

@@ -38,7 +38,7 @@ class ImuStream {
  public:
   // Throws std::invalid_argument if the [imu] section cannot be emitted (no signals, no
   // serial_frame for serial, a signal that does not validate). The CAN signal map is
-  // `signals` (the merged DBC + [[imu.signal]] map, drivers::resolve_can_signals), or the
+  // `signals` (the merged DBC + [[imu.signal]] map, config::can_signal_map), or the
   // config's [[imu.signal]] list when the overload without it is used.
   ImuStream(const config::ImuConfig& imu, const SimConfig& sim,
             std::vector<protocol::CanSignalSpec> signals);

@@ -21,7 +21,7 @@ namespace calstand::sim {
 
 class SimCore {
  public:
-  // signals: the CAN signal map (drivers::resolve_can_signals), empty for a serial IMU.
+  // signals: the CAN signal map (config::can_signal_map), empty for a serial IMU.
   SimCore(const config::StandConfig& stand, const SimConfig& sim,
           std::vector<protocol::CanSignalSpec> signals);
   SimCore(const SimCore&) = delete;

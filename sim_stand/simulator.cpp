@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "calibration/reference.hpp"
-#include "drivers/make_drivers.hpp"
+#include "config/can_signal_map.hpp"
 #include "sim_stand/imu_model.hpp"
 #include "sim_stand/imu_stream.hpp"
 #include "sim_stand/modbus_server.hpp"
@@ -45,10 +45,10 @@ std::string link_target(const std::string& device, bool links) {
   return device;
 }
 
-// The CAN signal map exactly as standd's drivers merge it (DBC file, then [[imu.signal]]).
+// The CAN signal map exactly as standd's drivers get it (DBC file, then [[imu.signal]]).
 std::vector<protocol::CanSignalSpec> can_signals(const config::ImuConfig& imu) {
   if (imu.transport == config::ImuTransport::serial) return {};
-  return drivers::resolve_can_signals(imu);
+  return config::can_signal_map(imu);
 }
 
 // The adapter side of SLCAN's host commands: enough for python-can, slcand and standd.

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "config/can_signal_map.hpp"
 #include "config/load_config.hpp"
 #include "drivers/make_drivers.hpp"
 #include "protocol/can_signal.hpp"
@@ -59,7 +60,7 @@ TEST(HardwareExamples, ParseAndBuildDrivers) {
     EXPECT_EQ(cfg.table.axes.size(), 2u);
     EXPECT_NO_THROW((void)make_table_driver(cfg.table));
     if (cfg.imu.transport != config::ImuTransport::serial) {
-      const auto sigs = resolve_can_signals(cfg.imu);
+      const auto sigs = config::can_signal_map(cfg.imu);
       EXPECT_EQ(sigs.size(), 8u) << "six axes, counter and temperature from the DBC";
       for (const auto& s : sigs) EXPECT_TRUE(protocol::validate_signal(s).ok());
     }
