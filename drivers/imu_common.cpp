@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "drivers/serial_port.hpp"
+
 namespace calstand::drivers {
 
 using protocol::Quantity;
@@ -86,6 +88,15 @@ Result<void> check_inertial_quantities(std::bitset<protocol::kQuantityCount> con
   }
   if (!missing.empty()) return Error{"the IMU signal map has no " + missing};
   return success();
+}
+
+Result<int> open_imu_line(const std::string& device, int baud, std::string& device_path) {
+  auto path = resolve_device(device);
+  if (!path) return Error{"IMU: " + path.error().message};
+  device_path = *path;
+  auto fd = open_serial_fd(device_path, baud);
+  if (!fd) return Error{"IMU: " + fd.error().message};
+  return *fd;
 }
 
 }  // namespace calstand::drivers

@@ -5,6 +5,7 @@
 #include <bitset>
 #include <cstdint>
 #include <deque>
+#include <string>
 #include <vector>
 
 #include "drivers/imu_source.hpp"
@@ -50,6 +51,10 @@ class RateMeter {
   mutable int64_t cached_at_ns_ = -1;
   mutable double cached_hz_ = 0.0;
 };
+
+// The serial line of an IMU (a plain serial IMU or an SLCAN adapter): resolves `device` (a path
+// or usb:VID:PID[:SERIAL]) into device_path and opens it raw at `baud`. Errors begin "IMU: ".
+Result<int> open_imu_line(const std::string& device, int baud, std::string& device_path);
 
 // The six inertial quantities an IMU must provide; an error naming the missing ones.
 Result<void> check_inertial_quantities(std::bitset<protocol::kQuantityCount> configured);

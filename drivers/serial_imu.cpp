@@ -51,11 +51,8 @@ std::string SerialImu::describe() const {
 Result<void> SerialImu::start(boost::asio::io_context& io, SampleHandler on_sample,
                               ErrorHandler on_error) {
   if (stream_) return Error{describe() + ": already started"};
-  auto path = resolve_device(config_.device);
-  if (!path) return Error{"IMU: " + path.error().message};
-  device_path_ = *path;
-  auto fd = open_serial_fd(device_path_, config_.baud);
-  if (!fd) return Error{"IMU: " + fd.error().message};
+  auto fd = open_imu_line(config_.device, config_.baud, device_path_);
+  if (!fd) return fd.error();
   on_sample_ = std::move(on_sample);
   on_error_ = std::move(on_error);
   running_ = true;

@@ -29,11 +29,8 @@ Result<void> SlcanImu::start(boost::asio::io_context& io, SampleHandler on_sampl
   if (stream_) return Error{describe() + ": already started"};
   auto bitrate = protocol::slcan_bitrate_command(config_.can_bitrate);
   if (!bitrate) return bitrate.error();
-  auto path = resolve_device(config_.device);
-  if (!path) return Error{"IMU: " + path.error().message};
-  device_path_ = *path;
-  auto fd = open_serial_fd(device_path_, config_.baud);
-  if (!fd) return Error{"IMU: " + fd.error().message};
+  auto fd = open_imu_line(config_.device, config_.baud, device_path_);
+  if (!fd) return fd.error();
   on_sample_ = std::move(on_sample);
   on_error_ = std::move(on_error);
   stream_ = std::make_unique<ByteStream>(io, *fd, "IMU " + device_path_,
