@@ -1,4 +1,6 @@
-# The calibration core: attitude conventions, observability, the scalar solvers.
+# The calibration core: attitude conventions, observability, the scalar solvers, the triad
+# error model.
 calstand_test(test_calibration
   SOURCES test_attitude.cpp test_observability.cpp test_calibrate.cpp test_squared_rows.cpp
+          test_triad_model.cpp
   DEPS calstand_calibration)
