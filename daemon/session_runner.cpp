@@ -156,20 +156,30 @@ void SessionRunner::sleep_poll() {
   std::this_thread::sleep_for(std::chrono::milliseconds(std::max(1, config_.table.poll_interval_ms)));
 }
 
+SessionUpdate session_update(const SessionJob& job, SessionState state) {
+  SessionUpdate u;
+  u.id = job.id;
+  u.state = state;
+  u.step = static_cast<int>(job.finished.size());
+  u.steps = static_cast<int>(job.program.steps.size());
+  u.started_utc = job.started_utc;
+  return u;
+}
+
+SessionUpdate SessionRunner::update(SessionState state) const {
+  SessionUpdate u = session_update(job_, state);
+  if (!live_json_.is_null()) u.live = live_json_;
+  return u;
+}
+
 void SessionRunner::publish(SessionState state, const std::string& error,
                             std::optional<std::string> unwritten_record) {
-  SessionUpdate u;
-  u.id = job_.id;
-  u.state = state;
-  u.step = static_cast<int>(job_.finished.size());
-  u.steps = static_cast<int>(job_.program.steps.size());
+  SessionUpdate u = update(state);
   u.eta_s = is_terminal(state) ? 0.0
                                : estimate_remaining_s(job_.program, u.step, encoder_deg_,
                                                       config_.table);
   u.error = error;
   u.prompt = state == SessionState::waiting ? prompt_ : "";
-  u.started_utc = job_.started_utc;
-  if (!live_json_.is_null()) u.live = live_json_;
   u.unwritten_record = std::move(unwritten_record);
   publish_(u);
 }
@@ -639,6 +649,66 @@ SessionState SessionRunner::finish(const Halt& halt) {
   return halt.state;
 }
 
+SessionRunner::MaybeHalt SessionRunner::run_steps(bool& stopped_early) {
+  const std::vector<std::string> names = chain_.axis_names();
+  for (size_t i = job_.finished.size(); i < job_.program.steps.size(); ++i) {
+    if (live_ && live_->targets_met()) {
+      stopped_early = true;
+      return std::nullopt;
+    }
+    calibration::Position p;
+    std::vector<drivers::ImuSample> samples;
+    if (auto h = run_step(static_cast<int>(i), job_.program.steps[i], p, samples)) return h;
+    auto all = job_.finished;
+    all.push_back(p);
+    if (auto ok = job_.dir.write_step(static_cast<int>(i), samples, all, names); !ok)
+      return Halt{SessionState::failed, "storage: " + ok.error().message};
+    job_.finished = std::move(all);
+    add_to_live(p);
+    SessionUpdate u = update(SessionState::acquiring);
+    u.eta_s = estimate_remaining_s(job_.program, u.step, encoder_deg_, config_.table);
+    u.step_row = step_summary(p);
+    publish_(u);
+  }
+  return std::nullopt;
+}
+
+nlohmann::json SessionRunner::early_stop_json() const {
+  const int taken = static_cast<int>(job_.finished.size());
+  return {{"after_steps", taken},
+          {"steps_skipped", static_cast<int>(job_.program.steps.size()) - taken},
+          {"reason", "every live accelerometer sigma is below its [stop_early] target"},
+          {"targets", live_json_.value("targets", nlohmann::json::object())}};
+}
+
+SessionRunner::MaybeHalt SessionRunner::solve_and_record(const nlohmann::json& early) {
+  SolvedSession solved;
+  try {
+    solved = solve_session(job_.finished, job_.program, config_.site);
+  } catch (const std::exception& e) {
+    return Halt{SessionState::failed, std::string("solve: ") + e.what()};
+  }
+  RecordInfo info{job_.id, job_.dut, job_.label, job_.station, job_.config_sha256,
+                  job_.program.name, job_.started_utc, utc_now_iso(),
+                  solved.pass ? "pass" : "fail", solved.reason,
+                  static_cast<int>(job_.finished.size()),
+                  static_cast<int>(job_.program.steps.size())};
+  if (!live_json_.is_null()) solved.result["live"] = live_json_;
+  if (!early.is_null()) solved.result["stopped_early"] = early;
+  if (auto ok = job_.dir.write_json("result.json", solved.result); !ok)
+    return Halt{SessionState::failed, "storage: " + ok.error().message};
+  auto record = make_record(info, solved.parameters);
+  if (!early.is_null()) record["stopped_early"] = early;
+  if (auto ok = job_.dir.write_json("record.json", record); !ok)
+    return Halt{SessionState::failed, "storage: " + ok.error().message};
+  SessionUpdate u = update(SessionState::done);
+  u.summary = nlohmann::json{{"outcome", info.outcome}, {"reason", info.reason}};
+  if (!early.is_null()) (*u.summary)["stopped_early"] = early;
+  u.ended_utc = info.ended_utc;
+  publish_(u);
+  return std::nullopt;
+}
+
 SessionState SessionRunner::run(SessionJob job) {
   job_ = std::move(job);
   prompt_.clear();
@@ -651,76 +721,17 @@ SessionState SessionRunner::run(SessionJob job) {
       for (const auto& p : job_.finished) add_to_live(p);  // a resumed session: the rows on disk
     }
     if (auto h = preflight()) return finish(*h);
-    std::vector<std::string> names = chain_.axis_names();
     bool stopped_early = false;
-    for (size_t i = job_.finished.size(); i < job_.program.steps.size(); ++i) {
-      if (live_ && live_->targets_met()) {
-        stopped_early = true;
-        break;
-      }
-      calibration::Position p;
-      std::vector<drivers::ImuSample> samples;
-      if (auto h = run_step(static_cast<int>(i), job_.program.steps[i], p, samples))
-        return finish(*h);
-      auto all = job_.finished;
-      all.push_back(p);
-      if (auto ok = job_.dir.write_step(static_cast<int>(i), samples, all, names); !ok)
-        return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
-      job_.finished = std::move(all);
-      add_to_live(p);
-      SessionUpdate u;
-      u.id = job_.id;
-      u.state = SessionState::acquiring;
-      u.step = static_cast<int>(job_.finished.size());
-      u.steps = static_cast<int>(job_.program.steps.size());
-      u.eta_s = estimate_remaining_s(job_.program, u.step, encoder_deg_, config_.table);
-      u.step_row = step_summary(p);
-      u.started_utc = job_.started_utc;
-      if (!live_json_.is_null()) u.live = live_json_;
-      publish_(u);
-    }
-    nlohmann::json early;  // what record.json and result.json say about an early stop
+    if (auto h = run_steps(stopped_early)) return finish(*h);
+    nlohmann::json early;  // null unless the session stopped early
     if (stopped_early) {
-      const int taken = static_cast<int>(job_.finished.size());
-      early = {{"after_steps", taken},
-               {"steps_skipped", static_cast<int>(job_.program.steps.size()) - taken},
-               {"reason", "every live accelerometer sigma is below its [stop_early] target"},
-               {"targets", live_json_.value("targets", nlohmann::json::object())}};
-      spdlog::info("session {}: stopping early after {} of {} steps", job_.id, taken,
-                   job_.program.steps.size());
+      early = early_stop_json();
+      spdlog::info("session {}: stopping early after {} of {} steps", job_.id,
+                   job_.finished.size(), job_.program.steps.size());
     }
     if (auto h = check_flags()) return finish(*h);
     publish(SessionState::solving);
-    SolvedSession solved;
-    try {
-      solved = solve_session(job_.finished, job_.program, config_.site);
-    } catch (const std::exception& e) {
-      return finish(Halt{SessionState::failed, std::string("solve: ") + e.what()});
-    }
-    RecordInfo info{job_.id, job_.dut, job_.label, job_.station, job_.config_sha256,
-                    job_.program.name, job_.started_utc, utc_now_iso(),
-                    solved.pass ? "pass" : "fail", solved.reason,
-                    static_cast<int>(job_.finished.size()),
-                    static_cast<int>(job_.program.steps.size())};
-    if (!live_json_.is_null()) solved.result["live"] = live_json_;
-    if (stopped_early) solved.result["stopped_early"] = early;
-    if (auto ok = job_.dir.write_json("result.json", solved.result); !ok)
-      return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
-    auto record = make_record(info, solved.parameters);
-    if (stopped_early) record["stopped_early"] = early;
-    if (auto ok = job_.dir.write_json("record.json", record); !ok)
-      return finish(Halt{SessionState::failed, "storage: " + ok.error().message});
-    SessionUpdate u;
-    u.id = job_.id;
-    u.state = SessionState::done;
-    u.step = static_cast<int>(job_.finished.size());
-    u.steps = static_cast<int>(job_.program.steps.size());
-    u.summary = nlohmann::json{{"outcome", info.outcome}, {"reason", info.reason}};
-    if (stopped_early) (*u.summary)["stopped_early"] = early;
-    u.started_utc = job_.started_utc;
-    if (!live_json_.is_null()) u.live = live_json_;
-    u.ended_utc = info.ended_utc;
-    publish_(u);
+    if (auto h = solve_and_record(early)) return finish(*h);
     return SessionState::done;
   } catch (const std::exception& e) {
     // Nothing below should throw; if it does, the table still stops.

@@ -62,6 +62,9 @@ struct SessionJob {
   SessionDir dir{""};
 };
 
+// An update about `job` in `state`, with what every update carries (id, step counts, start).
+SessionUpdate session_update(const SessionJob& job, SessionState state);
+
 class SessionRunner {
  public:
   using Publish = std::function<void(const SessionUpdate&)>;
@@ -83,6 +86,13 @@ class SessionRunner {
   using MaybeHalt = std::optional<Halt>;
 
   MaybeHalt preflight();
+  // The program's steps from the first not on disk; stopped_early when the live estimate met
+  // its [stop_early] targets first.
+  MaybeHalt run_steps(bool& stopped_early);
+  // What record.json and result.json say about an early stop.
+  nlohmann::json early_stop_json() const;
+  // Solves, writes result.json and record.json, and publishes done (`early`: null or the stop).
+  MaybeHalt solve_and_record(const nlohmann::json& early);
   MaybeHalt run_step(int index, const ProgramStep& step, calibration::Position& out,
                      std::vector<drivers::ImuSample>& samples);
   MaybeHalt move_to(const std::vector<std::optional<double>>& target_deg);
@@ -106,6 +116,7 @@ class SessionRunner {
   void publish(SessionState state, const std::string& error = {},
                std::optional<std::string> unwritten_record = std::nullopt);
   double eta_s(int next_step) const;
+  SessionUpdate update(SessionState state) const;  // session_update plus the live estimate
   SessionState finish(const Halt& halt);
   void add_to_live(const calibration::Position& p);
 

@@ -188,25 +188,33 @@ void TableWorker::loop() {
       continue;
     }
     if (job) {
-      SessionRunner session(
-          config_, chain_, *driver_, samples_, *control,
-          [this](const SessionUpdate& u) {
-            // The stand is free before its end is told: a POST right after the SSE `end`
-            // must not find it busy.
-            if (is_terminal(u.state)) release_session();
-            on_update_(u);
-          },
-          [this](const TableSnapshot& s) {
-            snapshot_ = s;
-            on_table_(s);
-          },
-          options_, &heartbeat_);
-      session.run(std::move(*job));
-      release_session();
+      run_session(std::move(*job), *control);
       continue;
     }
     idle_tick(monotonic_now_ns());
   }
+  shut_down();
+}
+
+void TableWorker::run_session(SessionJob job, SessionControl& control) {
+  SessionRunner session(
+      config_, chain_, *driver_, samples_, control,
+      [this](const SessionUpdate& u) {
+        // The stand is free before its end is told: a POST right after the SSE `end`
+        // must not find it busy.
+        if (is_terminal(u.state)) release_session();
+        on_update_(u);
+      },
+      [this](const TableSnapshot& s) {
+        snapshot_ = s;
+        on_table_(s);
+      },
+      options_, &heartbeat_);
+  session.run(std::move(job));
+  release_session();
+}
+
+void TableWorker::shut_down() {
   // A pending job never started: report it interrupted so the index stays truthful.
   std::optional<SessionJob> left;
   OnReset left_reset;
@@ -219,11 +227,7 @@ void TableWorker::loop() {
   }
   if (left_reset) left_reset(ResetReport{"standd is stopping", {}});
   if (left) {
-    SessionUpdate u;
-    u.id = left->id;
-    u.state = SessionState::interrupted;
-    u.step = static_cast<int>(left->finished.size());
-    u.steps = static_cast<int>(left->program.steps.size());
+    SessionUpdate u = session_update(*left, SessionState::interrupted);
     u.error = "standd stopped before the session started";
     on_update_(u);
   }

@@ -71,6 +71,9 @@ class TableWorker {
 
  private:
   void loop();
+  void run_session(SessionJob job, SessionControl& control);
+  // After the loop: what was pending is told it will not run, the table stops and disconnects.
+  void shut_down();
   void idle_tick(int64_t now_ns);
   ResetReport run_reset();
   void release_session();  // the session is over: submit() may take the next
