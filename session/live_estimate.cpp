@@ -9,22 +9,17 @@
 
 namespace calstand::daemon {
 
-namespace {
-
-int group_of(int i) { return i / 3; }  // 0 bias, 1 scale_error, 2 nonorthogonality
-const char* kGroups[3] = {"bias", "scale_error", "nonorthogonality"};
-
-}  // namespace
-
 LiveEstimate::LiveEstimate(const config::StandConfig& config,
-                           std::map<std::string, double> targets)
-    : targets_(std::move(targets)) {
+                           const std::optional<plans::TriadLimits>& targets) {
   options_.gravity_mps2 = calibration::site_gravity_mps2(config.site);
   options_.sample_rate_hz = 1.0;  // add_mean only: the rate is not used
   options_.shaping_states = false;
   if (config.imu.noise) white_ = config.imu.noise->acc_density_mps2_per_rthz;
-  for (int i = 0; i < 9; ++i)
-    if (auto it = targets_.find(kGroups[group_of(i)]); it != targets_.end()) target_vec_(i) = it->second;
+  for (const LimitGroup& group : limit_groups(targets.value_or(plans::TriadLimits{}))) {
+    if (!group.value) continue;
+    targets_json_[std::string(group.name)] = *group.value;
+    for (int i = group.first; i < group.end; ++i) target_vec_(i) = *group.value;
+  }
 }
 
 bool LiveEstimate::add(const calibration::Position& p, std::string* why_not) {
@@ -61,7 +56,7 @@ bool LiveEstimate::add(const calibration::Position& p, std::string* why_not) {
 }
 
 bool LiveEstimate::targets_met() const {
-  if (!ekf_ || targets_.empty()) return false;
+  if (!ekf_ || targets_json_.is_null()) return false;
   return ekf_->estimate().rank == 9 && ekf_->sigma_below(target_vec_);
 }
 
@@ -73,10 +68,8 @@ nlohmann::json LiveEstimate::to_json() const {
   acc.erase("outlier_rows");
   acc.erase("sigma_from_residuals");
   nlohmann::json j = {{"steps", ekf_->steps()}, {"method", "ekf"}, {"accelerometer", acc}};
-  if (!targets_.empty()) {
-    nlohmann::json t = nlohmann::json::object();
-    for (const auto& [k, v] : targets_) t[k] = v;
-    j["targets"] = t;
+  if (!targets_json_.is_null()) {
+    j["targets"] = targets_json_;
     int worst = -1;
     double ratio = 0.0;
     for (int i = 0; i < 9; ++i)

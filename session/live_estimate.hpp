@@ -17,7 +17,6 @@
 // Early stop ([stop_early] of the plan): targets_met() once the filter has information on all
 // 9 parameters (rank 9: the prior alone never counts) and every sigma with a target is below it.
 
-#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -25,13 +24,14 @@
 #include "calibration/noise/ekf_calibrator.hpp"
 #include "calibration/position.hpp"
 #include "config/stand_config.hpp"
+#include "session/step_program.hpp"
 
 namespace calstand::daemon {
 
 class LiveEstimate {
  public:
-  // targets: "bias" | "scale_error" | "nonorthogonality" → 1σ target (SI); may be empty.
-  LiveEstimate(const config::StandConfig& config, std::map<std::string, double> targets);
+  // targets: the plan's [stop_early] 1σ targets (SI); nullopt or none set: no early stop.
+  LiveEstimate(const config::StandConfig& config, const std::optional<plans::TriadLimits>& targets);
 
   // Adds a finished static or prompt step (its means and dwell). Returns false, and leaves the
   // filter as it was, for a rate step or a step the filter refuses (logged by the caller).
@@ -46,7 +46,7 @@ class LiveEstimate {
  private:
   noise::EkfOptions options_;
   double white_ = 0.0;  // m/s²/√Hz, 0: sample scatter
-  std::map<std::string, double> targets_;
+  nlohmann::json targets_json_;  // the targets set, by group name; null: none
   calibration::Vector9d target_vec_ = calibration::Vector9d::Zero();
   std::optional<noise::AccelerometerEkf> ekf_;
 };

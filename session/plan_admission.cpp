@@ -88,20 +88,8 @@ StepProgram program_of(const plans::Plan& plan, const std::vector<plans::Nominal
   p.source_name = plan.source_name;
   p.calibrate_accelerometer = plan.calibrate_accelerometer;
   p.calibrate_gyroscope = plan.calibrate_gyroscope;
-  auto put_limits = [&](const std::optional<plans::TriadLimits>& l, const std::string& triad) {
-    if (!l) return;
-    if (l->bias) p.limits[triad]["bias"] = *l->bias;
-    if (l->scale_error) p.limits[triad]["scale_error"] = *l->scale_error;
-    if (l->nonorthogonality) p.limits[triad]["nonorthogonality"] = *l->nonorthogonality;
-  };
-  put_limits(plan.limits.accelerometer, "accelerometer");
-  put_limits(plan.limits.gyroscope, "gyroscope");
-  if (plan.stop_early) {
-    if (plan.stop_early->bias) p.stop_early["bias"] = *plan.stop_early->bias;
-    if (plan.stop_early->scale_error) p.stop_early["scale_error"] = *plan.stop_early->scale_error;
-    if (plan.stop_early->nonorthogonality)
-      p.stop_early["nonorthogonality"] = *plan.stop_early->nonorthogonality;
-  }
+  p.limits = plan.limits;
+  p.stop_early = plan.stop_early;
   for (size_t i = 0; i < plan.steps.size(); ++i) {
     const plans::PlanStep& s = plan.steps[i];
     ProgramStep st;

@@ -28,19 +28,12 @@ calibration::CalibrationResult solve(const calibration::Positions& positions, Me
   return calibration::calibrate(positions, opt);
 }
 
-// The parameter-vector index range of a limit group (triad_estimate.hpp's order).
-std::pair<int, int> group_range(const std::string& group) {
-  if (group == "bias") return {0, 3};
-  if (group == "scale_error") return {3, 6};
-  if (group == "nonorthogonality") return {6, 9};
-  return {0, 0};
-}
-
 void judge(const calibration::TriadEstimate& t, const std::string& triad,
-           const std::map<std::string, double>& limits, SolvedSession& out) {
-  for (const auto& [group, limit] : limits) {
-    const auto [lo, hi] = group_range(group);
-    for (int i = lo; i < hi; ++i) {
+           const plans::TriadLimits& limits, SolvedSession& out) {
+  for (const LimitGroup& group : limit_groups(limits)) {
+    if (!group.value) continue;
+    const double limit = *group.value;
+    for (int i = group.first; i < group.end; ++i) {
       nlohmann::json p = {{"triad", triad}, {"parameter", calibration::kParameterNames[i]},
                           {"limit", limit}};
       bool ok = false;
@@ -89,12 +82,10 @@ SolvedSession solve_session(const calibration::Positions& all_positions,
     }
   }
   out.result["variants"] = std::move(variants);
-  if (auto it = program.limits.find("accelerometer");
-      it != program.limits.end() && program.calibrate_accelerometer)
-    judge(main.accelerometer, "accelerometer", it->second, out);
-  if (auto it = program.limits.find("gyroscope");
-      it != program.limits.end() && program.calibrate_gyroscope)
-    judge(main.gyroscope, "gyroscope", it->second, out);
+  if (program.limits.accelerometer && program.calibrate_accelerometer)
+    judge(main.accelerometer, "accelerometer", *program.limits.accelerometer, out);
+  if (program.limits.gyroscope && program.calibrate_gyroscope)
+    judge(main.gyroscope, "gyroscope", *program.limits.gyroscope, out);
   return out;
 }
 

@@ -3,16 +3,19 @@
 // Axis names are turned into indices in config order (outermost first) once, when the
 // session is created, so the table thread never looks a name up and never meets an unknown
 // axis. A static step's axis without an angle stays where the previous step left it.
-// Limits are kept as in the plan: triad → parameter group → absolute limit (SI).
+// Limits and [stop_early] targets are the plan's own structs (planning/plan.hpp), SI.
 // Travel (planning/travel_plan.hpp) fills target_deg: the absolute angle, in the table's
 // continuous frame, each axis moves to before the step (k·360° equivalents chosen so that the
 // plan stays within the soft limits), and the envelope the step may sweep.
 
 #include <Eigen/Core>
-#include <map>
+#include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "planning/plan.hpp"
 
 namespace calstand::daemon {
 
@@ -35,17 +38,30 @@ struct ProgramStep {
   std::vector<double> low_deg, high_deg;
 };
 
+// One parameter group of a triad's limits: its name in result.json, its range in the parameter
+// vector (triad_estimate.hpp's order) and the value, when the plan sets one.
+struct LimitGroup {
+  std::string_view name;
+  int first, end;
+  std::optional<double> value;
+};
+
+// In name order, the order result.json and record.json have always listed the parameters in.
+inline std::array<LimitGroup, 3> limit_groups(const plans::TriadLimits& l) {
+  return {{{"bias", 0, 3, l.bias},
+           {"nonorthogonality", 6, 9, l.nonorthogonality},
+           {"scale_error", 3, 6, l.scale_error}}};
+}
+
 struct StepProgram {
   std::string name;
   std::string source_name;  // plan.toml's path, for located messages
   std::vector<ProgramStep> steps;
-  // "accelerometer" | "gyroscope" → "bias" | "scale_error" | "nonorthogonality" → limit.
-  std::map<std::string, std::map<std::string, double>> limits;
+  plans::PlanLimits limits;  // absolute limits per triad
   bool calibrate_accelerometer = true;
   bool calibrate_gyroscope = true;
-  // [stop_early]: "bias" | "scale_error" | "nonorthogonality" → 1σ target of the live
-  // accelerometer estimate (SI). Empty: the session runs every step.
-  std::map<std::string, double> stop_early;
+  // [stop_early]: 1σ targets of the live accelerometer estimate. None set: every step runs.
+  std::optional<plans::TriadLimits> stop_early;
 };
 
 }  // namespace calstand::daemon
