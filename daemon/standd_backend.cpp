@@ -12,9 +12,12 @@
 #include <random>
 #include <sstream>
 
+#include "api/server/json_body.hpp"
+#include "api/server/prometheus.hpp"
 #include "daemon/clock.hpp"
 #include "common/durable_file.hpp"
 #include "storage/free_space.hpp"
+#include "storage/plan_files.hpp"
 #include "session/plan_admission.hpp"
 #include "storage/session_dir.hpp"
 #include "storage/session_recovery.hpp"
@@ -310,18 +313,25 @@ ApiReply StanddBackend::start(View& v, SessionJob job) {
   return ApiReply::json(v.row.step == 0 ? 201 : 202, view_json(v));
 }
 
+Admission StanddBackend::admit(const nlohmann::json& plan) const {
+  if (plan.is_object()) return admit_inline_plan(plan, config_, chain_, travel_start(0));
+  PlanFile file = read_named_plan(plan.get<std::string>(), config_.daemon.plans_dirs);
+  if (file.refusal) return {std::nullopt, *file.refusal};
+  return admit_plan_text(file.text, file.path, config_, chain_, travel_start(0));
+}
+
+// The body's shape has one rule, http::check_session_request: the router applies it before
+// the call, and so does this for callers in the same process. Unknown keys are the backend's
+// to refuse (the HTTP layer passes them through).
 ApiReply StanddBackend::create_session(const nlohmann::json& body) {
-  if (!body.is_object()) return ApiReply::error(400, "body: expected a JSON object");
-  if (!body.contains("plan")) return ApiReply::error(400, "plan: required");
-  for (const char* key : {"dut", "label"})
-    if (body.contains(key) && !body[key].is_string())
-      return ApiReply::error(400, std::string(key) + ": expected a string");
+  if (!body.is_object()) return ApiReply::error(400, "request body: expected a JSON object");
+  if (auto err = http::check_session_request(body)) return ApiReply::json(400, err->to_json());
   for (const auto& [k, val] : body.items())
     if (k != "plan" && k != "dut" && k != "label")
       return ApiReply::error(400, k + ": unknown key");
   if (busy()) return ApiReply::error(409, "a session is already running");
   if (auto fault = held_fault()) return ApiReply::error(409, *fault);
-  Admission a = admit_plan(body["plan"], config_, chain_, travel_start(0));
+  Admission a = admit(body["plan"]);
   if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
   if (auto full = refuse_on_low_space()) return *full;
 
@@ -481,60 +491,60 @@ ApiReply StanddBackend::samples_npy(const std::string& id, int index) {
   return {200, "application/octet-stream", std::move(*data)};
 }
 
+namespace {
+
+void add_imu_metrics(http::PrometheusText& m, const drivers::ImuStats& st) {
+  const auto counter = [&m](std::string_view name, std::string_view help, double value) {
+    m.family(name, "counter", help);
+    m.sample(name, value);
+  };
+  counter("standd_imu_frames_total", "IMU frames decoded.", static_cast<double>(st.frames));
+  counter("standd_imu_samples_total", "IMU samples completed.", static_cast<double>(st.samples));
+  counter("standd_imu_decode_errors_total", "Malformed frames.", static_cast<double>(st.errors));
+  counter("standd_imu_lost_total", "Samples missing by counter.", static_cast<double>(st.lost));
+  m.family("standd_imu_rate_hz", "gauge", "IMU sample rate.");
+  m.sample("standd_imu_rate_hz", st.rate_hz);
+}
+
+}  // namespace
+
 ApiReply StanddBackend::metrics() {
-  std::ostringstream m;
-  std::map<std::string, int> by_state;
-  for (const auto& [id, v] : sessions_) ++by_state[std::string(to_string(v.row.state))];
-  m << "# HELP standd_sessions Sessions in the index by state.\n# TYPE standd_sessions gauge\n";
-  for (const char* s : {"queued", "homing", "moving", "settling", "acquiring", "waiting",
-                        "solving", "done", "failed", "aborted", "interrupted"})
-    m << "standd_sessions{state=\"" << s << "\"} " << by_state[s] << "\n";
-  m << "# HELP standd_sessions_created_total Sessions created since start.\n"
-       "# TYPE standd_sessions_created_total counter\nstandd_sessions_created_total "
-    << sessions_created_ << "\n";
-  m << "# HELP standd_steps_total Steps finished since start.\n# TYPE standd_steps_total "
-       "counter\nstandd_steps_total "
-    << steps_total_ << "\n";
-  if (imu_) {
-    const auto st = imu_->stats();
-    m << "# HELP standd_imu_frames_total IMU frames decoded.\n# TYPE standd_imu_frames_total "
-         "counter\nstandd_imu_frames_total "
-      << st.frames << "\n# HELP standd_imu_samples_total IMU samples completed.\n# TYPE "
-                      "standd_imu_samples_total counter\nstandd_imu_samples_total "
-      << st.samples << "\n# HELP standd_imu_decode_errors_total Malformed frames.\n# TYPE "
-                       "standd_imu_decode_errors_total counter\nstandd_imu_decode_errors_total "
-      << st.errors << "\n# HELP standd_imu_lost_total Samples missing by counter.\n# TYPE "
-                      "standd_imu_lost_total counter\nstandd_imu_lost_total "
-      << st.lost << "\n# HELP standd_imu_rate_hz IMU sample rate.\n# TYPE standd_imu_rate_hz "
-                    "gauge\nstandd_imu_rate_hz "
-      << st.rate_hz << "\n";
+  http::PrometheusText m;
+  std::map<SessionState, int> by_state;
+  for (const auto& [id, v] : sessions_) ++by_state[v.row.state];
+  m.family("standd_sessions", "gauge", "Sessions in the index by state.");
+  for (const SessionState s : kAllSessionStates)
+    m.sample("standd_sessions", by_state[s], {{"state", to_string(s)}});
+  m.family("standd_sessions_created_total", "counter", "Sessions created since start.");
+  m.sample("standd_sessions_created_total", static_cast<double>(sessions_created_));
+  m.family("standd_steps_total", "counter", "Steps finished since start.");
+  m.sample("standd_steps_total", static_cast<double>(steps_total_));
+  if (imu_) add_imu_metrics(m, imu_->stats());
+  add_table_metrics(m);
+  if (imu_link_) {
+    m.family("standd_imu_reopens_total", "counter", "IMU reopenings since start.");
+    m.sample("standd_imu_reopens_total", static_cast<double>(imu_link_->reopens()));
   }
-  m << "# HELP standd_modbus_errors_total Table transport errors.\n# TYPE "
-       "standd_modbus_errors_total counter\nstandd_modbus_errors_total "
-    << table_.modbus_errors << "\n";
-  m << "# HELP standd_table_connected 1 while the table link is up.\n# TYPE "
-       "standd_table_connected gauge\nstandd_table_connected "
-    << (table_.connected ? 1 : 0) << "\n";
-  m << "# HELP standd_ready 1 while the stand is ready (GET /v1/health answers ok).\n# TYPE "
-       "standd_ready gauge\nstandd_ready "
-    << (stand_problems().empty() ? 1 : 0) << "\n";
-  m << "# HELP standd_axis_fault 1 while the axis's drive holds a fault.\n# TYPE standd_axis_fault gauge\n";
+  return {200, std::string(http::kPrometheusContentType), m.str()};
+}
+
+void StanddBackend::add_table_metrics(http::PrometheusText& m) const {
+  m.family("standd_modbus_errors_total", "counter", "Table transport errors.");
+  m.sample("standd_modbus_errors_total", static_cast<double>(table_.modbus_errors));
+  m.family("standd_table_connected", "gauge", "1 while the table link is up.");
+  m.sample("standd_table_connected", table_.connected ? 1 : 0);
+  m.family("standd_ready", "gauge", "1 while the stand is ready (GET /v1/health answers ok).");
+  m.sample("standd_ready", stand_problems().empty() ? 1 : 0);
+  m.family("standd_axis_fault", "gauge", "1 while the axis's drive holds a fault.");
   for (size_t i = 0; i < table_.state.axes.size() && i < config_.table.axes.size(); ++i)
-    m << "standd_axis_fault{axis=\"" << config_.table.axes[i].name << "\"} "
-      << (table_.state.axes[i].fault ? 1 : 0) << "\n";
-  if (imu_link_)
-    m << "# HELP standd_imu_reopens_total IMU reopenings since start.\n# TYPE "
-         "standd_imu_reopens_total counter\nstandd_imu_reopens_total "
-      << imu_link_->reopens() << "\n";
-  m << "# HELP standd_moves_total Table moves completed.\n# TYPE standd_moves_total "
-       "counter\nstandd_moves_total "
-    << table_.moves << "\n# HELP standd_move_seconds_total Time spent moving.\n# TYPE "
-                       "standd_move_seconds_total counter\nstandd_move_seconds_total "
-    << table_.move_seconds_total << "\n# HELP standd_last_move_seconds Duration of the last "
-                                    "move.\n# TYPE standd_last_move_seconds gauge\n"
-                                    "standd_last_move_seconds "
-    << table_.last_move_s << "\n";
-  return {200, "text/plain; version=0.0.4", m.str()};
+    m.sample("standd_axis_fault", table_.state.axes[i].fault ? 1 : 0,
+             {{"axis", config_.table.axes[i].name}});
+  m.family("standd_moves_total", "counter", "Table moves completed.");
+  m.sample("standd_moves_total", static_cast<double>(table_.moves));
+  m.family("standd_move_seconds_total", "counter", "Time spent moving.");
+  m.sample("standd_move_seconds_total", table_.move_seconds_total);
+  m.family("standd_last_move_seconds", "gauge", "Duration of the last move.");
+  m.sample("standd_last_move_seconds", table_.last_move_s);
 }
 
 namespace {

@@ -45,6 +45,10 @@
 #include "daemon/table_worker.hpp"
 #include "drivers/imu_source.hpp"
 
+namespace calstand::http {
+class PrometheusText;
+}
+
 namespace calstand::daemon {
 
 class StanddBackend final : public ApiBackend {
@@ -104,7 +108,10 @@ class StanddBackend final : public ApiBackend {
   std::optional<std::string> held_fault() const;
   std::vector<std::string> stand_problems() const;
   bool imu_streaming() const;
+  void add_table_metrics(http::PrometheusText& m) const;
   TravelStart travel_start(int first_step) const;
+  // The request's "plan" (a name or an inline object) admitted against the stand.
+  Admission admit(const nlohmann::json& plan) const;
   void emit(const std::string& id, const std::string& event, const nlohmann::json& data);
   Result<void> save(const View& v);
   void keep_file(const std::string& path, std::string bytes);  // written now or retried

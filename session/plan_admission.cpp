@@ -1,13 +1,10 @@
 #include "session/plan_admission.hpp"
 
 #include <algorithm>
-#include <filesystem>
-#include <regex>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "common/located_error.hpp"
-#include "common/durable_file.hpp"
 #include "session/program_travel.hpp"
 #include "planning/nominal_steps.hpp"
 #include "planning/plan.hpp"
@@ -54,11 +51,6 @@ std::unique_ptr<toml::node> toml_from_json(const nlohmann::json& j, const std::s
     default:
       throw LocatedError("plan", 0, key, "null is not a plan value");
   }
-}
-
-bool safe_plan_name(const std::string& name) {
-  static const std::regex re("[A-Za-z0-9_.-]+");
-  return std::regex_match(name, re) && name.find("..") == std::string::npos;
 }
 
 std::string unobservable_message(const std::string& triad, const plans::TriadCheck& check) {
@@ -189,36 +181,15 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
   return a;
 }
 
-Admission admit_plan(const nlohmann::json& field, const config::StandConfig& config,
-                     const calibration::StandChain& chain, const TravelStart& start) {
-  if (field.is_string()) {
-    const std::string name = field.get<std::string>();
-    if (!safe_plan_name(name)) return {std::nullopt, {400, "plan: not a plan name: " + name}};
-    for (const auto& dir : config.daemon.plans_dirs) {
-      const std::string path = (std::filesystem::path(dir) / (name + ".toml")).string();
-      if (!std::filesystem::exists(path)) continue;
-      std::error_code ec;
-      const auto bytes = std::filesystem::file_size(path, ec);
-      if (!ec) {
-        if (auto too_big = plans::check_plan_size(bytes, path))
-          return {std::nullopt, {422, too_big->what()}};
-      }
-      auto text = read_whole_file(path);
-      if (!text) return {std::nullopt, {500, text.error().message}};
-      return admit_plan_text(*text, path, config, chain, start);
-    }
-    return {std::nullopt, {404, "plan: no plan named " + name + " in plans_dirs"}};
+Admission admit_inline_plan(const nlohmann::json& plan, const config::StandConfig& config,
+                            const calibration::StandChain& chain, const TravelStart& start) {
+  std::string text;
+  try {
+    text = json_to_toml_text(plan);
+  } catch (const LocatedError& e) {
+    return {std::nullopt, {400, e.what()}};
   }
-  if (field.is_object()) {
-    std::string text;
-    try {
-      text = json_to_toml_text(field);
-    } catch (const LocatedError& e) {
-      return {std::nullopt, {400, e.what()}};
-    }
-    return admit_plan_text(text, "plan", config, chain, start);
-  }
-  return {std::nullopt, {400, "plan: expected a plan name or an inline plan object"}};
+  return admit_plan_text(text, "plan", config, chain, start);
 }
 
 }  // namespace calstand::daemon

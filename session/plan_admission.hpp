@@ -1,14 +1,13 @@
 #pragma once
-// Plan admission: from the "plan" of POST /v1/sessions (a name or an inline plan object) to a
-// StepProgram the table thread can run, or the HTTP status that refuses it (SPEC §7):
-//   400 malformed (not a name or an object, TOML/plan syntax, unknown keys),
-//   404 no plan of that name in plans_dirs,
+// Plan admission: from the "plan" of POST /v1/sessions (a named plan's text or an inline plan
+// object) to a StepProgram the table thread can run, or the HTTP status that refuses it:
+//   400 malformed (TOML/plan syntax, unknown keys),
 //   422 the plan does not fit the stand (rates, axes, or its travel: followed through every
 //       move and spin from where the table stands, with k·360° equivalents chosen by
 //       planning/travel_plan.hpp, naming step, axis and angle) or leaves a triad it must
 //       calibrate unobservable (naming the combinations).
-// A named plan is NAME.toml in the first of daemon.plans_dirs that has it; names are
-// [A-Za-z0-9_.-]+ without "..", so a request cannot reach outside those folders.
+// Finding a named plan in daemon.plans_dirs (404) is storage/plan_files.hpp's: this domain
+// takes text and does no I/O.
 // An inline plan (JSON) is turned into TOML text, which is what plan.toml stores: resume
 // re-reads exactly what was run.
 //
@@ -48,8 +47,9 @@ struct TravelStart {
   int first_step = 0;
 };
 
-Admission admit_plan(const nlohmann::json& plan_field, const config::StandConfig& config,
-                     const calibration::StandChain& chain, const TravelStart& start = {});
+// An inline plan (a JSON object): its TOML text admitted as source "plan".
+Admission admit_inline_plan(const nlohmann::json& plan, const config::StandConfig& config,
+                            const calibration::StandChain& chain, const TravelStart& start = {});
 
 // The same for TOML text (plan.toml of a session being resumed, or a named plan's file).
 Admission admit_plan_text(const std::string& toml_text, const std::string& source_name,

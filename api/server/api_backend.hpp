@@ -31,7 +31,8 @@ class ApiBackend {
 
   virtual ApiReply health() = 0;                                  // GET /v1/health
   virtual ApiReply stand() = 0;                                   // GET /v1/stand
-  virtual ApiReply create_session(const nlohmann::json& body) = 0;  // POST /v1/sessions
+  // POST /v1/sessions; through the router, `body` has passed check_session_request.
+  virtual ApiReply create_session(const nlohmann::json& body) = 0;
   virtual ApiReply list_sessions() = 0;                           // GET /v1/sessions
   virtual ApiReply get_session(const std::string& id) = 0;        // GET /v1/sessions/{id}
   // POST /v1/sessions/{id}/{action}, action one of "abort", "resume", "confirm".
