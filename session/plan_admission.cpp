@@ -1,13 +1,10 @@
 #include "session/plan_admission.hpp"
 
 #include <algorithm>
-#include <filesystem>
-#include <regex>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "common/located_error.hpp"
-#include "common/durable_file.hpp"
 #include "session/program_travel.hpp"
 #include "planning/nominal_steps.hpp"
 #include "planning/plan.hpp"
@@ -56,11 +53,6 @@ std::unique_ptr<toml::node> toml_from_json(const nlohmann::json& j, const std::s
   }
 }
 
-bool safe_plan_name(const std::string& name) {
-  static const std::regex re("[A-Za-z0-9_.-]+");
-  return std::regex_match(name, re) && name.find("..") == std::string::npos;
-}
-
 std::string unobservable_message(const std::string& triad, const plans::TriadCheck& check) {
   std::string names;
   for (const auto& u : check.report.unobservable) names += (names.empty() ? "" : ", ") + u;
@@ -88,20 +80,8 @@ StepProgram program_of(const plans::Plan& plan, const std::vector<plans::Nominal
   p.source_name = plan.source_name;
   p.calibrate_accelerometer = plan.calibrate_accelerometer;
   p.calibrate_gyroscope = plan.calibrate_gyroscope;
-  auto put_limits = [&](const std::optional<plans::TriadLimits>& l, const std::string& triad) {
-    if (!l) return;
-    if (l->bias) p.limits[triad]["bias"] = *l->bias;
-    if (l->scale_error) p.limits[triad]["scale_error"] = *l->scale_error;
-    if (l->nonorthogonality) p.limits[triad]["nonorthogonality"] = *l->nonorthogonality;
-  };
-  put_limits(plan.limits.accelerometer, "accelerometer");
-  put_limits(plan.limits.gyroscope, "gyroscope");
-  if (plan.stop_early) {
-    if (plan.stop_early->bias) p.stop_early["bias"] = *plan.stop_early->bias;
-    if (plan.stop_early->scale_error) p.stop_early["scale_error"] = *plan.stop_early->scale_error;
-    if (plan.stop_early->nonorthogonality)
-      p.stop_early["nonorthogonality"] = *plan.stop_early->nonorthogonality;
-  }
+  p.limits = plan.limits;
+  p.stop_early = plan.stop_early;
   for (size_t i = 0; i < plan.steps.size(); ++i) {
     const plans::PlanStep& s = plan.steps[i];
     ProgramStep st;
@@ -201,36 +181,15 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
   return a;
 }
 
-Admission admit_plan(const nlohmann::json& field, const config::StandConfig& config,
-                     const calibration::StandChain& chain, const TravelStart& start) {
-  if (field.is_string()) {
-    const std::string name = field.get<std::string>();
-    if (!safe_plan_name(name)) return {std::nullopt, {400, "plan: not a plan name: " + name}};
-    for (const auto& dir : config.daemon.plans_dirs) {
-      const std::string path = (std::filesystem::path(dir) / (name + ".toml")).string();
-      if (!std::filesystem::exists(path)) continue;
-      std::error_code ec;
-      const auto bytes = std::filesystem::file_size(path, ec);
-      if (!ec) {
-        if (auto too_big = plans::check_plan_size(bytes, path))
-          return {std::nullopt, {422, too_big->what()}};
-      }
-      auto text = read_whole_file(path);
-      if (!text) return {std::nullopt, {500, text.error().message}};
-      return admit_plan_text(*text, path, config, chain, start);
-    }
-    return {std::nullopt, {404, "plan: no plan named " + name + " in plans_dirs"}};
+Admission admit_inline_plan(const nlohmann::json& plan, const config::StandConfig& config,
+                            const calibration::StandChain& chain, const TravelStart& start) {
+  std::string text;
+  try {
+    text = json_to_toml_text(plan);
+  } catch (const LocatedError& e) {
+    return {std::nullopt, {400, e.what()}};
   }
-  if (field.is_object()) {
-    std::string text;
-    try {
-      text = json_to_toml_text(field);
-    } catch (const LocatedError& e) {
-      return {std::nullopt, {400, e.what()}};
-    }
-    return admit_plan_text(text, "plan", config, chain, start);
-  }
-  return {std::nullopt, {400, "plan: expected a plan name or an inline plan object"}};
+  return admit_plan_text(text, "plan", config, chain, start);
 }
 
 }  // namespace calstand::daemon
