@@ -1,0 +1,4 @@
+calstand_test(test_read_file SOURCES test_read_file.cpp DEPS calstand_common)
+calstand_test(test_monotonic_clock SOURCES test_monotonic_clock.cpp DEPS calstand_common)
+calstand_test(test_format_number SOURCES test_format_number.cpp DEPS calstand_common)
+calstand_test(test_csv_split SOURCES test_csv_split.cpp DEPS calstand_common)
