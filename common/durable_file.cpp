@@ -6,11 +6,9 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
-#include <sstream>
 
-namespace calstand::daemon {
+namespace calstand {
 
 namespace {
 
@@ -60,9 +58,9 @@ void set_write_fault_for_testing(WriteFault fault) {
   g_fault = std::move(fault);
 }
 
-Result<void> write_file_durably(const std::string& path, std::string_view bytes) {
+Result<void> write_file_durably(const std::string& path, std::string_view bytes, mode_t mode) {
   const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0640);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode);
   if (fd < 0) return errno_error("create", tmp);
   auto written = write_all(fd, tmp, bytes);
   // close() can report a deferred write error (NFS, some FUSE file systems).
@@ -74,7 +72,8 @@ Result<void> write_file_durably(const std::string& path, std::string_view bytes)
     ::unlink(tmp.c_str());
     return written;
   }
-  return fsync_directory(std::filesystem::path(path).parent_path().string());
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return fsync_directory(dir.empty() ? "." : dir);  // "out.json" lives in the working directory
 }
 
 Result<void> make_directory_durably(const std::string& path) {
@@ -87,12 +86,4 @@ Result<void> make_directory_durably(const std::string& path) {
   return parent.empty() ? success() : fsync_directory(parent.string());
 }
 
-Result<std::string> read_whole_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{"cannot read " + path};
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-}  // namespace calstand::daemon
+}  // namespace calstand

@@ -140,7 +140,7 @@ bool start_up(const config::StandConfig& cfg, const std::string& config_bytes, S
   }
   s.config_sha256 = daemon::sha256_hex(config_bytes);
   const std::string& state_dir = cfg.daemon.state_dir;
-  if (auto ok = daemon::make_directory_durably(state_dir + "/sessions"); !ok) {
+  if (auto ok = make_directory_durably(state_dir + "/sessions"); !ok) {
     std::cerr << cfg.source_path << ": daemon.state_dir: " << ok.error().message << "\n";
     return false;
   }

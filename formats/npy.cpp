@@ -15,12 +15,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <optional>
-#include <sstream>
 
+#include "common/durable_file.hpp"
 #include "common/located_error.hpp"
+#include "common/read_file.hpp"
 
 namespace calstand::formats {
 namespace {
@@ -398,26 +398,13 @@ const double* NpyFileRows::read(std::size_t first, std::size_t count) {
 }
 
 NpyArray read_npy_f64_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "", std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return decode_npy_f64(ss.str(), path);
+  return decode_npy_f64(read_file_or_throw(path), path);
 }
 
 void write_npy_f64_file(const std::string& path, const double* data, std::size_t rows,
                         std::size_t cols) {
-  const std::string bytes = encode_npy_f64(data, rows, cols);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(tmp, "", std::string("cannot create: ") + std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) fail(tmp, "", "write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    fail(path, "", std::string("cannot rename from ") + tmp + ": " + std::strerror(errno));
+  auto written = write_file_durably(path, encode_npy_f64(data, rows, cols), 0666);
+  if (!written) fail(path, "", "cannot write the file (" + written.error().message + ")");
 }
 
 }  // namespace calstand::formats

@@ -106,7 +106,7 @@ class NpyFileRows {
 };
 
 // Whole-file helpers. read_npy_f64_file copies into memory (small files); write replaces the
-// file atomically (written to PATH.tmp, then renamed). Both throw calstand::LocatedError.
+// file atomically and durably (common/durable_file.hpp). Both throw calstand::LocatedError.
 NpyArray read_npy_f64_file(const std::string& path);
 void write_npy_f64_file(const std::string& path, const double* data, std::size_t rows,
                         std::size_t cols);

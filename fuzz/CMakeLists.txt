@@ -30,7 +30,9 @@ target_link_libraries(fuzz_http_request PRIVATE Boost::boost nlohmann_json::nloh
 # its parser is instrumented as well.
 add_executable(fuzz_plan_config fuzz_plan_config.cpp ${_protocol_src}
   ${PROJECT_SOURCE_DIR}/config/load_config.cpp ${PROJECT_SOURCE_DIR}/config/toml_reader.cpp
-  ${PROJECT_SOURCE_DIR}/config/read_text_file.cpp ${PROJECT_SOURCE_DIR}/config/axis_encoding.cpp
+  ${PROJECT_SOURCE_DIR}/config/read_text_file.cpp ${PROJECT_SOURCE_DIR}/common/read_file.cpp
+  ${PROJECT_SOURCE_DIR}/common/format_number.cpp
+  ${PROJECT_SOURCE_DIR}/config/axis_encoding.cpp
   ${PROJECT_SOURCE_DIR}/config/toml_prescan.cpp
   ${PROJECT_SOURCE_DIR}/planning/parse_plan.cpp ${PROJECT_SOURCE_DIR}/planning/validate_plan.cpp
   ${PROJECT_SOURCE_DIR}/planning/plan_limits.cpp ${PROJECT_SOURCE_DIR}/calibration/reference.cpp)

@@ -7,7 +7,7 @@
 #include <toml++/toml.h>
 
 #include "common/located_error.hpp"
-#include "common/durable_file.hpp"
+#include "common/read_file.hpp"
 #include "session/program_travel.hpp"
 #include "planning/nominal_steps.hpp"
 #include "planning/plan.hpp"
@@ -215,7 +215,7 @@ Admission admit_plan(const nlohmann::json& field, const config::StandConfig& con
         if (auto too_big = plans::check_plan_size(bytes, path))
           return {std::nullopt, {422, too_big->what()}};
       }
-      auto text = read_whole_file(path);
+      auto text = read_file(path);
       if (!text) return {std::nullopt, {500, text.error().message}};
       return admit_plan_text(*text, path, config, chain, start);
     }

@@ -2,12 +2,12 @@
 
 #include <Eigen/LU>
 #include <cmath>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "common/located_error.hpp"
+#include "common/read_file.hpp"
 
 namespace calstand::sim {
 namespace {
@@ -270,11 +270,7 @@ SimConfig parse_sim_config(std::string_view toml_text, const std::string& name) 
 }
 
 SimConfig load_sim_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LocatedError(path, 0, "", "cannot open the file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_sim_config(s.str(), path);
+  return parse_sim_config(read_file_or_throw(path), path);
 }
 
 const AxisTruth* find_axis_truth(const TableTruth& table, std::string_view name) {

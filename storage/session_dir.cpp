@@ -5,6 +5,7 @@
 
 #include "common/located_error.hpp"
 #include "common/durable_file.hpp"
+#include "common/read_file.hpp"
 #include "formats/npy.hpp"
 #include "formats/positions_csv.hpp"
 
@@ -49,7 +50,7 @@ Result<void> SessionDir::write_step(int index, const std::vector<drivers::ImuSam
 Result<calibration::Positions> SessionDir::read_positions() const {
   const std::string file = path_ + "/positions.csv";
   if (!std::filesystem::exists(file)) return calibration::Positions{};
-  auto text = read_whole_file(file);
+  auto text = read_file(file);
   if (!text) return text.error();
   try {
     return formats::parse_positions_csv(*text, file);
@@ -65,7 +66,7 @@ Result<void> SessionDir::write_json(const std::string& name, const nlohmann::jso
 std::string SessionDir::json_text(const nlohmann::json& doc) { return doc.dump(2) + "\n"; }
 
 Result<std::string> SessionDir::read(const std::string& name) const {
-  return read_whole_file(path_ + "/" + name);
+  return read_file(path_ + "/" + name);
 }
 
 bool SessionDir::exists(const std::string& name) const {

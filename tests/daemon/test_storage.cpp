@@ -7,6 +7,7 @@
 #include "common/located_error.hpp"
 #include "storage/config_hash.hpp"
 #include "common/durable_file.hpp"
+#include "common/read_file.hpp"
 #include "session/plan_admission.hpp"
 #include "storage/session_store.hpp"
 #include "rig.hpp"
@@ -52,7 +53,7 @@ TEST(DurableFile, WritesAndReplaces) {
   const std::string dir = testing::Rig::make_temp_dir();
   ASSERT_TRUE(write_file_durably(dir + "/x", "one").ok());
   ASSERT_TRUE(write_file_durably(dir + "/x", "two").ok());
-  EXPECT_EQ(read_whole_file(dir + "/x").value(), "two");
+  EXPECT_EQ(read_file(dir + "/x").value(), "two");
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.tmp"));
   EXPECT_FALSE(write_file_durably(dir + "/no/such/dir/x", "y").ok());
 }

@@ -9,17 +9,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "calibration/noise/allan.hpp"
 #include "calibration/noise/noise_fit.hpp"
 #include "common/located_error.hpp"
+#include "common/read_file.hpp"
 #include "formats/npy.hpp"
 #include "formats/samples_csv.hpp"
 #include "tools/standcal/commands.hpp"
@@ -48,11 +47,7 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 Samples load(const std::string& path) {
   Samples s;
   if (ends_with(path, ".csv")) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw LocatedError(path, 0, "", "cannot open");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    s.csv = formats::parse_samples_csv(ss.str(), path);
+    s.csv = formats::parse_samples_csv(read_file_or_throw(path), path);
     s.rows = s.csv.rows;
   } else {
     s.npy = std::make_unique<formats::NpyFileRows>(path);

@@ -1,22 +1,14 @@
 #include "tools/standcal/output_file.hpp"
 
-#include <cstdio>
-#include <fstream>
-
+#include "common/durable_file.hpp"
 #include "common/located_error.hpp"
 
 namespace calstand::standcal {
 
 void write_file_replacing(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw LocatedError(tmp, 0, "", "cannot create");
-    f << text;
-    if (!f.flush()) throw LocatedError(tmp, 0, "", "write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw LocatedError(path, 0, "", "cannot rename from " + tmp);
+  // 0666: an output file gets what the user's umask allows, like any file a tool creates.
+  auto written = write_file_durably(path, text, 0666);
+  if (!written) throw LocatedError(path, 0, "", "cannot write the file (" + written.error().message + ")");
 }
 
 }  // namespace calstand::standcal

@@ -1,6 +1,6 @@
 #pragma once
 // Writing a standcal output file (result.json, Allan JSON, Kalibr YAML) so that a reader never
-// sees half of it: the text goes to PATH.tmp, which then replaces PATH.
+// sees half of it, even after a crash: common/durable_file.hpp (PATH.tmp, fsync, rename).
 #include <string>
 
 namespace calstand::standcal {

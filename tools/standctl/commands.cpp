@@ -7,9 +7,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "common/durable_file.hpp"
+#include "common/read_file.hpp"
 #include "common/safe_text.hpp"
 #include "common/token_file.hpp"
 #include "config/toml_prescan.hpp"
@@ -142,12 +143,12 @@ std::optional<json> plan_field(Ctx& c, int& code) {
   const bool is_file = p.ends_with(".toml") || p.find('/') != std::string::npos;
   if (!is_file) return json(p);
   try {
-    std::ifstream in(p, std::ios::binary);
-    if (!in) {
-      code = fail(c, "cannot read plan file " + p);
+    const auto read = read_file(p);
+    if (!read) {
+      code = fail(c, read.error().message);
       return std::nullopt;
     }
-    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    const std::string& text = *read;
     if (auto hazard = config::toml_unicode_hazard(text, p)) {
       code = fail(c, hazard->what());
       return std::nullopt;
@@ -331,11 +332,9 @@ int cmd_reset(Ctx& c) {
   return r->status == 200 ? 0 : 1;
 }
 
+// A JUnit report replaces the old one whole: a CI job never reads half a report.
 bool write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f << text;
-  f.flush();
-  return static_cast<bool>(f);
+  return write_file_durably(path, text, 0666).ok();
 }
 
 // A triad of result.json as rows PARAMETER VALUE SIGMA LIMIT PASS.
