@@ -1,13 +1,15 @@
 #pragma once
 // The daemon's two clocks: CLOCK_MONOTONIC nanoseconds for everything timed (the IMU sources
-// stamp samples on the same clock), and UTC wall time only for the records people read.
+// stamp samples on the same clock; common/monotonic_clock.hpp), and UTC wall time only for the
+// records people read.
 
-#include <cstdint>
 #include <string>
+
+#include "common/monotonic_clock.hpp"
 
 namespace calstand::daemon {
 
-int64_t monotonic_now_ns();
+using calstand::monotonic_now_ns;
 std::string utc_now_iso();  // "2026-12-12T10:23:45Z"
 
 }  // namespace calstand::daemon

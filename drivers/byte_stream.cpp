@@ -15,12 +15,6 @@
 
 namespace calstand::drivers {
 
-int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
-}
-
 std::chrono::nanoseconds read_interval(double read_interval_ms) {
   return std::chrono::nanoseconds(static_cast<int64_t>(read_interval_ms * 1e6));
 }

@@ -18,10 +18,12 @@
 #include <string>
 #include <string_view>
 
+#include "common/monotonic_clock.hpp"
+
 namespace calstand::drivers {
 
 // CLOCK_MONOTONIC in nanoseconds: the one clock of every sample timestamp.
-int64_t monotonic_ns();
+inline int64_t monotonic_ns() { return calstand::monotonic_now_ns(); }
 
 // The config's `imu.read_interval_ms` as a duration.
 std::chrono::nanoseconds read_interval(double read_interval_ms);

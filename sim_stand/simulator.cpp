@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "calibration/reference.hpp"
+#include "common/monotonic_clock.hpp"
 #include "drivers/make_drivers.hpp"
 #include "sim_stand/imu_model.hpp"
 #include "sim_stand/imu_stream.hpp"
@@ -32,12 +33,6 @@ namespace calstand::sim {
 namespace {
 
 constexpr size_t kMaxQueuedBytes = 64 * 1024;
-
-int64_t monotonic_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 // A device path from the config that we may symlink: a filesystem path, not usb:VID:PID.
 std::string link_target(const std::string& device, bool links) {
@@ -175,7 +170,7 @@ class Simulator {
     core_.table().power_cycle();
     powered_ = false;
     off_port_ = port;
-    power_on_at_ns_ = monotonic_ns() + static_cast<int64_t>(sim_.faults.power_off_s * 1e9);
+    power_on_at_ns_ = monotonic_now_ns() + static_cast<int64_t>(sim_.faults.power_off_s * 1e9);
     std::printf("{\"power\": \"off\"}\n");
     std::fflush(stdout);
   }
@@ -183,7 +178,7 @@ class Simulator {
   void power_on() {
     if (auto ok = open_endpoints(off_port_); !ok) {
       std::fprintf(stderr, "sim_stand: power on: %s (retrying)\n", ok.error().message.c_str());
-      power_on_at_ns_ = monotonic_ns() + 200'000'000;
+      power_on_at_ns_ = monotonic_now_ns() + 200'000'000;
       return;
     }
     powered_ = true;
@@ -221,13 +216,13 @@ class Simulator {
   }
 
   int run() {
-    t0_ns_ = monotonic_ns();
+    t0_ns_ = monotonic_now_ns();
     std::vector<pollfd> fds;
     while (!stop_) {
       fds.clear();
       fds.push_back({signal_fd_, POLLIN, 0});
       fds.push_back({timer_fd_, POLLIN, 0});
-      if (!powered_ && monotonic_ns() >= power_on_at_ns_) power_on();
+      if (!powered_ && monotonic_now_ns() >= power_on_at_ns_) power_on();
       if (imu_pty_) {
         const short ev = static_cast<short>(POLLIN | (out_.empty() ? 0 : POLLOUT));
         fds.push_back({imu_pty_->master_fd(), ev, 0});
@@ -270,7 +265,7 @@ class Simulator {
   static Error sys(const std::string& what) { return Error{what + ": " + std::strerror(errno)}; }
 
   void advance() {
-    const int64_t now = monotonic_ns();
+    const int64_t now = monotonic_now_ns();
     const double elapsed_s = static_cast<double>(now - t0_ns_) * 1e-9;
     if (opt_.duration_s > 0 && elapsed_s >= opt_.duration_s) stop_ = true;
     const auto due = static_cast<uint64_t>(std::floor(elapsed_s * sim_.imu_rate_hz));
