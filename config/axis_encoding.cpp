@@ -1,27 +1,21 @@
 #include "config/axis_encoding.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
+#include "common/format_number.hpp"
 #include "protocol/register_codec.hpp"
 
 namespace calstand::config {
 
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void check_value(TomlTable& t, std::string_view key, double value, const char* unit,
                  const protocol::RegisterSpec& reg, const char* role) {
   const auto encoded = protocol::encode_register_value(value, reg);
   if (encoded) return;
-  t.fail(key, num(value) + unit + " does not fit the " + role + " register (" +
-                  protocol::to_string(reg.type) + " at scale " + num(reg.scale) +
+  t.fail(key, message_number(value) + unit + " does not fit the " + role + " register (" +
+                  protocol::to_string(reg.type) + " at scale " + message_number(reg.scale) +
                   "): " + encoded.error().message);
 }
 

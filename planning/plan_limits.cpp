@@ -3,18 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <string>
+
+#include "common/format_number.hpp"
 
 namespace calstand::plans {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 const config::TableAxis* axis_named(const config::StandConfig& stand, const std::string& name) {
   for (const auto& a : stand.table.axes)
@@ -69,7 +64,7 @@ class Checker {
     const double r = std::abs(s.rate_dps);
     if (!(r >= kMinRateDps)) {
       problem(s.line, key,
-              num(s.rate_dps) + "°/s is below the least rate " + num(kMinRateDps) +
+              message_number(s.rate_dps) + "°/s is below the least rate " + message_number(kMinRateDps) +
                   "°/s (a slower turn is no rate step)");
       return;
     }
@@ -78,12 +73,12 @@ class Checker {
     const double acquire_s = s.revolutions * 360.0 / r;
     if (!(acquire_s <= kMaxDwellS))
       problem(s.line, key,
-              std::to_string(s.revolutions) + " revolutions at " + num(r) + "°/s take " +
-                  num(acquire_s) + " s; a step acquires at most " + num(kMaxDwellS) + " s");
+              std::to_string(s.revolutions) + " revolutions at " + message_number(r) + "°/s take " +
+                  message_number(acquire_s) + " s; a step acquires at most " + message_number(kMaxDwellS) + " s");
   }
 
   void seconds(int line, const std::string& key, double v, double max) {
-    if (!(v >= 0.0 && v <= max)) problem(line, key, num(v) + " s is outside 0.." + num(max) + " s");
+    if (!(v >= 0.0 && v <= max)) problem(line, key, message_number(v) + " s is outside 0.." + message_number(max) + " s");
   }
 
   void problem(int line, const std::string& key, const std::string& what) {

@@ -2,18 +2,10 @@
 
 #include <cmath>
 
+#include "common/format_number.hpp"
 #include "planning/plan_limits.hpp"
-#include <sstream>
 
 namespace calstand::plans {
-
-namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-}  // namespace
 
 std::vector<LocatedError> validate_plan_against_stand(const Plan& plan,
                                                       const config::StandConfig& stand) {
@@ -51,8 +43,8 @@ std::vector<LocatedError> validate_plan_against_stand(const Plan& plan,
         if (!a->rate)
           problem("rate_dps." + s.rate_axis, "axis \"" + a->name + "\" has no rate register");
         if (std::abs(s.rate_dps) > a->max_rate_dps)
-          problem("rate_dps." + s.rate_axis, num(std::abs(s.rate_dps)) + "°/s exceeds max_rate_dps " +
-                                                 num(a->max_rate_dps) + "°/s");
+          problem("rate_dps." + s.rate_axis, message_number(std::abs(s.rate_dps)) + "°/s exceeds max_rate_dps " +
+                                                 message_number(a->max_rate_dps) + "°/s");
       }
     }
     // Every axis but a spinning one must have a stated angle on a static or rate step: the
