@@ -12,6 +12,7 @@
 #include <map>
 #include <optional>
 
+#include "common/csv_split.hpp"
 #include "common/located_error.hpp"
 
 namespace calstand::formats {
@@ -36,29 +37,6 @@ constexpr Names<3> kAcc = {"acc_x", "acc_y", "acc_z"};
 constexpr Names<3> kGyro = {"gyro_x", "gyro_y", "gyro_z"};
 constexpr Names<3> kAccStd = {"acc_std_x", "acc_std_y", "acc_std_z"};
 constexpr Names<3> kGyroStd = {"gyro_std_x", "gyro_std_y", "gyro_std_z"};
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
-
-// Splits on ',' into `out` (cleared first; its capacity is reused from line to line).
-void split_fields(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    if (comma == std::string_view::npos) {
-      out.push_back(trim(line.substr(start)));
-      return;
-    }
-    out.push_back(trim(line.substr(start, comma - start)));
-    start = comma + 1;
-  }
-}
 
 // The header as field positions. A group's entries are all kAbsent or all present (checked).
 struct Header {
@@ -317,11 +295,11 @@ Positions parse_positions_csv(std::string_view text, const std::string& filename
   while (pos < text.size()) {
     std::size_t eol = text.find('\n', pos);
     if (eol == std::string_view::npos) eol = text.size();
-    const std::string_view line = trim(text.substr(pos, eol - pos));
+    const std::string_view line = trim_csv_blanks(text.substr(pos, eol - pos));
     pos = eol + 1;
     ++line_no;
     if (line.empty() || line.front() == '#') continue;
-    split_fields(line, fields);
+    split_csv_line(line, fields);
     if (!header) {
       header = parse_header(fields, filename, line_no, options);
       continue;

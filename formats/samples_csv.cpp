@@ -5,31 +5,10 @@
 #include <cmath>
 #include <map>
 
+#include "common/csv_split.hpp"
 #include "common/located_error.hpp"
 
 namespace calstand::formats {
-namespace {
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> cells;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                            : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
-
-}  // namespace
 
 SampleTable parse_samples_csv(std::string_view text, const std::string& filename) {
   SampleTable table;
@@ -40,15 +19,16 @@ SampleTable parse_samples_csv(std::string_view text, const std::string& filename
   int line_no = 0;
   std::size_t pos = 0;
   double t_prev = -INFINITY;
+  std::vector<std::string_view> cells;  // reused from line to line
   while (pos <= text.size()) {
     const std::size_t nl = text.find('\n', pos);
     const std::string_view raw =
         text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
     pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
     ++line_no;
-    const std::string_view line = trim(raw);
+    const std::string_view line = trim_csv_blanks(raw);
     if (line.empty() || line.front() == '#') continue;
-    const std::vector<std::string_view> cells = split(line);
+    split_csv_line(line, cells);
     if (!have_header) {
       std::map<std::string_view, int> seen;
       for (std::size_t i = 0; i < cells.size(); ++i) {
