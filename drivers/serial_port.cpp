@@ -23,8 +23,6 @@ std::string sp_error(const std::string& what) {
   return out;
 }
 
-std::string str_or_empty(const char* s) { return s ? s : ""; }
-
 std::string hex4(uint16_t v) {
   char buf[8];
   std::snprintf(buf, sizeof buf, "%04x", v);
@@ -79,36 +77,6 @@ std::optional<unsigned> termios_speed(int baud) {
     case 3000000: return B3000000;
     default: return std::nullopt;
   }
-}
-
-Result<std::vector<PortInfo>> list_serial_ports() {
-  sp_port** ports = nullptr;
-  if (sp_list_ports(&ports) != SP_OK) return Error{sp_error("listing serial ports")};
-  std::vector<PortInfo> out;
-  for (sp_port** p = ports; *p; ++p) {
-    PortInfo info;
-    info.path = str_or_empty(sp_get_port_name(*p));
-    info.description = str_or_empty(sp_get_port_description(*p));
-    switch (sp_get_port_transport(*p)) {
-      case SP_TRANSPORT_USB: {
-        info.transport = "usb";
-        int vid = 0, pid = 0;
-        if (sp_get_port_usb_vid_pid(*p, &vid, &pid) == SP_OK) {
-          info.usb_vid = static_cast<uint16_t>(vid);
-          info.usb_pid = static_cast<uint16_t>(pid);
-        }
-        info.usb_serial = str_or_empty(sp_get_port_usb_serial(*p));
-        info.usb_manufacturer = str_or_empty(sp_get_port_usb_manufacturer(*p));
-        info.usb_product = str_or_empty(sp_get_port_usb_product(*p));
-        break;
-      }
-      case SP_TRANSPORT_BLUETOOTH: info.transport = "bluetooth"; break;
-      default: info.transport = "native"; break;
-    }
-    out.push_back(std::move(info));
-  }
-  sp_free_port_list(ports);
-  return out;
 }
 
 Result<std::optional<UsbDeviceName>> parse_usb_device_name(std::string_view device) {

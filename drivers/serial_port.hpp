@@ -1,6 +1,6 @@
 #pragma once
-// Serial ports: enumeration for `standctl ports`, resolution of `usb:VID:PID[:SERIAL]` device
-// names, and opening a port as a raw byte stream (8N1, no flow control, at a baud rate).
+// Serial ports: resolution of `usb:VID:PID[:SERIAL]` device names over the enumeration of
+// serial_port_list/ (which `standctl ports` shares), and opening a port as a raw byte stream (8N1, no flow control, at a baud rate).
 //
 // libserialport does the enumeration (USB VID:PID, serial number, description) and opens real
 // ports. It refuses pseudo-terminals (it wants a /sys/class/tty entry and TIOCMGET), so a pty
@@ -15,18 +15,9 @@
 #include <vector>
 
 #include "common/result.hpp"
+#include "drivers/serial_port_list/serial_port_list.hpp"
 
 namespace calstand::drivers {
-
-struct PortInfo {
-  std::string path;          // /dev/ttyUSB0
-  std::string description;   // libserialport's one-line description
-  std::string transport;     // "usb", "native", "bluetooth"
-  std::optional<uint16_t> usb_vid, usb_pid;
-  std::string usb_serial, usb_manufacturer, usb_product;
-};
-
-Result<std::vector<PortInfo>> list_serial_ports();
 
 struct UsbDeviceName {
   uint16_t vid = 0, pid = 0;

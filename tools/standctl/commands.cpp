@@ -14,11 +14,11 @@
 #include "common/safe_text.hpp"
 #include "common/token_file.hpp"
 #include "config/toml_prescan.hpp"
+#include "drivers/serial_port_list/serial_port_list.hpp"
 #include "tools/standctl/api_client.hpp"
 #include "tools/standctl/junit.hpp"
 #include "tools/standctl/progress.hpp"
 #include "tools/standctl/sanitize.hpp"
-#include "tools/standctl/serial_ports.hpp"
 #include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
@@ -423,7 +423,7 @@ int cmd_result(Ctx& c) {
 }
 
 int cmd_ports(Ctx& c) {
-  const auto ports = list_serial_ports();
+  const auto ports = drivers::list_serial_ports();
   if (!ports) return fail(c, ports.error().message);
   if (c.o.json) {
     json a = json::array();
