@@ -8,14 +8,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
-#include "config/read_text_file.hpp"
 #include "planning/noise_from_config.hpp"
 #include "planning/plan_observability.hpp"
 #include "planning/travel_plan.hpp"
-#include "planning/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
+#include "tools/standcal/plan_for_stand.hpp"
 
 namespace calstand::standcal {
 
@@ -140,14 +138,13 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--gyro-noise", args->gyro_noise,
                   "gyroscope white noise, rad/s/√Hz (default [imu.noise] or 8.7e-5)");
   cmd->callback([args, &exit_code] {
-    const config::StandConfig stand = config::load_stand_config(args->config);
-    const plans::Plan plan = plans::parse_plan(config::read_text_file(args->plan), args->plan);
-    const auto problems = plans::validate_plan_against_stand(plan, stand);
-    if (!problems.empty()) {
-      for (const auto& p : problems) std::cerr << "standcal: " << p.what() << "\n";
+    const auto input = load_plan_for_stand(args->plan, args->config);
+    if (!input) {
       exit_code = 1;
       return;
     }
+    const config::StandConfig& stand = input->stand;
+    const plans::Plan& plan = input->plan;
     plans::NoiseDensities noise = plans::noise_densities(stand);
     if (args->acc_noise) noise.acc_mps2_per_rthz = *args->acc_noise;
     if (args->gyro_noise) noise.gyro_radps_per_rthz = *args->gyro_noise;

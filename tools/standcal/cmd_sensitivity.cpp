@@ -14,12 +14,11 @@
 #include <nlohmann/json.hpp>
 
 #include "common/located_error.hpp"
-#include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
 #include "planning/sensitivity_study.hpp"
-#include "planning/validate_plan.hpp"
 #include "tools/standcal/commands.hpp"
+#include "tools/standcal/plan_for_stand.hpp"
 
 namespace calstand::standcal {
 
@@ -177,15 +176,14 @@ void add_sensitivity_command(CLI::App& app, int& exit_code) {
       exit_code = 2;
       return;
     }
-    const config::StandConfig stand = config::load_stand_config(args->config);
-    const calibration::StandChain chain = config::make_stand_chain(stand);
-    const plans::Plan plan = plans::parse_plan(config::read_text_file(args->plan), args->plan);
-    const auto problems = plans::validate_plan_against_stand(plan, stand);
-    if (!problems.empty()) {
-      for (const auto& p : problems) std::cerr << "standcal: " << p.what() << "\n";
+    const auto input = load_plan_for_stand(args->plan, args->config);
+    if (!input) {
       exit_code = 1;
       return;
     }
+    const config::StandConfig& stand = input->stand;
+    const plans::Plan& plan = input->plan;
+    const calibration::StandChain chain = config::make_stand_chain(stand);
     plans::SensitivityOptions options;
     options.site = stand.site;
     if (args->axis != "all") {
