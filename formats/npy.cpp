@@ -245,6 +245,22 @@ NpyArray decode_npy_f64(std::string_view bytes, const std::string& name) {
   return out;
 }
 
+namespace {
+
+// The element count of the header's shape, checked against the data bytes of a file of
+// `size` bytes: a truncated or padded file is refused, never read short.
+std::size_t checked_element_count(const NpyHeader& h, std::size_t size, const std::string& path) {
+  const std::size_t count = element_count(h.shape, path);
+  if (size - h.data_offset != count * sizeof(double))
+    fail(path, "data",
+         "expected " + std::to_string(count * sizeof(double)) +
+             " data bytes for the shape in the header, found " +
+             std::to_string(size - h.data_offset));
+  return count;
+}
+
+}  // namespace
+
 MappedNpy::MappedNpy(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) fail(path, "", std::string("cannot open: ") + std::strerror(errno));
@@ -268,12 +284,7 @@ MappedNpy::MappedNpy(const std::string& path) {
   try {
     const std::string_view bytes(static_cast<const char*>(map), size);
     const NpyHeader h = parse_npy_header(bytes, path);
-    const std::size_t count = element_count(h.shape, path);
-    if (size - h.data_offset != count * sizeof(double))
-      fail(path, "data",
-           "expected " + std::to_string(count * sizeof(double)) +
-               " data bytes for the shape in the header, found " +
-               std::to_string(size - h.data_offset));
+    const std::size_t count = checked_element_count(h, size, path);
     shape_ = h.shape;
     const char* first = bytes.data() + h.data_offset;
     if (reinterpret_cast<std::uintptr_t>(first) % alignof(double) == 0) {
@@ -368,12 +379,7 @@ NpyFileRows::NpyFileRows(const std::string& path) : path_(path) {
     head.resize(std::min(size, header_end));
     if (!pread_fully(fd_, head.data(), head.size(), 0)) fail(path, "header", "cannot read");
     const NpyHeader h = parse_npy_header(head, path);
-    const std::size_t count = element_count(h.shape, path);
-    if (size - h.data_offset != count * sizeof(double))
-      fail(path, "data",
-           "expected " + std::to_string(count * sizeof(double)) +
-               " data bytes for the shape in the header, found " +
-               std::to_string(size - h.data_offset));
+    checked_element_count(h, size, path);
     shape_ = h.shape;
     data_offset_ = h.data_offset;
   } catch (...) {
