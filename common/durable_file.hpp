@@ -1,11 +1,11 @@
 #pragma once
 // Durable writes: a session's finished step must survive a crash or a power cut, and a tool's
-// output file is either the old one or the new one. Each file is written to NAME.tmp, fsync()ed, renamed over NAME, and the
-// directory is fsync()ed so that the rename itself is on disk. A reader therefore sees the old
-// or the new file, never a torn one. When any of it fails (ENOSPC, EIO, …) NAME.tmp is
-// removed and the error names the file and the errno's text ("No space left on device").
-// Session files are created 0640 (the process umask, 0027 in standd, can only narrow that);
-// the tools' output files pass 0666 and get what the user's umask allows, as any file they
+// output file is either the old one or the new one. Each file is written to NAME.tmp, fsync()ed,
+// renamed over NAME, and the directory is fsync()ed so that the rename itself is on disk. A reader
+// therefore sees the old or the new file, never a torn one. When any of it fails (ENOSPC, EIO, …)
+// NAME.tmp is removed and the error names the file and the errno's text ("No space left on
+// device"). Session files are created 0640 (the process umask, 0027 in standd, can only narrow
+// that); the tools' output files pass 0666 and get what the user's umask allows, as any file they
 // create.
 
 #include <sys/types.h>

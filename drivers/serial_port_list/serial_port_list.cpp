@@ -10,9 +10,12 @@ std::string text(const char* s) { return s ? std::string(s) : std::string(); }
 
 std::string transport_name(sp_transport t) {
   switch (t) {
-    case SP_TRANSPORT_USB: return "usb";
-    case SP_TRANSPORT_NATIVE: return "native";
-    case SP_TRANSPORT_BLUETOOTH: return "bluetooth";
+    case SP_TRANSPORT_USB:
+      return "usb";
+    case SP_TRANSPORT_NATIVE:
+      return "native";
+    case SP_TRANSPORT_BLUETOOTH:
+      return "bluetooth";
   }
   return "unknown";
 }

@@ -1,11 +1,11 @@
 // split_csv_line / trim_csv_blanks: the one cell rule of samples.csv and positions.csv.
 
-#include "common/csv_split.hpp"
-
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
+
+#include "common/csv_split.hpp"
 
 namespace calstand {
 namespace {
@@ -31,9 +31,7 @@ TEST(CsvSplit, EmptyCellsAreKept) {
   EXPECT_EQ(split(" , "), (Cells{"", ""}));
 }
 
-TEST(CsvSplit, QuotesAreNotSpecial) {
-  EXPECT_EQ(split("\"a,b\""), (Cells{"\"a", "b\""}));
-}
+TEST(CsvSplit, QuotesAreNotSpecial) { EXPECT_EQ(split("\"a,b\""), (Cells{"\"a", "b\""})); }
 
 TEST(CsvSplit, ReusesTheVector) {
   std::vector<std::string_view> cells;

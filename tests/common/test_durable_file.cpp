@@ -2,14 +2,13 @@
 // the mode the caller asks for, and no PATH.tmp left behind. The daemon's fault paths
 // (ENOSPC, EIO) are tested in tests/daemon/test_storage_faults.cpp.
 
-#include "common/durable_file.hpp"
-
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
 
+#include "common/durable_file.hpp"
 #include "common/read_file.hpp"
 #include "temp_dir.hpp"
 

@@ -1,11 +1,11 @@
 // message_number: the short %g form that the config and plan messages print.
 
-#include "common/format_number.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <limits>
+
+#include "common/format_number.hpp"
 
 namespace calstand {
 namespace {

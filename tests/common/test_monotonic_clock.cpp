@@ -1,11 +1,11 @@
 // monotonic_now_ns reads CLOCK_MONOTONIC: it lies between two clock_gettime readings taken
 // around it (no timing assertion: only order), and never goes back.
 
-#include "common/monotonic_clock.hpp"
-
 #include <gtest/gtest.h>
 
 #include <ctime>
+
+#include "common/monotonic_clock.hpp"
 
 namespace calstand {
 namespace {

@@ -1,8 +1,6 @@
 // read_file / read_file_or_throw: the bytes exactly (binary, empty, larger than one read
 // buffer), and one message naming the path and the errno's text for each way a read fails.
 
-#include "common/read_file.hpp"
-
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -11,6 +9,7 @@
 #include <random>
 
 #include "common/located_error.hpp"
+#include "common/read_file.hpp"
 #include "temp_dir.hpp"
 
 namespace calstand {
@@ -24,7 +23,7 @@ void put(const std::string& path, const std::string& bytes) {
 
 TEST(ReadFile, ReturnsTheBytesExactly) {
   TempDir dir;
-  std::mt19937 rng(16);  // seeded: bytes of every value, NULs and CRs among them
+  std::mt19937 rng(16);              // seeded: bytes of every value, NULs and CRs among them
   std::string bytes(200'000, '\0');  // three reads of the 64 KiB buffer and a partial one
   for (char& c : bytes) c = static_cast<char>(rng() & 0xff);
   put(dir / "blob", bytes);
