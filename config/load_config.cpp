@@ -129,14 +129,23 @@ void note_use(std::vector<RegisterUse>& uses, const TomlTable& t, const Register
   uses.push_back({spec, written, t.path(), who, t.line_of("register")});
 }
 
+// The required sub-table `key` of `parent` ("is required (MEANING)" when absent), its register
+// read into `spec` and noted in `uses`; the caller reads its other keys and finishes it.
+TomlTable register_table(TomlTable& parent, std::string_view key, const RegisterRole& role,
+                         const std::string& meaning, std::vector<RegisterUse>& uses,
+                         const std::string& who, RegisterSpec& spec) {
+  auto t = parent.table(key);
+  if (!t) parent.fail(key, "is required (" + meaning + ")");
+  spec = register_spec(*t, role);
+  note_use(uses, *t, spec, role.kinds.size() == 1, who);
+  return std::move(*t);
+}
+
 RegisterSpec required_register(TomlTable& parent, std::string_view key, const RegisterRole& role,
                                const std::string& meaning, std::vector<RegisterUse>& uses,
                                const std::string& who) {
-  auto t = parent.table(key);
-  if (!t) parent.fail(key, "is required (" + meaning + ")");
-  RegisterSpec r = register_spec(*t, role);
-  note_use(uses, *t, r, role.kinds.size() == 1, who);
-  t->finish();
+  RegisterSpec r;
+  register_table(parent, key, role, meaning, uses, who, r).finish();
   return r;
 }
 
@@ -244,58 +253,51 @@ int bit(TomlTable& t, std::string_view key, std::optional<int> fallback) {
 
 // command = {register, …, move, rate, stop, reset}: the codes written to the command register.
 AxisCommand read_command(TomlTable& t, std::vector<RegisterUse>& uses, const std::string& who) {
-  auto c = t.table("command");
-  if (!c) t.fail("command", "is required (the register the move/rate/stop codes go to)");
   AxisCommand cmd;
-  cmd.reg = register_spec(*c, kCommand);
-  note_use(uses, *c, cmd.reg, true, who);
-  cmd.move = static_cast<uint16_t>(c->integer_in("move", 0, 65535).value_or(1));
-  cmd.rate = static_cast<uint16_t>(c->integer_in("rate", 0, 65535).value_or(2));
-  cmd.stop = static_cast<uint16_t>(c->integer_in("stop", 0, 65535).value_or(0));
+  auto c = register_table(t, "command", kCommand, "the register the move/rate/stop codes go to",
+                          uses, who, cmd.reg);
+  cmd.move = static_cast<uint16_t>(c.integer_in("move", 0, 65535).value_or(1));
+  cmd.rate = static_cast<uint16_t>(c.integer_in("rate", 0, 65535).value_or(2));
+  cmd.stop = static_cast<uint16_t>(c.integer_in("stop", 0, 65535).value_or(0));
   if (cmd.move == cmd.stop || cmd.rate == cmd.stop || cmd.move == cmd.rate)
-    c->fail("move", "move, rate and stop must be three different values");
-  if (auto r = c->integer_in("reset", 0, 65535)) {
+    c.fail("move", "move, rate and stop must be three different values");
+  if (auto r = c.integer_in("reset", 0, 65535)) {
     cmd.reset = static_cast<uint16_t>(*r);
     if (*cmd.reset == cmd.move || *cmd.reset == cmd.rate || *cmd.reset == cmd.stop)
-      c->fail("reset", "must differ from move, rate and stop (it clears a latched fault)");
+      c.fail("reset", "must differ from move, rate and stop (it clears a latched fault)");
   }
-  c->finish();
+  c.finish();
   return cmd;
 }
 
 AxisStatus read_status(TomlTable& t, std::vector<RegisterUse>& uses, const std::string& who) {
-  auto s = t.table("status");
-  if (!s) t.fail("status", "is required (in_position and fault bits)");
   AxisStatus st;
-  st.reg = register_spec(*s, kStatus);
-  note_use(uses, *s, st.reg, false, who);
-  st.in_position_bit = bit(*s, "in_position_bit", std::nullopt);
-  st.fault_bit = bit(*s, "fault_bit", std::nullopt);
-  if (s->has("interlock_ok_bit")) st.interlock_ok_bit = bit(*s, "interlock_ok_bit", 0);
-  if (s->has("watchdog_bit")) st.watchdog_bit = bit(*s, "watchdog_bit", 0);
+  auto s = register_table(t, "status", kStatus, "in_position and fault bits", uses, who, st.reg);
+  st.in_position_bit = bit(s, "in_position_bit", std::nullopt);
+  st.fault_bit = bit(s, "fault_bit", std::nullopt);
+  if (s.has("interlock_ok_bit")) st.interlock_ok_bit = bit(s, "interlock_ok_bit", 0);
+  if (s.has("watchdog_bit")) st.watchdog_bit = bit(s, "watchdog_bit", 0);
   std::set<int> bits{st.in_position_bit, st.fault_bit};
   const bool differ = bits.size() == 2 &&
                       (!st.interlock_ok_bit || bits.insert(*st.interlock_ok_bit).second) &&
                       (!st.watchdog_bit || bits.insert(*st.watchdog_bit).second);
   if (!differ)
-    s->fail(st.watchdog_bit ? "watchdog_bit" : "fault_bit",
+    s.fail(st.watchdog_bit ? "watchdog_bit" : "fault_bit",
             "in_position_bit, fault_bit, interlock_ok_bit and watchdog_bit must differ");
-  s->finish();
+  s.finish();
   return st;
 }
 
 // encoder = {register, kind, type, word_order, scale, modulo_deg}
 void read_encoder(TomlTable& t, TableAxis& a, std::vector<RegisterUse>& uses,
                   const std::string& who) {
-  auto e = t.table("encoder");
-  if (!e) t.fail("encoder", "is required (where the measured angle is read)");
-  a.encoder = register_spec(*e, kRead);
-  note_use(uses, *e, a.encoder, false, who);
-  if (auto m = e->number("modulo_deg")) {
-    if (!(*m > 0 && *m <= 3600.0)) e->fail("modulo_deg", "must be within 0..3600 (360 for one turn)");
+  auto e = register_table(t, "encoder", kRead, "where the measured angle is read", uses, who,
+                          a.encoder);
+  if (auto m = e.number("modulo_deg")) {
+    if (!(*m > 0 && *m <= 3600.0)) e.fail("modulo_deg", "must be within 0..3600 (360 for one turn)");
     a.encoder_modulo_deg = *m;
   }
-  e->finish();
+  e.finish();
 }
 
 // Travel: soft limits, or continuous = true (slip rings) and none; the drive's acceleration.
