@@ -15,12 +15,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <optional>
-#include <sstream>
 
+#include "common/durable_file.hpp"
 #include "common/located_error.hpp"
+#include "common/read_file.hpp"
 
 namespace calstand::formats {
 namespace {
@@ -245,6 +245,22 @@ NpyArray decode_npy_f64(std::string_view bytes, const std::string& name) {
   return out;
 }
 
+namespace {
+
+// The element count of the header's shape, checked against the data bytes of a file of
+// `size` bytes: a truncated or padded file is refused, never read short.
+std::size_t checked_element_count(const NpyHeader& h, std::size_t size, const std::string& path) {
+  const std::size_t count = element_count(h.shape, path);
+  if (size - h.data_offset != count * sizeof(double))
+    fail(path, "data",
+         "expected " + std::to_string(count * sizeof(double)) +
+             " data bytes for the shape in the header, found " +
+             std::to_string(size - h.data_offset));
+  return count;
+}
+
+}  // namespace
+
 MappedNpy::MappedNpy(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) fail(path, "", std::string("cannot open: ") + std::strerror(errno));
@@ -268,12 +284,7 @@ MappedNpy::MappedNpy(const std::string& path) {
   try {
     const std::string_view bytes(static_cast<const char*>(map), size);
     const NpyHeader h = parse_npy_header(bytes, path);
-    const std::size_t count = element_count(h.shape, path);
-    if (size - h.data_offset != count * sizeof(double))
-      fail(path, "data",
-           "expected " + std::to_string(count * sizeof(double)) +
-               " data bytes for the shape in the header, found " +
-               std::to_string(size - h.data_offset));
+    const std::size_t count = checked_element_count(h, size, path);
     shape_ = h.shape;
     const char* first = bytes.data() + h.data_offset;
     if (reinterpret_cast<std::uintptr_t>(first) % alignof(double) == 0) {
@@ -368,12 +379,7 @@ NpyFileRows::NpyFileRows(const std::string& path) : path_(path) {
     head.resize(std::min(size, header_end));
     if (!pread_fully(fd_, head.data(), head.size(), 0)) fail(path, "header", "cannot read");
     const NpyHeader h = parse_npy_header(head, path);
-    const std::size_t count = element_count(h.shape, path);
-    if (size - h.data_offset != count * sizeof(double))
-      fail(path, "data",
-           "expected " + std::to_string(count * sizeof(double)) +
-               " data bytes for the shape in the header, found " +
-               std::to_string(size - h.data_offset));
+    checked_element_count(h, size, path);
     shape_ = h.shape;
     data_offset_ = h.data_offset;
   } catch (...) {
@@ -398,26 +404,13 @@ const double* NpyFileRows::read(std::size_t first, std::size_t count) {
 }
 
 NpyArray read_npy_f64_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "", std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return decode_npy_f64(ss.str(), path);
+  return decode_npy_f64(read_file_or_throw(path), path);
 }
 
 void write_npy_f64_file(const std::string& path, const double* data, std::size_t rows,
                         std::size_t cols) {
-  const std::string bytes = encode_npy_f64(data, rows, cols);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(tmp, "", std::string("cannot create: ") + std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) fail(tmp, "", "write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    fail(path, "", std::string("cannot rename from ") + tmp + ": " + std::strerror(errno));
+  auto written = write_file_durably(path, encode_npy_f64(data, rows, cols), 0666);
+  if (!written) fail(path, "", "cannot write the file (" + written.error().message + ")");
 }
 
 }  // namespace calstand::formats

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <regex>
 
-#include "common/durable_file.hpp"
+#include "common/read_file.hpp"
 #include "planning/plan_limits.hpp"
 
 namespace calstand::daemon {
@@ -34,7 +34,7 @@ PlanFile read_named_plan(const std::string& name, const std::vector<std::string>
         return f;
       }
     }
-    auto text = read_whole_file(f.path);
+    auto text = read_file(f.path);
     if (!text)
       f.refusal = Refusal{500, text.error().message};
     else

@@ -2,9 +2,9 @@
 
 #include <toml++/toml.h>
 
-#include <fstream>
 #include <sstream>
 
+#include "common/read_file.hpp"
 #include "common/safe_text.hpp"
 #include "config/toml_prescan.hpp"
 #include "tools/standctl/progress.hpp"
@@ -22,12 +22,12 @@ std::optional<json> plan_field(Ctx& c, int& code) {
   const bool is_file = p.ends_with(".toml") || p.find('/') != std::string::npos;
   if (!is_file) return json(p);
   try {
-    std::ifstream in(p, std::ios::binary);
-    if (!in) {
-      code = fail(c, "cannot read plan file " + p);
+    const auto read = read_file(p);
+    if (!read) {
+      code = fail(c, read.error().message);
       return std::nullopt;
     }
-    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    const std::string& text = *read;
     if (auto hazard = config::toml_unicode_hazard(text, p)) {
       code = fail(c, hazard->what());
       return std::nullopt;

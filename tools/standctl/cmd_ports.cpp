@@ -5,14 +5,14 @@
 #include "common/safe_text.hpp"
 #include "tools/standctl/sanitize.hpp"
 #include "tools/standctl/text_table.hpp"
-#include "tools/standctl/serial_ports.hpp"
+#include "drivers/serial_port_list/serial_port_list.hpp"
 
 namespace calstand::standctl {
 
 using nlohmann::json;
 
 int cmd_ports(Ctx& c) {
-  const auto ports = list_serial_ports();
+  const auto ports = drivers::list_serial_ports();
   if (!ports) return fail(c, ports.error().message);
   if (c.o.json) {
     json a = json::array();

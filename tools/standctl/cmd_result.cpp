@@ -1,7 +1,6 @@
 #include "tools/standctl/subcommands.hpp"
 
-#include <fstream>
-
+#include "common/durable_file.hpp"
 #include "common/safe_text.hpp"
 #include "tools/standctl/sanitize.hpp"
 #include "tools/standctl/text_table.hpp"
@@ -13,11 +12,9 @@ using nlohmann::json;
 
 namespace {
 
+// A JUnit report replaces the old one whole: a CI job never reads half a report.
 bool write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f << text;
-  f.flush();
-  return static_cast<bool>(f);
+  return write_file_durably(path, text, 0666).ok();
 }
 
 // A triad of result.json as rows PARAMETER VALUE SIGMA LIMIT PASS.
