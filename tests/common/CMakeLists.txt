@@ -1,5 +1,5 @@
-calstand_test(test_read_file SOURCES test_read_file.cpp DEPS calstand_common)
-calstand_test(test_monotonic_clock SOURCES test_monotonic_clock.cpp DEPS calstand_common)
-calstand_test(test_format_number SOURCES test_format_number.cpp DEPS calstand_common)
-calstand_test(test_csv_split SOURCES test_csv_split.cpp DEPS calstand_common)
-calstand_test(test_durable_file SOURCES test_durable_file.cpp DEPS calstand_common)
+# The common/ kit: file read, durable write, CSV split, the monotonic clock, message numbers.
+calstand_test(test_common
+  SOURCES test_read_file.cpp test_monotonic_clock.cpp test_format_number.cpp test_csv_split.cpp
+          test_durable_file.cpp
+  DEPS calstand_common)
