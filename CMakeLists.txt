@@ -98,7 +98,8 @@ function(calstand_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
-  calstand_pch(${name} <gtest/gtest.h>)
+  # No PCH here: with GoogleTest precompiled, GCC 12 inlines the tests' std::string
+  # concatenations differently and reports its known false -Warray-bounds on them.
   # Tests find checked-in data and the built binaries through these two paths.
   target_compile_definitions(${name} PRIVATE CALSTAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CALSTAND_BINARY_DIR="${PROJECT_BINARY_DIR}")

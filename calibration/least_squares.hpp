@@ -58,6 +58,6 @@ Eigen::VectorXd truncated_solve(const Eigen::MatrixXd& J, const Eigen::VectorXd&
 Eigen::VectorXd leverages(const Eigen::MatrixXd& J, int rank);
 
 // Row numbers (0-based into t) whose studentised residual t_i does not fit.
-std::vector<int> outlier_rows(const Eigen::VectorXd& studentised, int columns, double scale_floor);
+std::vector<int> outlier_rows(const Eigen::VectorXd& t, int columns, double scale_floor);
 
 }  // namespace calstand::calibration

@@ -17,7 +17,7 @@
 namespace calstand {
 
 // Byte offset of the first unprintable character (or malformed UTF-8), nullopt when none.
-std::optional<std::size_t> first_unprintable(std::string_view utf8);
+std::optional<std::size_t> first_unprintable(std::string_view text);
 
 // `text` with every unprintable character and every malformed byte replaced by '?'.
 std::string terminal_safe(std::string_view text);

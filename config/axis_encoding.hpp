@@ -12,8 +12,8 @@
 
 namespace calstand::config {
 
-// LocatedError at `axis_table`'s min_deg / max_deg / encoder / continuous / max_rate_dps line for the first value
-// a register of `axis` cannot encode.
-void check_axis_encoding(TomlTable& axis_table, const TableAxis& axis);
+// LocatedError at the axis table `t`'s min_deg / max_deg / encoder / continuous / max_rate_dps
+// line for the first value a register of axis `a` cannot encode.
+void check_axis_encoding(TomlTable& t, const TableAxis& a);
 
 }  // namespace calstand::config

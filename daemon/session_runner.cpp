@@ -589,6 +589,7 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
   std::vector<double> enc(n_axes), cmd = commanded_deg_;
   for (size_t a = 0; a < n_axes; ++a) {
     std::vector<double> r;
+    r.reserve(reads.size());
     for (const auto& row : reads) r.push_back(row[a]);
     enc[a] = mean_angle_deg(r);
   }

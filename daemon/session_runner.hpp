@@ -93,7 +93,7 @@ class SessionRunner {
   nlohmann::json early_stop_json() const;
   // Solves, writes result.json and record.json, and publishes done (`early`: null or the stop).
   MaybeHalt solve_and_record(const nlohmann::json& early);
-  MaybeHalt run_step(int index, const ProgramStep& step, calibration::Position& out,
+  MaybeHalt run_step(int index, const ProgramStep& step, calibration::Position& p,
                      std::vector<drivers::ImuSample>& samples);
   MaybeHalt move_to(const std::vector<std::optional<double>>& target_deg);
   MaybeHalt spin(int axis, double rate_dps);

@@ -331,6 +331,8 @@ void MappedNpy::release_rows(std::size_t first_row, std::size_t end_row) const {
   auto end = reinterpret_cast<std::uintptr_t>(data_) + std::min(end_row, rows()) * row_bytes;
   begin = (begin + page - 1) / page * page;  // only whole pages inside the range
   end = end / page * page;
+  // madvise takes the page-aligned address computed as an integer.
+  // NOLINTNEXTLINE(performance-no-int-to-ptr)
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_DONTNEED);
 }
 

@@ -46,7 +46,7 @@ struct AssemblerCounters {
 class SampleAssembler {
  public:
   // Throws std::invalid_argument if a signal fails validate_signal or a quantity appears twice.
-  SampleAssembler(std::vector<CanSignalSpec> signals, uint32_t sample_frame_id);
+  SampleAssembler(const std::vector<CanSignalSpec>& signals, uint32_t sample_frame_id);
 
   // Returns the completed sample when `frame` is the sample frame and the sample is whole.
   std::optional<AssembledSample> on_frame(const CanFrame& frame);
@@ -58,7 +58,7 @@ class SampleAssembler {
   struct FrameSignals {
     uint32_t id;
     bool extended;
-    std::vector<CanSignalSpec> signals;
+    const std::vector<CanSignalSpec>& signals;
     int bytes_needed;
   };
   std::vector<FrameSignals> frames_;

@@ -6,13 +6,14 @@ namespace calstand::protocol {
 
 namespace {
 
-// -1 for a character that is not a hex digit (upper or lower case are both accepted).
-constexpr std::array<int8_t, 256> make_hex_table() {
-  std::array<int8_t, 256> t{};
+// -1 for a character that is not a hex digit (upper or lower case are both accepted). int16_t,
+// not int8_t: the -1 is read as a number, not as a character.
+constexpr std::array<int16_t, 256> make_hex_table() {
+  std::array<int16_t, 256> t{};
   for (auto& v : t) v = -1;
-  for (int c = '0'; c <= '9'; ++c) t[static_cast<size_t>(c)] = static_cast<int8_t>(c - '0');
-  for (int c = 'A'; c <= 'F'; ++c) t[static_cast<size_t>(c)] = static_cast<int8_t>(c - 'A' + 10);
-  for (int c = 'a'; c <= 'f'; ++c) t[static_cast<size_t>(c)] = static_cast<int8_t>(c - 'a' + 10);
+  for (int c = '0'; c <= '9'; ++c) t[static_cast<size_t>(c)] = static_cast<int16_t>(c - '0');
+  for (int c = 'A'; c <= 'F'; ++c) t[static_cast<size_t>(c)] = static_cast<int16_t>(c - 'A' + 10);
+  for (int c = 'a'; c <= 'f'; ++c) t[static_cast<size_t>(c)] = static_cast<int16_t>(c - 'a' + 10);
   return t;
 }
 constexpr auto kHex = make_hex_table();

@@ -60,7 +60,7 @@ class AxisModel {
 
   // Commands as the drive receives them. Each returns false (and does nothing) when the
   // drive refuses it: faulted, target outside the limits, rate above max_rate_dps.
-  bool command_move(double target_deg);
+  bool command_move(double register_deg);
   bool command_rate(double rate_dps);
   void command_stop();   // clears a latched fault unless fault_needs_reset
   void command_reset();  // clears a latched fault

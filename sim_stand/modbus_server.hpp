@@ -56,7 +56,7 @@ class ModbusServer {
 
   void append_pollfds(std::vector<pollfd>& fds) const;
   // A descriptor from append_pollfds reported revents.
-  void handle(const pollfd& fd);
+  void handle(const pollfd& p);
   // Periodic faults keyed on simulated time.
   void tick(double sim_time_s);
 

@@ -15,7 +15,7 @@ SimCore::SimCore(const config::StandConfig& stand, const SimConfig& sim,
       stream_(stand.imu, sim, std::move(signals)) {}
 
 ImuSample SimCore::advance() {
-  const ImuSample s = imu_.next(table_.true_dcm(), table_.table_rate_body_radps());
+  ImuSample s = imu_.next(table_.true_dcm(), table_.table_rate_body_radps());
   table_.step(dt_s_);
   return s;
 }

@@ -67,8 +67,11 @@ class SlcanCommands {
  private:
   void reply(std::string& out) {
     switch (line_[0]) {
-      case 'O': open_ = true; out += '\r'; break;
-      case 'L': open_ = true; out += '\r'; break;  // listen-only open
+      case 'O':
+      case 'L':  // listen-only open
+        open_ = true;
+        out += '\r';
+        break;
       case 'C': open_ = false; out += '\r'; break;
       case 'V': out += "V1013\r"; break;
       case 'v': out += "v1013\r"; break;

@@ -15,7 +15,7 @@ bool constant_time_equal(std::string_view a, std::string_view b);
 
 // The token of an `Authorization` field value of the form `Bearer <token>` (scheme case
 // insensitive, RFC 6750), or nullopt when the value has another form.
-std::optional<std::string_view> bearer_token(std::string_view authorization);
+std::optional<std::string_view> bearer_token(std::string_view value);
 
 // Whether the request may proceed: true when no token is configured, when the path needs no
 // token, or when the Authorization value carries the configured token.

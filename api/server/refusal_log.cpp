@@ -42,8 +42,8 @@ std::optional<RefusalCounter::Clock::time_point> RefusalCounter::window_end() co
 }
 
 struct RefusalLog::State : std::enable_shared_from_this<RefusalLog::State> {
-  State(boost::asio::any_io_executor ex, std::chrono::milliseconds window)
-      : timer(std::move(ex)), counter(window) {}
+  State(const boost::asio::any_io_executor& ex, std::chrono::milliseconds window)
+      : timer(ex), counter(window) {}
 
   // The closing line goes out when the window ends, even if no further refusal comes.
   void arm() {

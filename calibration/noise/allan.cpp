@@ -100,6 +100,8 @@ std::unique_ptr<double[]> phase_buffer(std::size_t n) {
   const std::uintptr_t end = begin + n * sizeof(double);
   const std::uintptr_t a = (begin + kHuge - 1) / kHuge * kHuge;
   const std::uintptr_t b = end / kHuge * kHuge;
+  // madvise takes the page-aligned address computed as an integer.
+  // NOLINTNEXTLINE(performance-no-int-to-ptr)
   if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
 #endif
   return p;
@@ -191,6 +193,8 @@ class PhaseRing {
     const auto a = (reinterpret_cast<std::uintptr_t>(data_.get() + from) + page - 1) / page * page;
     const auto b =
         reinterpret_cast<std::uintptr_t>(data_.get() + std::min(to, slots_)) / page * page;
+    // madvise takes the page-aligned address computed as an integer.
+    // NOLINTNEXTLINE(performance-no-int-to-ptr)
     if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_POPULATE_WRITE);
 #else
     (void)from, (void)to;

@@ -226,7 +226,7 @@ calibration::TriadEstimate AccelerometerEkf::estimate() const {
   // reached count against the rank (the prior alone would otherwise look "full rank").
   const Eigen::MatrixXd info = covariance().inverse() - P0_inv9_;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (info + info.transpose()));
-  const Eigen::VectorXd ev = es.eigenvalues();
+  const Eigen::VectorXd& ev = es.eigenvalues();
   const double max_ev = ev.maxCoeff();
   int rank = 0;
   double min_kept = max_ev;

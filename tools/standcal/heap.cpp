@@ -22,6 +22,8 @@ void reserve_heap(std::size_t bytes) {
   const auto begin = reinterpret_cast<std::uintptr_t>(block);
   const std::uintptr_t a = (begin + page - 1) / page * page;
   const std::uintptr_t b = (begin + bytes) / page * page;
+  // madvise takes the page-aligned address computed as an integer.
+  // NOLINTNEXTLINE(performance-no-int-to-ptr)
   if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_POPULATE_WRITE);
   std::free(block);
 #else

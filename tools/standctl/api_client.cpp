@@ -154,7 +154,7 @@ Result<ApiClient> ApiClient::create(const std::string& address, std::optional<st
 }
 
 Result<ApiResponse> ApiClient::request(std::string_view method, std::string_view target,
-                                       std::optional<std::string> body) const {
+                                       const std::optional<std::string>& body) const {
   if (address_.kind == http::ListenAddress::Kind::tcp) {
     return do_request<net::ip::tcp>(address_, text_, token_, timeout_, method, target, body);
   }

@@ -33,7 +33,7 @@ class ApiClient {
 
   // method "GET"/"POST"/…; body sent with Content-Type application/json when present.
   Result<ApiResponse> request(std::string_view method, std::string_view target,
-                              std::optional<std::string> body = std::nullopt) const;
+                              const std::optional<std::string>& body = std::nullopt) const;
 
   // GET an event stream and call on_event for each event in order until the stream ends
   // (the server closes after "end") or on_event returns false. A non-200 reply is returned as

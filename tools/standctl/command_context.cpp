@@ -35,7 +35,7 @@ std::optional<ApiResponse> call(Ctx& c, std::string_view method, std::string_vie
   return std::move(*r);
 }
 
-json safe_for(const Ctx& c, json j) { return c.o.json ? j : terminal_safe_json(j); }
+json safe_for(const Ctx& c, const json& j) { return c.o.json ? j : terminal_safe_json(j); }
 json parse_body(const Ctx& c, const ApiResponse& r) { return safe_for(c, json::parse(r.body, nullptr, false)); }
 
 std::string cell(const json& j, const char* key) {

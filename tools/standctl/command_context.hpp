@@ -47,7 +47,7 @@ std::optional<ApiResponse> call(Ctx& c, std::string_view method, std::string_vie
 
 // The daemon's JSON as standctl works with it: exact for --json (printed with
 // terminal_safe_dump), every string terminal-safe for tables and messages.
-nlohmann::json safe_for(const Ctx& c, nlohmann::json j);
+nlohmann::json safe_for(const Ctx& c, const nlohmann::json& j);
 nlohmann::json parse_body(const Ctx& c, const ApiResponse& r);
 
 // A table cell for j[key]: "-" when absent, null or empty; yes/no; numbers formatted.

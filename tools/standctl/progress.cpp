@@ -1,6 +1,7 @@
 #include "tools/standctl/progress.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "tools/standctl/text_table.hpp"
@@ -36,7 +37,7 @@ std::string eta_text(const Progress& p) {
 
 std::string progress_bar(const Progress& p, int width) {
   const double frac = p.steps > 0 ? std::clamp(static_cast<double>(p.step) / static_cast<double>(p.steps), 0.0, 1.0) : 0.0;
-  const int filled = static_cast<int>(frac * width + 0.5);
+  const int filled = static_cast<int>(std::lround(frac * width));
   std::string bar = "[" + std::string(static_cast<std::size_t>(filled), '#') +
                     std::string(static_cast<std::size_t>(width - filled), '-') + "]";
   std::string line = bar + "  " + std::to_string(p.step) + "/" + std::to_string(p.steps) + "  " + p.state;
