@@ -190,6 +190,9 @@ void StanddBackend::on_update(const SessionUpdate& u) {
 
 bool StanddBackend::imu_streaming() const {
   if (!samples_ || samples_->last_sample_t_ns() == 0) return false;
+  // A source that has lost its stream is not streaming even while its last sample is still
+  // younger than the stall limit: a session started then would stall at once.
+  if (imu_link_ && imu_link_->state() != ImuSupervisor::State::streaming) return false;
   const double age_s = static_cast<double>(monotonic_now_ns() - samples_->last_sample_t_ns()) * 1e-9;
   return age_s < imu_stall_s_;
 }

@@ -282,6 +282,11 @@ TEST(StandSafety, PowerCycleWhileIdleRecoversByItself) {
   rig.table_->power_off_for(1500);
   rig.fake_imu_->power_off_for(1500);
   ASSERT_TRUE(wait_health(503, 5));
+  // The table's link and the IMU's stream are noticed apart: 503 may come from either first.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (rig.imu_->state() != ImuSupervisor::State::reopening &&
+         std::chrono::steady_clock::now() < end)
+    rig.io_.run_for(std::chrono::milliseconds(20));
   EXPECT_EQ(rig.imu_->state(), ImuSupervisor::State::reopening);
   ASSERT_TRUE(wait_health(200, 20)) << rig.backend_->health().body;
   EXPECT_GE(rig.imu_->reopens(), 1u);
