@@ -14,8 +14,8 @@ namespace calstand::http {
 struct ListenAddress {
   enum class Kind { unix_socket, tcp };
   Kind kind = Kind::unix_socket;
-  std::string path;   // unix
-  std::string host;   // tcp, without brackets
+  std::string path;  // unix
+  std::string host;  // tcp, without brackets
   std::uint16_t port = 0;
 
   std::string to_string() const;

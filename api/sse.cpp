@@ -8,8 +8,8 @@ std::string format_sse_event(std::string_view name, const nlohmann::json& data) 
     if (c == '\n' || c == '\r') c = ' ';
   }
   // dump() escapes control characters inside strings, so the JSON is always one line.
-  return "event: " + clean + "\ndata: " + data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
-         "\n\n";
+  return "event: " + clean +
+         "\ndata: " + data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
 }
 
 std::string format_sse_keepalive() { return ": keepalive\n\n"; }
@@ -40,7 +40,8 @@ void SseParser::line(std::string_view text, std::vector<SseEvent>& out) {
   if (text.front() == ':') return;  // comment
   const auto colon = text.find(':');
   std::string_view field = text.substr(0, colon);
-  std::string_view value = colon == std::string_view::npos ? std::string_view{} : text.substr(colon + 1);
+  std::string_view value =
+      colon == std::string_view::npos ? std::string_view{} : text.substr(colon + 1);
   if (!value.empty() && value.front() == ' ') value.remove_prefix(1);
   if (field == "event") {
     current_.event = std::string(value);

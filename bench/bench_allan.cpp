@@ -19,7 +19,8 @@ std::vector<double> table(std::size_t rows) {
   std::vector<double> t(rows * 7);
   for (std::size_t i = 0; i < rows; ++i) {
     t[i * 7] = static_cast<double>(i) * 1e-3;
-    for (int c = 1; c < 7; ++c) t[i * 7 + static_cast<std::size_t>(c)] = g(rng) + (c == 3 ? 9.81 : 0.0);
+    for (int c = 1; c < 7; ++c)
+      t[i * 7 + static_cast<std::size_t>(c)] = g(rng) + (c == 3 ? 9.81 : 0.0);
   }
   return t;
 }
@@ -34,7 +35,8 @@ void BM_AllanSixChannels(benchmark::State& state) {
     auto curves = overlapping_adev_columns(t.data(), rows, 7, {1, 2, 3, 4, 5, 6}, 1000.0, o);
     benchmark::DoNotOptimize(curves);
   }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(rows) * 6);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(rows) *
+                          6);
 }
 BENCHMARK(BM_AllanSixChannels)
     ->Args({1 << 20, 2})

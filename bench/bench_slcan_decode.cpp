@@ -47,9 +47,12 @@ std::string make_stream(int n_samples) {
   std::string s;
   const auto sigs = signal_map();
   for (int k = 0; k < n_samples; ++k) {
-    CanFrame f[3] = {{0x101, false, false, 8, {}}, {0x102, false, false, 8, {}}, {0x103, false, false, 8, {}}};
+    CanFrame f[3] = {
+        {0x101, false, false, 8, {}}, {0x102, false, false, 8, {}}, {0x103, false, false, 8, {}}};
     for (const CanSignalSpec& c : sigs) {
-      const double v = c.quantity == Quantity::counter ? k % 65536 : (static_cast<int>(rng() % 2000) - 1000) * c.scale;
+      const double v = c.quantity == Quantity::counter
+                           ? k % 65536
+                           : (static_cast<int>(rng() % 2000) - 1000) * c.scale;
       insert_signal(f[c.frame_id - 0x101], c, v);
     }
     for (int i = 0; i < 3; ++i) s += encode_slcan(f[i], static_cast<uint16_t>((3 * k + i) % 60000));

@@ -9,6 +9,7 @@
 // accelerometer fits 500 rows and the gyroscope 500 (its static rows do not resolve Earth
 // rate and are left out). bench/solve_cli.sh times the binary itself.
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -16,7 +17,6 @@
 #include <random>
 #include <stdexcept>
 #include <string>
-#include <unistd.h>
 
 #include "calibration/calibrate.hpp"
 #include "config/read_text_file.hpp"
@@ -57,8 +57,10 @@ calibration::Positions make_positions(int n) {
     }
     const Eigen::Vector3d f = A * Eigen::Vector3d(0, 0, kG);
     const Eigen::Vector3d na(N(rng), N(rng), N(rng)), ng(N(rng), N(rng), N(rng));
-    p.acc_mean_mps2 = (Eigen::Matrix3d::Identity() + Ma) * f + Ba + na * acc_std / std::sqrt(samples);
-    p.gyro_mean_radps = (Eigen::Matrix3d::Identity() + Mg) * w + Bg + ng * gyro_std / std::sqrt(samples);
+    p.acc_mean_mps2 =
+        (Eigen::Matrix3d::Identity() + Ma) * f + Ba + na * acc_std / std::sqrt(samples);
+    p.gyro_mean_radps =
+        (Eigen::Matrix3d::Identity() + Mg) * w + Bg + ng * gyro_std / std::sqrt(samples);
     p.acc_std_mps2 = Eigen::Vector3d::Constant(acc_std);
     p.gyro_std_radps = Eigen::Vector3d::Constant(gyro_std);
     out.push_back(p);
@@ -110,7 +112,8 @@ void BM_SolveCsvFile(benchmark::State& state) {
   const CsvFile file(static_cast<int>(state.range(0)));
   const auto o = options(calibration::Method::nonlinear);
   for (auto _ : state) {
-    const auto positions = formats::parse_positions_csv(config::read_text_file(file.path), file.path);
+    const auto positions =
+        formats::parse_positions_csv(config::read_text_file(file.path), file.path);
     const auto r = calibration::calibrate(positions, o);
     std::string doc = formats::to_json(r).dump(2);
     benchmark::DoNotOptimize(doc);

@@ -8,7 +8,7 @@ Eigen::Matrix3d dcm_from_quaternion(const Quaternion& q) {
   const double a = q.a, b = q.b, c = q.c, d = q.d;
   Eigen::Matrix3d A;
   A << a * a + b * b - c * c - d * d, 2 * (b * c + a * d), 2 * (b * d - a * c),  //
-      2 * (b * c - a * d), a * a - b * b + c * c - d * d, 2 * (c * d + a * b),    //
+      2 * (b * c - a * d), a * a - b * b + c * c - d * d, 2 * (c * d + a * b),   //
       2 * (b * d + a * c), 2 * (c * d - a * b), a * a - b * b - c * c + d * d;
   return A;
 }

@@ -8,12 +8,12 @@ namespace calstand::calibration {
 
 double normal_gravity_mps2(double latitude_deg, double height_m) {
   // WGS-84 constants (NIMA TR8350.2, §4).
-  constexpr double gamma_e = 9.7803253359;      // normal gravity at the equator, m/s²
-  constexpr double k = 0.00193185265241;        // Somigliana's constant
-  constexpr double e2 = 0.00669437999013;       // first eccentricity squared
-  constexpr double a = 6378137.0;               // semi-major axis, m
-  constexpr double f = 1.0 / 298.257223563;     // flattening
-  constexpr double m = 0.00344978650684;        // ω²a²b/GM
+  constexpr double gamma_e = 9.7803253359;   // normal gravity at the equator, m/s²
+  constexpr double k = 0.00193185265241;     // Somigliana's constant
+  constexpr double e2 = 0.00669437999013;    // first eccentricity squared
+  constexpr double a = 6378137.0;            // semi-major axis, m
+  constexpr double f = 1.0 / 298.257223563;  // flattening
+  constexpr double m = 0.00344978650684;     // ω²a²b/GM
   const double s2 = std::pow(std::sin(latitude_deg * kDegToRad), 2);
   const double gamma = gamma_e * (1.0 + k * s2) / std::sqrt(1.0 - e2 * s2);
   const double h = height_m;

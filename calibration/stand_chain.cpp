@@ -74,7 +74,8 @@ Eigen::Vector3d StandChain::spin_axis_body(const std::vector<double>& angles_deg
   // The carriage of axis i turns about axis_i, whose components are the same in the parent
   // and the child frame; the carriages inside it and the mount carry it to the body.
   Eigen::Vector3d v = axes_[axis_index].axis;
-  for (int k = axis_index + 1; k < axis_count(); ++k) v = axis_dcm(axes_[k].axis, angles_deg[k]) * v;
+  for (int k = axis_index + 1; k < axis_count(); ++k)
+    v = axis_dcm(axes_[k].axis, angles_deg[k]) * v;
   return (A_mount_ * v).normalized();
 }
 

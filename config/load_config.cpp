@@ -10,9 +10,9 @@
 #include "config/axis_encoding.hpp"
 #include "config/can_signal_map.hpp"
 #include "config/read_text_file.hpp"
+#include "config/toml_reader.hpp"
 #include "protocol/dbc.hpp"
 #include "protocol/register_codec.hpp"
-#include "config/toml_reader.hpp"
 
 namespace calstand::config {
 
@@ -42,9 +42,12 @@ E pick(TomlTable& t, std::string_view key, const std::map<std::string, E>& choic
 
 std::optional<protocol::Quantity> quantity_named(const std::string& s) {
   static const std::map<std::string, protocol::Quantity> names = {
-      {"acc_x", protocol::Quantity::acc_x},   {"acc_y", protocol::Quantity::acc_y},
-      {"acc_z", protocol::Quantity::acc_z},   {"gyro_x", protocol::Quantity::gyro_x},
-      {"gyro_y", protocol::Quantity::gyro_y}, {"gyro_z", protocol::Quantity::gyro_z},
+      {"acc_x", protocol::Quantity::acc_x},
+      {"acc_y", protocol::Quantity::acc_y},
+      {"acc_z", protocol::Quantity::acc_z},
+      {"gyro_x", protocol::Quantity::gyro_x},
+      {"gyro_y", protocol::Quantity::gyro_y},
+      {"gyro_z", protocol::Quantity::gyro_z},
       {"temperature", protocol::Quantity::temperature},
       {"counter", protocol::Quantity::counter}};
   auto it = names.find(s);
@@ -76,12 +79,13 @@ struct RegisterRole {
 };
 
 RegisterSpec register_spec(TomlTable& t, const RegisterRole& role) {
-  static const std::map<std::string, RegisterKind> kinds = {
-      {"holding", RegisterKind::holding}, {"input", RegisterKind::input}};
-  static const std::map<std::string, RegisterType> types = {
-      {"int16", RegisterType::int16},   {"uint16", RegisterType::uint16},
-      {"int32", RegisterType::int32},   {"uint32", RegisterType::uint32},
-      {"float32", RegisterType::float32}};
+  static const std::map<std::string, RegisterKind> kinds = {{"holding", RegisterKind::holding},
+                                                            {"input", RegisterKind::input}};
+  static const std::map<std::string, RegisterType> types = {{"int16", RegisterType::int16},
+                                                            {"uint16", RegisterType::uint16},
+                                                            {"int32", RegisterType::int32},
+                                                            {"uint32", RegisterType::uint32},
+                                                            {"float32", RegisterType::float32}};
   static const std::map<std::string, WordOrder> orders = {{"big", WordOrder::big},
                                                           {"little", WordOrder::little}};
   RegisterSpec r;
@@ -109,11 +113,11 @@ RegisterSpec register_spec(TomlTable& t, const RegisterRole& role) {
 }
 
 const RegisterRole kWritten{{RegisterKind::holding}, RegisterKind::holding, std::nullopt};
-const RegisterRole kRead{{RegisterKind::holding, RegisterKind::input}, RegisterKind::input,
-                         std::nullopt};
+const RegisterRole kRead{
+    {RegisterKind::holding, RegisterKind::input}, RegisterKind::input, std::nullopt};
 const RegisterRole kCommand{{RegisterKind::holding}, RegisterKind::holding, RegisterType::uint16};
-const RegisterRole kStatus{{RegisterKind::holding, RegisterKind::input}, RegisterKind::input,
-                           RegisterType::uint16};
+const RegisterRole kStatus{
+    {RegisterKind::holding, RegisterKind::input}, RegisterKind::input, RegisterType::uint16};
 
 // Every register standd writes or reads, with where the config names it: item 7 of the
 // motion-envelope work, "nothing standd writes may land on another register".
@@ -168,7 +172,8 @@ void check_register_overlaps(const std::vector<RegisterUse>& uses, const std::st
                          protocol::to_string(b.spec.kind) + " register " + std::to_string(shared) +
                              " of " + name(b) + " is also " + name(a) + " (line " +
                              std::to_string(a.line) + "): standd writes " +
-                             (b.written ? name(b) : name(a)) + ", the two must not share a register");
+                             (b.written ? name(b) : name(a)) +
+                             ", the two must not share a register");
     }
   }
 }
@@ -182,7 +187,8 @@ void read_daemon(TomlTable& root, DaemonConfig& d) {
     if (is_tcp) {
       const auto colon = api->rfind(':');
       const std::string port = api->substr(colon + 1);
-      bool ok = colon > 4 && !port.empty() && port.find_first_not_of("0123456789") == std::string::npos;
+      bool ok =
+          colon > 4 && !port.empty() && port.find_first_not_of("0123456789") == std::string::npos;
       if (ok) {
         const long p = std::stol(port.substr(0, 6));
         ok = p >= 1 && p <= 65535;
@@ -284,7 +290,7 @@ AxisStatus read_status(TomlTable& t, std::vector<RegisterUse>& uses, const std::
                       (!st.watchdog_bit || bits.insert(*st.watchdog_bit).second);
   if (!differ)
     s.fail(st.watchdog_bit ? "watchdog_bit" : "fault_bit",
-            "in_position_bit, fault_bit, interlock_ok_bit and watchdog_bit must differ");
+           "in_position_bit, fault_bit, interlock_ok_bit and watchdog_bit must differ");
   s.finish();
   return st;
 }
@@ -292,10 +298,11 @@ AxisStatus read_status(TomlTable& t, std::vector<RegisterUse>& uses, const std::
 // encoder = {register, kind, type, word_order, scale, modulo_deg}
 void read_encoder(TomlTable& t, TableAxis& a, std::vector<RegisterUse>& uses,
                   const std::string& who) {
-  auto e = register_table(t, "encoder", kRead, "where the measured angle is read", uses, who,
-                          a.encoder);
+  auto e =
+      register_table(t, "encoder", kRead, "where the measured angle is read", uses, who, a.encoder);
   if (auto m = e.number("modulo_deg")) {
-    if (!(*m > 0 && *m <= 3600.0)) e.fail("modulo_deg", "must be within 0..3600 (360 for one turn)");
+    if (!(*m > 0 && *m <= 3600.0))
+      e.fail("modulo_deg", "must be within 0..3600 (360 for one turn)");
     a.encoder_modulo_deg = *m;
   }
   e.finish();
@@ -329,9 +336,9 @@ void read_travel(TomlTable& t, TableAxis& a) {
 TableAxis read_axis(TomlTable& t, std::vector<RegisterUse>& uses) {
   TableAxis a;
   a.name = t.required_string("name");
-  if (a.name.empty() || a.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
-                                                 "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") !=
-                            std::string::npos)
+  if (a.name.empty() ||
+      a.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
+                               "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
     t.fail("name", "\"" + a.name + "\": use letters, digits and _ (it names CSV columns)");
   auto v = t.numbers("axis");
   if (!v) t.fail("axis", "is required (the axis unit vector in the parent's frame, [x, y, z])");
@@ -341,7 +348,8 @@ TableAxis read_axis(TomlTable& t, std::vector<RegisterUse>& uses) {
   a.axis = axis.normalized();
   read_travel(t, a);
   const std::string who = "axis \"" + a.name + "\"";
-  a.target = required_register(t, "target", kWritten, "where the target angle is written", uses, who);
+  a.target =
+      required_register(t, "target", kWritten, "where the target angle is written", uses, who);
   read_encoder(t, a, uses, who);
   if (auto r = t.table("rate")) {
     a.rate = register_spec(*r, kWritten);
@@ -414,11 +422,12 @@ void read_table(TomlTable& root, TableConfig& tc) {
     // The heartbeat waits behind at most one command attempt (timeout_ms): the two together
     // must fit in the drive's watchdog time, or a slow reply alone would trip it.
     if (tc.timeout_ms + hb.period_ms >= hb.watchdog_ms)
-      h->fail(h->has("watchdog_ms") ? "watchdog_ms" : "period_ms",
-              "table.timeout_ms (" + std::to_string(tc.timeout_ms) + ") + table.heartbeat.period_ms (" +
-                  std::to_string(hb.period_ms) + ") must be below table.heartbeat.watchdog_ms (" +
-                  std::to_string(hb.watchdog_ms) +
-                  "): a heartbeat that waits behind one slow command would trip the drive's watchdog");
+      h->fail(
+          h->has("watchdog_ms") ? "watchdog_ms" : "period_ms",
+          "table.timeout_ms (" + std::to_string(tc.timeout_ms) + ") + table.heartbeat.period_ms (" +
+              std::to_string(hb.period_ms) + ") must be below table.heartbeat.watchdog_ms (" +
+              std::to_string(hb.watchdog_ms) +
+              "): a heartbeat that waits behind one slow command would trip the drive's watchdog");
     h->finish();
     tc.heartbeat = hb;
   }
@@ -484,9 +493,9 @@ protocol::SerialFrameSpec read_serial_frame(TomlTable& t) {
   static const std::map<std::string, protocol::ByteOrder> orders = {
       {"little", protocol::ByteOrder::little}, {"big", protocol::ByteOrder::big}};
   static const std::map<std::string, std::pair<FieldType, int>> types = {
-      {"int8", {FieldType::int8, 1}},     {"uint8", {FieldType::uint8, 1}},
-      {"int16", {FieldType::int16, 2}},   {"uint16", {FieldType::uint16, 2}},
-      {"int32", {FieldType::int32, 4}},   {"uint32", {FieldType::uint32, 4}},
+      {"int8", {FieldType::int8, 1}},      {"uint8", {FieldType::uint8, 1}},
+      {"int16", {FieldType::int16, 2}},    {"uint16", {FieldType::uint16, 2}},
+      {"int32", {FieldType::int32, 4}},    {"uint32", {FieldType::uint32, 4}},
       {"float32", {FieldType::float32, 4}}};
   protocol::SerialFrameSpec f;
   const std::string sync = t.string("sync").value_or("AA55");
@@ -498,7 +507,7 @@ protocol::SerialFrameSpec read_serial_frame(TomlTable& t) {
     f.sync.push_back(static_cast<uint8_t>(std::stoul(sync.substr(i, 2), nullptr, 16)));
   f.checksum = pick(t, "checksum", checksums, std::optional(Checksum::none));
   f.byte_order = pick(t, "byte_order", orders, std::optional(protocol::ByteOrder::little));
-  const int checksum_bytes = f.checksum == Checksum::none ? 0
+  const int checksum_bytes = f.checksum == Checksum::none                ? 0
                              : f.checksum == Checksum::crc16_ccitt_false ? 2
                                                                          : 1;
   auto len = t.integer_in("length", 1, 1024);
@@ -515,7 +524,8 @@ protocol::SerialFrameSpec read_serial_frame(TomlTable& t) {
     const std::string type = ft.required_string("type");
     auto it = types.find(type);
     if (it == types.end())
-      ft.fail("type", "\"" + type + "\" is not one of int8, uint8, int16, uint16, int32, uint32, float32");
+      ft.fail("type",
+              "\"" + type + "\" is not one of int8, uint8, int16, uint16, int32, uint32, float32");
     sf.type = it->second.first;
     sf.offset = static_cast<int>(ft.integer_in("offset", 0, 1023).value_or(-1));
     if (sf.offset < 0) ft.fail("offset", "is required (bytes from the frame's first sync byte)");
@@ -532,8 +542,8 @@ protocol::SerialFrameSpec read_serial_frame(TomlTable& t) {
   return f;
 }
 
-void require_six(TomlTable& t, std::string_view key,
-                 const std::vector<protocol::Quantity>& present, const std::string& what) {
+void require_six(TomlTable& t, std::string_view key, const std::vector<protocol::Quantity>& present,
+                 const std::string& what) {
   static const char* kSix[] = {"acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"};
   std::map<protocol::Quantity, int> count;
   for (auto q : present) ++count[q];
@@ -565,7 +575,8 @@ void read_imu_link(TomlTable& t, ImuConfig& imu) {
   imu.can_bitrate = static_cast<int>(t.integer_in("can_bitrate", 10000, 1000000).value_or(1000000));
   if (auto ms = t.number("read_interval_ms")) {
     if (!(*ms >= 0.0 && *ms <= 50.0)) t.fail("read_interval_ms", "must be within 0..50 ms");
-    if (imu.transport == ImuTransport::socketcan) t.fail("read_interval_ms", "serial transports only");
+    if (imu.transport == ImuTransport::socketcan)
+      t.fail("read_interval_ms", "serial transports only");
     imu.read_interval_ms = *ms;
   }
 }
@@ -578,7 +589,8 @@ void check_can_signals(TomlTable& t, ImuConfig& imu,
                        const std::set<std::pair<uint32_t, bool>>& frames) {
   const bool dbc = !imu.dbc.empty();
   if (!dbc) {
-    if (imu.signals.empty()) t.fail("signal", "a CAN IMU needs [[imu.signal]] entries or a dbc file");
+    if (imu.signals.empty())
+      t.fail("signal", "a CAN IMU needs [[imu.signal]] entries or a dbc file");
     require_six(t, "signal", quantities, "[[imu.signal]]");
   }
   if (auto id = t.integer("sample_frame")) {
@@ -682,16 +694,18 @@ void check_dbc(StandConfig& c) {
   const std::vector<protocol::CanSignalSpec> merged = merge_can_signals(
       protocol::dbc_signals(protocol::parse_dbc(read_text_file(imu.dbc), imu.dbc), imu.dbc),
       imu.signals);
-  static const protocol::Quantity kSix[] = {protocol::Quantity::acc_x, protocol::Quantity::acc_y,
-                                            protocol::Quantity::acc_z, protocol::Quantity::gyro_x,
+  static const protocol::Quantity kSix[] = {protocol::Quantity::acc_x,  protocol::Quantity::acc_y,
+                                            protocol::Quantity::acc_z,  protocol::Quantity::gyro_x,
                                             protocol::Quantity::gyro_y, protocol::Quantity::gyro_z};
   static const char* kNames[] = {"acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"};
   for (int i = 0; i < 6; ++i) {
-    const bool found = std::any_of(merged.begin(), merged.end(),
-                                   [&](const protocol::CanSignalSpec& s) { return s.quantity == kSix[i]; });
+    const bool found =
+        std::any_of(merged.begin(), merged.end(),
+                    [&](const protocol::CanSignalSpec& s) { return s.quantity == kSix[i]; });
     if (!found)
       throw LocatedError(c.source_path, line, "imu.dbc",
-                         std::string("neither ") + imu.dbc + " nor [[imu.signal]] gives " + kNames[i] +
+                         std::string("neither ") + imu.dbc + " nor [[imu.signal]] gives " +
+                             kNames[i] +
                              " (name the DBC signal after the quantity, or add an [[imu.signal]])");
   }
   std::set<uint32_t> frames;

@@ -103,8 +103,8 @@ enum class ImuTransport { slcan, socketcan, serial };
 // White-noise densities of the IMU, for plan-check's expected sigma (optional [imu.noise]).
 // The standard deviation of a mean over T seconds is density / sqrt(T).
 struct ImuNoise {
-  double acc_density_mps2_per_rthz = 0.0;     // m/s²/√Hz (velocity random walk)
-  double gyro_density_radps_per_rthz = 0.0;   // rad/s/√Hz (angle random walk)
+  double acc_density_mps2_per_rthz = 0.0;    // m/s²/√Hz (velocity random walk)
+  double gyro_density_radps_per_rthz = 0.0;  // rad/s/√Hz (angle random walk)
 };
 
 struct ImuConfig {

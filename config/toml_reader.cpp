@@ -9,13 +9,20 @@ namespace calstand::config {
 namespace {
 const char* type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    default:
+      return "a date or time";
   }
 }
 }  // namespace
@@ -157,8 +164,9 @@ std::vector<TomlTable> TomlTable::tables(std::string_view key) {
   const toml::node* n = get(key);
   if (!n) return out;
   const toml::array* a = n->as_array();
-  if (!a) fail(key, std::string("expected an array of tables ([[") + key_path(key) + "]]), got " +
-                        type_name(*n));
+  if (!a)
+    fail(key, std::string("expected an array of tables ([[") + key_path(key) + "]]), got " +
+                  type_name(*n));
   for (const toml::node& e : *a) {
     const toml::table* t = e.as_table();
     if (!t)
@@ -193,8 +201,7 @@ std::vector<std::string> TomlTable::keys() const {
 void TomlTable::finish() const {
   for (auto&& [k, v] : *table_) {
     if (!read_.count(std::string(k.str()))) {
-      throw LocatedError(source_, config::line_of(v), key_path(k.str()),
-                         "unknown key (a typo?)");
+      throw LocatedError(source_, config::line_of(v), key_path(k.str()), "unknown key (a typo?)");
     }
   }
 }

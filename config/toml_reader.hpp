@@ -10,12 +10,13 @@
 //
 // Numbers: a TOML integer is accepted where a real number is expected ("axis = [0, 0, 1]").
 
+#include <toml++/toml.h>
+
 #include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
 #include <string_view>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "common/located_error.hpp"
@@ -32,8 +33,8 @@ class TomlTable {
 
   const std::string& path() const { return path_; }
   const std::string& source_name() const { return source_; }
-  int line() const;                        // where the table starts (0 if unknown)
-  int line_of(std::string_view key) const; // the value's line, else the table's
+  int line() const;                         // where the table starts (0 if unknown)
+  int line_of(std::string_view key) const;  // the value's line, else the table's
   std::string key_path(std::string_view key) const;
   bool has(std::string_view key) const { return table_->contains(key); }
 

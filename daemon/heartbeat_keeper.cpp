@@ -54,7 +54,8 @@ void HeartbeatKeeper::loop() {
       auto ok = driver_.service_heartbeat(now);
       if (!ok) {
         // Once per kind of failure, until a heartbeat gets through again.
-        if (ok.error().message != last_error) spdlog::warn("table heartbeat: {}", ok.error().message);
+        if (ok.error().message != last_error)
+          spdlog::warn("table heartbeat: {}", ok.error().message);
         last_error = ok.error().message;
       } else if (driver_.last_heartbeat_ok_ns() != accepted && !last_error.empty()) {
         spdlog::info("table heartbeat: accepted again");

@@ -23,25 +23,25 @@
 #include <iostream>
 #include <memory>
 
+#include "api/server/http_server.hpp"
+#include "common/durable_file.hpp"
 #include "common/located_error.hpp"
 #include "common/token_file.hpp"
 #include "config/load_config.hpp"
-#include "config/read_text_file.hpp"
 #include "config/make_stand_chain.hpp"
+#include "config/read_text_file.hpp"
 #include "daemon/clock.hpp"
-#include "storage/config_hash.hpp"
-#include "common/durable_file.hpp"
-#include "api/server/http_server.hpp"
 #include "daemon/imu_supervisor.hpp"
 #include "daemon/instance_lock.hpp"
 #include "daemon/sample_buffer.hpp"
-#include "session/session_result.hpp"
-#include "storage/session_store.hpp"
 #include "daemon/standd_backend.hpp"
 #include "daemon/systemd_notify.hpp"
 #include "daemon/table_worker.hpp"
 #include "drivers/make_drivers.hpp"
 #include "drivers/probe.hpp"
+#include "session/session_result.hpp"
+#include "storage/config_hash.hpp"
+#include "storage/session_store.hpp"
 
 namespace asio = boost::asio;
 using namespace calstand;

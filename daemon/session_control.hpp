@@ -9,8 +9,8 @@
 #include <optional>
 #include <string>
 
-#include "session/session_state.hpp"
 #include "drivers/table_driver.hpp"
+#include "session/session_state.hpp"
 
 namespace calstand::daemon {
 
@@ -23,14 +23,14 @@ struct SessionControl {
 struct SessionUpdate {
   std::string id;
   SessionState state = SessionState::queued;
-  int step = 0;   // finished steps
+  int step = 0;  // finished steps
   int steps = 0;
   double eta_s = 0.0;
   std::string error;
-  std::string prompt;                     // while waiting
-  std::optional<nlohmann::json> step_row; // set once per finished step: that step's summary
-  std::optional<nlohmann::json> summary;  // set at the end: outcome and headline figures
-  std::optional<nlohmann::json> live;     // the live estimate (live_estimate.hpp), once it has a step
+  std::string prompt;                      // while waiting
+  std::optional<nlohmann::json> step_row;  // set once per finished step: that step's summary
+  std::optional<nlohmann::json> summary;   // set at the end: outcome and headline figures
+  std::optional<nlohmann::json> live;  // the live estimate (live_estimate.hpp), once it has a step
   // At the end: record.json's text when the runner could not write it (disk full, EIO); the
   // backend keeps it and writes it as soon as the disk allows (pending_writes.hpp).
   std::optional<std::string> unwritten_record;

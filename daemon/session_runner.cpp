@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,9 +12,9 @@
 
 #include "daemon/clock.hpp"
 #include "daemon/heartbeat_keeper.hpp"
+#include "planning/travel_plan.hpp"
 #include "session/program_travel.hpp"
 #include "session/session_result.hpp"
-#include "planning/travel_plan.hpp"
 
 namespace calstand::daemon {
 
@@ -58,9 +57,9 @@ bool halves_agree(const Moments& a, const Moments& b, bool check_acc) {
     const double acc_tol =
         5.0 * std::sqrt(a.acc_sd[k] * a.acc_sd[k] / a.n + b.acc_sd[k] * b.acc_sd[k] / b.n) +
         kAccFloor_mps2;
-    const double gyro_tol = 5.0 * std::sqrt(a.gyro_sd[k] * a.gyro_sd[k] / a.n +
-                                            b.gyro_sd[k] * b.gyro_sd[k] / b.n) +
-                            kGyroFloor_radps;
+    const double gyro_tol =
+        5.0 * std::sqrt(a.gyro_sd[k] * a.gyro_sd[k] / a.n + b.gyro_sd[k] * b.gyro_sd[k] / b.n) +
+        kGyroFloor_radps;
     if (check_acc && std::abs(a.acc_mean[k] - b.acc_mean[k]) > acc_tol) return false;
     if (std::abs(a.gyro_mean[k] - b.gyro_mean[k]) > gyro_tol) return false;
   }
@@ -107,8 +106,7 @@ nlohmann::json step_summary(const calibration::Position& p) {
 }  // namespace
 
 double estimate_remaining_s(const StepProgram& program, int next,
-                            const std::vector<double>& from_deg,
-                            const config::TableConfig& table) {
+                            const std::vector<double>& from_deg, const config::TableConfig& table) {
   std::vector<double> at = from_deg;
   at.resize(table.axes.size(), 0.0);
   double total = 0.0;
@@ -129,7 +127,8 @@ double estimate_remaining_s(const StepProgram& program, int next,
       const double v = std::abs(s.rate_dps);
       const double accel = table.axes[static_cast<size_t>(s.rate_axis)].max_accel_dps2;
       total += s.revolutions * 360.0 / v + 2.0 * v / accel;  // + spin-up and braking
-      at[static_cast<size_t>(s.rate_axis)] += plans::spin_travel_deg(s.rate_dps, s.revolutions, s.settle_s, accel, 0.0);
+      at[static_cast<size_t>(s.rate_axis)] +=
+          plans::spin_travel_deg(s.rate_dps, s.revolutions, s.settle_s, accel, 0.0);
     } else {
       total += s.dwell_s;
     }
@@ -153,7 +152,8 @@ SessionRunner::SessionRunner(const config::StandConfig& config,
       heartbeat_(heartbeat) {}
 
 void SessionRunner::sleep_poll() {
-  std::this_thread::sleep_for(std::chrono::milliseconds(std::max(1, config_.table.poll_interval_ms)));
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(std::max(1, config_.table.poll_interval_ms)));
 }
 
 SessionUpdate session_update(const SessionJob& job, SessionState state) {
@@ -175,9 +175,9 @@ SessionUpdate SessionRunner::update(SessionState state) const {
 void SessionRunner::publish(SessionState state, const std::string& error,
                             std::optional<std::string> unwritten_record) {
   SessionUpdate u = update(state);
-  u.eta_s = is_terminal(state) ? 0.0
-                               : estimate_remaining_s(job_.program, u.step, encoder_deg_,
-                                                      config_.table);
+  u.eta_s = is_terminal(state)
+                ? 0.0
+                : estimate_remaining_s(job_.program, u.step, encoder_deg_, config_.table);
   u.error = error;
   u.prompt = state == SessionState::waiting ? prompt_ : "";
   u.unwritten_record = std::move(unwritten_record);
@@ -215,7 +215,8 @@ SessionRunner::MaybeHalt SessionRunner::check_flags() {
 // A fault and what caused it, as far as standd can tell.
 std::string SessionRunner::fault_reason(size_t axis, const drivers::AxisState& s) const {
   std::string why = "axis " + config_.table.axes[axis].name + ": fault bit set";
-  if (s.watchdog) return why + " (the drive's communication watchdog tripped: its watchdog bit is set)";
+  if (s.watchdog)
+    return why + " (the drive's communication watchdog tripped: its watchdog bit is set)";
   if (config_.table.heartbeat) {
     // Now (the drive may have just tripped), or lately (the heartbeat may have recovered).
     const int64_t now = monotonic_now_ns(), last = table_.last_heartbeat_ok_ns();
@@ -251,8 +252,8 @@ void SessionRunner::watch_all(Motion mode) {
 
 // The travel guard (header): where each limited axis would stop if the stop went out now.
 SessionRunner::MaybeHalt SessionRunner::guard(const drivers::TableState& state, int64_t t_ns) {
-  constexpr double kMinRate_dps = 1.0;   // slower is a ring or a creep, not a runaway
-  constexpr double kSlack_deg = 0.05;    // encoder noise and a settling ring at a limit
+  constexpr double kMinRate_dps = 1.0;  // slower is a ring or a creep, not a runaway
+  constexpr double kSlack_deg = 0.05;   // encoder noise and a settling ring at a limit
   constexpr double kOvershoot_deg = 2.0;
   constexpr int64_t kBaseline_ns = 250'000'000, kMinBaseline_ns = 100'000'000;
   const double react_s = 2.0 * std::max(1, config_.table.poll_interval_ms) * 1e-3 + 0.02;
@@ -267,7 +268,8 @@ SessionRunner::MaybeHalt SessionRunner::guard(const drivers::TableState& state, 
     while (w.reads.size() > 1 && t - w.reads[1].first >= kBaseline_ns) w.reads.pop_front();
     double v = 0.0;  // unknown until the reads span kMinBaseline
     if (!w.reads.empty() && t - w.reads.front().first >= kMinBaseline_ns)
-      v = (theta - w.reads.front().second) / (static_cast<double>(t - w.reads.front().first) * 1e-9);
+      v = (theta - w.reads.front().second) /
+          (static_cast<double>(t - w.reads.front().first) * 1e-9);
     w.reads.emplace_back(t, theta);
     const config::TableAxis& ax = config_.table.axes[i];
     if (ax.continuous || w.mode == Motion::braking) continue;
@@ -378,7 +380,8 @@ Result<void> SessionRunner::command_with_retry(const std::function<Result<void>(
   return command();
 }
 
-SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<std::optional<double>>& target_deg) {
+SessionRunner::MaybeHalt SessionRunner::move_to(
+    const std::vector<std::optional<double>>& target_deg) {
   publish(SessionState::moving);
   drivers::TableState state;
   if (auto h = poll(state)) return h;  // fault and interlock checked before any command
@@ -392,8 +395,8 @@ SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<std::optional<
     // Soft limits: planned at admission and at the session's start; checked again here,
     // right before the command.
     if (!ax.continuous && (t < ax.min_deg - 1e-9 || t > ax.max_deg + 1e-9))
-      return Halt{SessionState::failed, "axis " + ax.name + ": target " + std::to_string(t) +
-                                            "° outside soft limits"};
+      return Halt{SessionState::failed,
+                  "axis " + ax.name + ": target " + std::to_string(t) + "° outside soft limits"};
     to[i] = t;
   }
   if (std::none_of(to.begin(), to.end(), [](const auto& t) { return t.has_value(); }))
@@ -403,7 +406,8 @@ SessionRunner::MaybeHalt SessionRunner::move_to(const std::vector<std::optional<
     if (!to[i]) continue;
     if (auto ok = command_with_retry([&] { return table_.move_to(static_cast<int>(i), *to[i]); });
         !ok)
-      return Halt{SessionState::failed, "move " + config_.table.axes[i].name + ": " + ok.error().message};
+      return Halt{SessionState::failed,
+                  "move " + config_.table.axes[i].name + ": " + ok.error().message};
     commanded_deg_[i] = *to[i];
     watch_[i].set(Motion::moving);
     watch_[i].from_deg = encoder_deg_[i];
@@ -453,8 +457,7 @@ SessionRunner::MaybeHalt SessionRunner::settle(double settle_s, bool encoders_st
   drivers::TableState state;
   const int64_t t0 = monotonic_now_ns();
   const int64_t min_end = t0 + static_cast<int64_t>(settle_s * 1e9);
-  const int64_t deadline =
-      min_end + static_cast<int64_t>(options_.settle_extra_timeout_s * 1e9);
+  const int64_t deadline = min_end + static_cast<int64_t>(options_.settle_extra_timeout_s * 1e9);
   std::vector<double> previous;
   for (;;) {
     if (auto h = poll(state)) return h;
@@ -471,8 +474,7 @@ SessionRunner::MaybeHalt SessionRunner::settle(double settle_s, bool encoders_st
                                          moments(w, w.size() / 2, w.size()), encoders_still))
         return std::nullopt;
     }
-    if (now > deadline)
-      return Halt{SessionState::failed, "the table or the IMU did not settle"};
+    if (now > deadline) return Halt{SessionState::failed, "the table or the IMU did not settle"};
     sleep_poll();
   }
 }
@@ -581,7 +583,8 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
     }
     if (auto h = settle(step.settle_s, step.kind == ProgramStep::Kind::static_step)) return h;
   }
-  if (auto h = acquire(duration_s, step.kind == ProgramStep::Kind::rate_step, reads, samples, t0, t1))
+  if (auto h =
+          acquire(duration_s, step.kind == ProgramStep::Kind::rate_step, reads, samples, t0, t1))
     return h;
 
   // Encoder angles: the mean of the reads during the dwell; on a rate step the spinning axis
@@ -601,8 +604,7 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
     enc[ax] = reads.front()[ax];
     if (!(ax < step.angles_deg.size() && step.angles_deg[ax])) cmd[ax] = enc[ax];
     p.kind = calibration::StepKind::rate_step;
-    p.rate_body_radps =
-        chain.spin_axis_body(enc, step.rate_axis) * (step.rate_dps * kDegToRad);
+    p.rate_body_radps = chain.spin_axis_body(enc, step.rate_axis) * (step.rate_dps * kDegToRad);
   }
   for (size_t a = 0; a < n_axes; ++a) {
     p.cmd_deg[config_.table.axes[a].name] = cmd[a];
@@ -634,18 +636,27 @@ SessionState SessionRunner::finish(const Halt& halt) {
   if (halt.state != SessionState::done) stop_table(halt.reason);
   std::optional<std::string> unwritten;
   if (halt.state == SessionState::failed || halt.state == SessionState::aborted) {
-    RecordInfo info{job_.id, job_.dut, job_.label, job_.station, job_.config_sha256,
-                    job_.program.name, job_.started_utc, utc_now_iso(),
-                    halt.state == SessionState::aborted ? "aborted" : "error", halt.reason,
+    RecordInfo info{job_.id,
+                    job_.dut,
+                    job_.label,
+                    job_.station,
+                    job_.config_sha256,
+                    job_.program.name,
+                    job_.started_utc,
+                    utc_now_iso(),
+                    halt.state == SessionState::aborted ? "aborted" : "error",
+                    halt.reason,
                     static_cast<int>(job_.finished.size()),
                     static_cast<int>(job_.program.steps.size())};
     const auto record = make_record(info, nullptr);
     if (auto ok = job_.dir.write_json("record.json", record); !ok) {
-      spdlog::error("session {}: {} (kept, written when the disk allows)", job_.id, ok.error().message);
+      spdlog::error("session {}: {} (kept, written when the disk allows)", job_.id,
+                    ok.error().message);
       unwritten = SessionDir::json_text(record);
     }
   }
-  if (halt.state != SessionState::done) spdlog::warn("session {}: {}: {}", job_.id, to_string(halt.state), halt.reason);
+  if (halt.state != SessionState::done)
+    spdlog::warn("session {}: {}: {}", job_.id, to_string(halt.state), halt.reason);
   publish(halt.state, halt.state == SessionState::done ? "" : halt.reason, std::move(unwritten));
   return halt.state;
 }
@@ -689,9 +700,16 @@ SessionRunner::MaybeHalt SessionRunner::solve_and_record(const nlohmann::json& e
   } catch (const std::exception& e) {
     return Halt{SessionState::failed, std::string("solve: ") + e.what()};
   }
-  RecordInfo info{job_.id, job_.dut, job_.label, job_.station, job_.config_sha256,
-                  job_.program.name, job_.started_utc, utc_now_iso(),
-                  solved.pass ? "pass" : "fail", solved.reason,
+  RecordInfo info{job_.id,
+                  job_.dut,
+                  job_.label,
+                  job_.station,
+                  job_.config_sha256,
+                  job_.program.name,
+                  job_.started_utc,
+                  utc_now_iso(),
+                  solved.pass ? "pass" : "fail",
+                  solved.reason,
                   static_cast<int>(job_.finished.size()),
                   static_cast<int>(job_.program.steps.size())};
   if (!live_json_.is_null()) solved.result["live"] = live_json_;
@@ -727,8 +745,8 @@ SessionState SessionRunner::run(SessionJob job) {
     nlohmann::json early;  // null unless the session stopped early
     if (stopped_early) {
       early = early_stop_json();
-      spdlog::info("session {}: stopping early after {} of {} steps", job_.id,
-                   job_.finished.size(), job_.program.steps.size());
+      spdlog::info("session {}: stopping early after {} of {} steps", job_.id, job_.finished.size(),
+                   job_.program.steps.size());
     }
     if (auto h = check_flags()) return finish(*h);
     publish(SessionState::solving);

@@ -35,23 +35,23 @@
 #include "calibration/position.hpp"
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
-#include "session/live_estimate.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
-#include "storage/session_dir.hpp"
-#include "session/step_program.hpp"
 #include "drivers/table_driver.hpp"
+#include "session/live_estimate.hpp"
+#include "session/step_program.hpp"
+#include "storage/session_dir.hpp"
 
 namespace calstand::daemon {
 
 class HeartbeatKeeper;
 
 struct RunnerOptions {
-  double imu_stall_s = 2.0;             // no sample for this long → stop, fail
-  double encoder_stable_deg = 0.01;     // change between two polls that counts as still
-  double imu_window_s = 0.5;            // window judged for IMU settling
-  double settle_extra_timeout_s = 30.0; // beyond settle_s before the step fails as unsettled
-  int max_consecutive_read_errors = 3;  // a single failed read is retried; this many = link lost
+  double imu_stall_s = 2.0;              // no sample for this long → stop, fail
+  double encoder_stable_deg = 0.01;      // change between two polls that counts as still
+  double imu_window_s = 0.5;             // window judged for IMU settling
+  double settle_extra_timeout_s = 30.0;  // beyond settle_s before the step fails as unsettled
+  int max_consecutive_read_errors = 3;   // a single failed read is retried; this many = link lost
 };
 
 struct SessionJob {
@@ -134,7 +134,7 @@ class SessionRunner {
   struct AxisWatch {
     Motion mode = Motion::still;
     double from_deg = 0.0, target_deg = 0.0;  // moving
-    double rate_dps = 0.0;                     // spinning
+    double rate_dps = 0.0;                    // spinning
     // The encoder's recent reads (t_ns, deg), for a rate over a baseline long enough that the
     // scheduling jitter of two reads does not count (docs/stand.md "The runtime guard").
     std::deque<std::pair<int64_t, double>> reads;

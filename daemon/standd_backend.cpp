@@ -7,21 +7,21 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <ctime>
+#include <filesystem>
 #include <random>
 #include <sstream>
 
 #include "api/server/json_body.hpp"
 #include "api/server/prometheus.hpp"
-#include "daemon/clock.hpp"
 #include "common/durable_file.hpp"
+#include "daemon/clock.hpp"
+#include "session/plan_admission.hpp"
+#include "session/session_result.hpp"
 #include "storage/free_space.hpp"
 #include "storage/plan_files.hpp"
-#include "session/plan_admission.hpp"
 #include "storage/session_dir.hpp"
 #include "storage/session_recovery.hpp"
-#include "session/session_result.hpp"
 
 namespace calstand::daemon {
 
@@ -41,8 +41,12 @@ std::string new_session_id() {
 StanddBackend::StanddBackend(boost::asio::io_context& io, const config::StandConfig& config,
                              const calibration::StandChain& chain, SessionStore& store,
                              std::string config_sha256)
-    : io_(io), config_(config), chain_(chain), store_(store),
-      config_sha256_(std::move(config_sha256)), retry_timer_(io) {}
+    : io_(io),
+      config_(config),
+      chain_(chain),
+      store_(store),
+      config_sha256_(std::move(config_sha256)),
+      retry_timer_(io) {}
 
 StanddBackend::~StanddBackend() {
   if (pending_.empty()) return;
@@ -82,15 +86,17 @@ void StanddBackend::retry_pending() {
   if (retry_armed_ || pending_.empty()) return;
   retry_armed_ = true;
   retry_timer_.expires_after(std::chrono::seconds(1));
-  retry_timer_.async_wait([this, alive = std::weak_ptr<bool>(alive_)](const boost::system::error_code& ec) {
-    if (ec || alive.expired()) return;
-    retry_armed_ = false;
-    const std::size_t before = pending_.size();
-    (void)pending_.retry(store_);
-    if (pending_.size() < before)
-      spdlog::info("storage: {} pending writes done, {} left", before - pending_.size(), pending_.size());
-    retry_pending();
-  });
+  retry_timer_.async_wait(
+      [this, alive = std::weak_ptr<bool>(alive_)](const boost::system::error_code& ec) {
+        if (ec || alive.expired()) return;
+        retry_armed_ = false;
+        const std::size_t before = pending_.size();
+        (void)pending_.retry(store_);
+        if (pending_.size() < before)
+          spdlog::info("storage: {} pending writes done, {} left", before - pending_.size(),
+                       pending_.size());
+        retry_pending();
+      });
 }
 
 void StanddBackend::recover() {
@@ -121,18 +127,25 @@ bool StanddBackend::busy() const {
 }
 
 nlohmann::json StanddBackend::view_json(const View& v) const {
-  nlohmann::json j = {{"id", v.row.id},       {"state", to_string(v.row.state)},
-                      {"step", v.row.step},   {"steps", v.row.steps},
-                      {"eta_s", v.eta_s},     {"error", v.row.error},
-                      {"plan", v.row.plan_name}, {"dut", v.row.dut},
-                      {"label", v.row.label}, {"created", v.row.created_utc},
-                      {"started", v.row.started_utc}, {"ended", v.row.ended_utc}};
+  nlohmann::json j = {{"id", v.row.id},
+                      {"state", to_string(v.row.state)},
+                      {"step", v.row.step},
+                      {"steps", v.row.steps},
+                      {"eta_s", v.eta_s},
+                      {"error", v.row.error},
+                      {"plan", v.row.plan_name},
+                      {"dut", v.row.dut},
+                      {"label", v.row.label},
+                      {"created", v.row.created_utc},
+                      {"started", v.row.started_utc},
+                      {"ended", v.row.ended_utc}};
   if (!v.prompt.empty()) j["prompt"] = v.prompt;
   if (!v.damaged.empty()) j["damaged"] = v.damaged;
   if (!v.live.is_null()) j["live"] = v.live;
   auto summary = nlohmann::json::parse(v.row.summary_json, nullptr, false);
   if (summary.is_object() && summary.contains("outcome")) j["outcome"] = summary["outcome"];
-  if (summary.is_object() && summary.contains("stopped_early")) j["stopped_early"] = summary["stopped_early"];
+  if (summary.is_object() && summary.contains("stopped_early"))
+    j["stopped_early"] = summary["stopped_early"];
   return j;
 }
 
@@ -165,7 +178,8 @@ void StanddBackend::on_update(const SessionUpdate& u) {
   if (is_terminal(u.state)) v.row.ended_utc = u.ended_utc.empty() ? utc_now_iso() : u.ended_utc;
   if (u.summary) v.row.summary_json = u.summary->dump();
   if (u.unwritten_record)
-    keep_file(SessionDir::path_for(config_.daemon.state_dir, u.id) + "/record.json", *u.unwritten_record);
+    keep_file(SessionDir::path_for(config_.daemon.state_dir, u.id) + "/record.json",
+              *u.unwritten_record);
   if (state_changed || u.step_row || is_terminal(u.state)) (void)save(v);
   if (u.step_row) {
     ++steps_total_;
@@ -193,7 +207,8 @@ bool StanddBackend::imu_streaming() const {
   // A source that has lost its stream is not streaming even while its last sample is still
   // younger than the stall limit: a session started then would stall at once.
   if (imu_link_ && imu_link_->state() != ImuSupervisor::State::streaming) return false;
-  const double age_s = static_cast<double>(monotonic_now_ns() - samples_->last_sample_t_ns()) * 1e-9;
+  const double age_s =
+      static_cast<double>(monotonic_now_ns() - samples_->last_sample_t_ns()) * 1e-9;
   return age_s < imu_stall_s_;
 }
 
@@ -330,8 +345,7 @@ ApiReply StanddBackend::create_session(const nlohmann::json& body) {
   if (!body.is_object()) return ApiReply::error(400, "request body: expected a JSON object");
   if (auto err = http::check_session_request(body)) return ApiReply::json(400, err->to_json());
   for (const auto& [k, val] : body.items())
-    if (k != "plan" && k != "dut" && k != "label")
-      return ApiReply::error(400, k + ": unknown key");
+    if (k != "plan" && k != "dut" && k != "label") return ApiReply::error(400, k + ": unknown key");
   if (busy()) return ApiReply::error(409, "a session is already running");
   if (auto fault = held_fault()) return ApiReply::error(409, *fault);
   Admission a = admit(body["plan"]);
@@ -357,8 +371,15 @@ ApiReply StanddBackend::create_session(const nlohmann::json& body) {
   }
   v.eta_s = estimate_remaining_s(a.plan->program, 0, {}, config_.table);
 
-  SessionJob job{v.row.id, v.row.dut, v.row.label, config_.daemon.station, config_sha256_,
-                 v.row.started_utc, std::move(a.plan->program), {}, std::move(*dir)};
+  SessionJob job{v.row.id,
+                 v.row.dut,
+                 v.row.label,
+                 config_.daemon.station,
+                 config_sha256_,
+                 v.row.started_utc,
+                 std::move(a.plan->program),
+                 {},
+                 std::move(*dir)};
   const std::string id = v.row.id;
   View& stored = sessions_[id] = std::move(v);
   ++sessions_created_;
@@ -439,8 +460,14 @@ ApiReply StanddBackend::session_action(const std::string& id, std::string_view a
     v.row.step = static_cast<int>(positions->size());
     v.row.error.clear();
     (void)save(v);
-    SessionJob job{id, v.row.dut, v.row.label, config_.daemon.station, config_sha256_,
-                   v.row.started_utc, std::move(a.plan->program), std::move(*positions),
+    SessionJob job{id,
+                   v.row.dut,
+                   v.row.label,
+                   config_.daemon.station,
+                   config_sha256_,
+                   v.row.started_utc,
+                   std::move(a.plan->program),
+                   std::move(*positions),
                    std::move(dir)};
     emit(id, "state", view_json(v));
     ApiReply reply = start(v, std::move(job));
@@ -488,7 +515,8 @@ ApiReply StanddBackend::samples_npy(const std::string& id, int index) {
   SessionDir dir(SessionDir::path_for(config_.daemon.state_dir, id));
   const std::string name = SessionDir::samples_name(index);
   if (!dir.exists(name))
-    return ApiReply::error(404, "session " + id + " has no samples of step " + std::to_string(index));
+    return ApiReply::error(404,
+                           "session " + id + " has no samples of step " + std::to_string(index));
   auto data = dir.read(name);
   if (!data) return ApiReply::error(500, data.error().message);
   return {200, "application/octet-stream", std::move(*data)};
@@ -559,14 +587,17 @@ ApiReply reset_reply(const ResetReport& r) {
   nlohmann::json cleared = nlohmann::json::array(), still = nlohmann::json::array();
   nlohmann::json axes = nlohmann::json::object();
   for (const AxisReset& a : r.axes) {
-    axes[a.axis] = {{"fault_before", a.fault_before}, {"watchdog_before", a.watchdog_before},
-                    {"reset_written", a.reset_written}, {"fault_after", a.fault_after}};
+    axes[a.axis] = {{"fault_before", a.fault_before},
+                    {"watchdog_before", a.watchdog_before},
+                    {"reset_written", a.reset_written},
+                    {"fault_after", a.fault_after}};
     if (!a.error.empty()) axes[a.axis]["error"] = a.error;
     if (a.fault_before && !a.fault_after) cleared.push_back(a.axis);
     if (a.fault_after)
-      still.push_back({{"axis", a.axis},
-                       {"reason", a.error.empty() ? "the fault came back or did not clear within 2 s"
-                                                  : a.error}});
+      still.push_back(
+          {{"axis", a.axis},
+           {"reason",
+            a.error.empty() ? "the fault came back or did not clear within 2 s" : a.error}});
   }
   return ApiReply::json(still.empty() ? 200 : 409,
                         {{"cleared", cleared}, {"still_faulted", still}, {"axes", axes}});
@@ -575,7 +606,8 @@ ApiReply reset_reply(const ResetReport& r) {
 std::string names_of(const nlohmann::json& list) {
   std::string out;
   for (const auto& e : list)
-    out += (out.empty() ? "" : ", ") + (e.is_string() ? e.get<std::string>() : e.value("axis", "?"));
+    out +=
+        (out.empty() ? "" : ", ") + (e.is_string() ? e.get<std::string>() : e.value("axis", "?"));
   return out.empty() ? "none" : out;
 }
 

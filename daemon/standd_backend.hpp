@@ -30,20 +30,20 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <vector>
 #include <string>
+#include <vector>
 
+#include "api/server/api_backend.hpp"
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
-#include "api/server/api_backend.hpp"
 #include "daemon/imu_supervisor.hpp"
-#include "session/plan_admission.hpp"
-#include "storage/pending_writes.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
-#include "storage/session_store.hpp"
 #include "daemon/table_worker.hpp"
 #include "drivers/imu_source.hpp"
+#include "session/plan_admission.hpp"
+#include "storage/pending_writes.hpp"
+#include "storage/session_store.hpp"
 
 namespace calstand::http {
 class PrometheusText;

@@ -12,9 +12,7 @@ void SystemdNotifier::ready() {
   sd_notify(0, "READY=1\nSTATUS=ready, idle");
 }
 
-void SystemdNotifier::status(const std::string& text) {
-  sd_notify(0, ("STATUS=" + text).c_str());
-}
+void SystemdNotifier::status(const std::string& text) { sd_notify(0, ("STATUS=" + text).c_str()); }
 
 void SystemdNotifier::stopping() { sd_notify(0, "STOPPING=1\nSTATUS=stopping"); }
 

@@ -97,7 +97,8 @@ ResetReport TableWorker::run_reset() {
       }
     }
     if (!pending || monotonic_now_ns() > deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::max(10, config_.table.poll_interval_ms)));
+    std::this_thread::sleep_for(
+        std::chrono::milliseconds(std::max(10, config_.table.poll_interval_ms)));
   }
   snapshot_.modbus_errors = driver_->error_count();
   on_table_(snapshot_);

@@ -75,7 +75,8 @@ struct ByteStream::Impl : std::enable_shared_from_this<ByteStream::Impl> {
     while (!closed) {
       const ssize_t n = ::read(fd, buf.data(), buf.size());
       if (n > 0) {
-        if (on_data) on_data(std::span<const uint8_t>(buf.data(), static_cast<size_t>(n)), monotonic_ns());
+        if (on_data)
+          on_data(std::span<const uint8_t>(buf.data(), static_cast<size_t>(n)), monotonic_ns());
         if (static_cast<size_t>(n) < buf.size()) break;  // drained
         continue;
       }
@@ -96,14 +97,15 @@ struct ByteStream::Impl : std::enable_shared_from_this<ByteStream::Impl> {
     if (polled()) return flush_queue();
     if (queue.empty() || writing || closed) return;
     writing = true;
-    boost::asio::async_write(*sd, boost::asio::buffer(queue.front()),
-                             [self = shared_from_this()](const boost::system::error_code& ec, size_t) {
-                               self->writing = false;
-                               if (self->closed) return;
-                               if (ec) return self->fail("write: " + ec.message());
-                               self->queue.pop_front();
-                               self->send_next();
-                             });
+    boost::asio::async_write(
+        *sd, boost::asio::buffer(queue.front()),
+        [self = shared_from_this()](const boost::system::error_code& ec, size_t) {
+          self->writing = false;
+          if (self->closed) return;
+          if (ec) return self->fail("write: " + ec.message());
+          self->queue.pop_front();
+          self->send_next();
+        });
   }
 
   void flush_queue() {

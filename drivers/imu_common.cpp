@@ -17,7 +17,8 @@ ImuSample make_imu_sample(const protocol::QuantityValues& v,
   s.t_ns = t_ns;
   s.acc_mps2 = {at(Quantity::acc_x), at(Quantity::acc_y), at(Quantity::acc_z)};
   s.gyro_radps = {at(Quantity::gyro_x), at(Quantity::gyro_y), at(Quantity::gyro_z)};
-  if (present[static_cast<size_t>(Quantity::temperature)]) s.temperature_c = at(Quantity::temperature);
+  if (present[static_cast<size_t>(Quantity::temperature)])
+    s.temperature_c = at(Quantity::temperature);
   if (present[static_cast<size_t>(Quantity::counter)]) {
     const double c = at(Quantity::counter);
     s.counter = c >= 0 && c < 4294967296.0 ? static_cast<uint32_t>(c) : 0u;
@@ -60,7 +61,9 @@ double RateMeter::compute(int64_t now_ns) const {
   size_t k = 0;
   for (int j = 0; j <= kSegments; ++j) {
     const int64_t want = t0 + (t1 - t0) * j / kSegments;
-    while (k + 1 < reads_.size() && std::llabs(reads_[k + 1].t_ns - want) <= std::llabs(reads_[k].t_ns - want)) ++k;
+    while (k + 1 < reads_.size() &&
+           std::llabs(reads_[k + 1].t_ns - want) <= std::llabs(reads_[k].t_ns - want))
+      ++k;
     if (anchors.empty() || k > anchors.back()) anchors.push_back(k);
   }
   std::vector<double> rates;

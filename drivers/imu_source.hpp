@@ -5,8 +5,9 @@
 // Lifecycle: start() opens the device and begins reading on the io_context; samples and
 // errors are delivered by the callbacks on that io_context's thread; stop() closes the device
 // and no callback runs after it returns. stop() (or destroy) a source before the io_context it
-// was started on: its descriptor belongs to that context. Timestamps are int64 nanoseconds on CLOCK_MONOTONIC,
-// taken when the bytes that complete the sample arrive (kernel timestamps on SocketCAN).
+// was started on: its descriptor belongs to that context. Timestamps are int64 nanoseconds on
+// CLOCK_MONOTONIC, taken when the bytes that complete the sample arrive (kernel timestamps on
+// SocketCAN).
 
 #include <Eigen/Core>
 #include <boost/asio/io_context.hpp>
@@ -28,11 +29,11 @@ struct ImuSample {
 };
 
 struct ImuStats {
-  uint64_t frames = 0;        // frames decoded
-  uint64_t samples = 0;       // samples completed
-  uint64_t errors = 0;        // malformed lines / frames, checksum failures, bus errors
-  uint64_t lost = 0;          // samples missing by the counter signal
-  double rate_hz = 0.0;       // samples per second over the last second or so
+  uint64_t frames = 0;   // frames decoded
+  uint64_t samples = 0;  // samples completed
+  uint64_t errors = 0;   // malformed lines / frames, checksum failures, bus errors
+  uint64_t lost = 0;     // samples missing by the counter signal
+  double rate_hz = 0.0;  // samples per second over the last second or so
 };
 
 class ImuSource {

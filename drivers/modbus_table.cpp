@@ -30,7 +30,8 @@ std::string where(const RegisterSpec& s) {
 ModbusTable::ModbusTable(config::TableConfig config) : config_(std::move(config)) {
   for (const config::TableAxis& a : config_.axes) {
     if (a.encoder_modulo_deg)
-      unwrap_.emplace_back(EncoderUnwrap(*a.encoder_modulo_deg, a.min_deg, a.max_deg, a.continuous));
+      unwrap_.emplace_back(
+          EncoderUnwrap(*a.encoder_modulo_deg, a.min_deg, a.max_deg, a.continuous));
     else
       unwrap_.emplace_back(std::nullopt);
   }
@@ -166,11 +167,13 @@ Result<double> ModbusTable::read_value(const RegisterSpec& spec) {
     return protocol::decode_bit(bit) ? 1.0 : 0.0;
   }
   auto ok = transact("read " + where(spec), [&](modbus_t* c) {
-    return spec.kind == RegisterKind::input ? modbus_read_input_registers(c, spec.address, n, regs.data())
-                                            : modbus_read_registers(c, spec.address, n, regs.data());
+    return spec.kind == RegisterKind::input
+               ? modbus_read_input_registers(c, spec.address, n, regs.data())
+               : modbus_read_registers(c, spec.address, n, regs.data());
   });
   if (!ok) return ok.error();
-  auto v = protocol::decode_register_value(std::span<const uint16_t>(regs.data(), static_cast<size_t>(n)), spec);
+  auto v = protocol::decode_register_value(
+      std::span<const uint16_t>(regs.data(), static_cast<size_t>(n)), spec);
   if (!v) return Error{describe() + ": " + v.error().message};
   return *v;
 }
@@ -225,7 +228,8 @@ Result<AxisState> ModbusTable::read_axis(int axis) {
   s.fault = protocol::register_bit(s.status_raw, a.status.fault_bit);
   s.interlock_ok = !a.status.interlock_ok_bit ||
                    protocol::register_bit(s.status_raw, *a.status.interlock_ok_bit);
-  s.watchdog = a.status.watchdog_bit && protocol::register_bit(s.status_raw, *a.status.watchdog_bit);
+  s.watchdog =
+      a.status.watchdog_bit && protocol::register_bit(s.status_raw, *a.status.watchdog_bit);
   return s;
 }
 
@@ -261,7 +265,8 @@ Result<void> ModbusTable::move_to(int axis, double angle_deg) {
     return Error{a.name + " target: " + w.error().message};
   }
   if (auto ok = check_interlock(axis, "move"); !ok) return ok;
-  if (auto ok = write_value(a.target, written); !ok) return Error{a.name + " target: " + ok.error().message};
+  if (auto ok = write_value(a.target, written); !ok)
+    return Error{a.name + " target: " + ok.error().message};
   if (auto ok = write_value(a.command.reg, a.command.move); !ok) {
     return Error{a.name + " command: " + ok.error().message};
   }
@@ -276,7 +281,8 @@ Result<void> ModbusTable::start_rate(int axis, double rate_dps) {
     return Error{a.name + " rate: " + w.error().message};
   }
   if (auto ok = check_interlock(axis, "rate step"); !ok) return ok;
-  if (auto ok = write_value(*a.rate, rate_dps); !ok) return Error{a.name + " rate: " + ok.error().message};
+  if (auto ok = write_value(*a.rate, rate_dps); !ok)
+    return Error{a.name + " rate: " + ok.error().message};
   if (auto ok = write_value(a.command.reg, a.command.rate); !ok) {
     return Error{a.name + " command: " + ok.error().message};
   }

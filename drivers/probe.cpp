@@ -67,10 +67,10 @@ Result<nlohmann::json> probe_imu(const config::ImuConfig& config, double listen_
       {"gyro", {last->gyro_radps.x(), last->gyro_radps.y(), last->gyro_radps.z()}}};
   if (last->temperature_c) sample["temperature"] = *last->temperature_c;
   if (last->counter) sample["counter"] = *last->counter;
-  return nlohmann::json{{"transport", described},  {"rate_hz", stats.rate_hz},
-                        {"frames", stats.frames},  {"errors", stats.errors},
+  return nlohmann::json{{"transport", described},   {"rate_hz", stats.rate_hz},
+                        {"frames", stats.frames},   {"errors", stats.errors},
                         {"samples", stats.samples}, {"lost", stats.lost},
-                        {"listen_s", listen_s},    {"sample", sample}};
+                        {"listen_s", listen_s},     {"sample", sample}};
 }
 
 }  // namespace

@@ -21,7 +21,8 @@ SerialImuDecoder::SerialImuDecoder(const protocol::SerialFrameSpec& spec) : pars
   std::bitset<protocol::kQuantityCount> configured;
   for (const protocol::SerialField& f : spec.fields) {
     configured.set(static_cast<size_t>(f.quantity));
-    if (f.quantity == protocol::Quantity::counter) counter_.emplace(8 * protocol::field_size(f.type));
+    if (f.quantity == protocol::Quantity::counter)
+      counter_.emplace(8 * protocol::field_size(f.type));
   }
   if (auto ok = check_inertial_quantities(configured); !ok) {
     throw std::invalid_argument("[imu.serial_frame]: " + ok.error().message);

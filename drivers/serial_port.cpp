@@ -43,7 +43,8 @@ Result<void> make_raw(int fd, int baud, const std::string& path) {
   tio.c_cc[VTIME] = 0;
   cfsetispeed(&tio, *speed);
   cfsetospeed(&tio, *speed);
-  if (tcsetattr(fd, TCSANOW, &tio) != 0) return Error{path + ": tcsetattr: " + std::strerror(errno)};
+  if (tcsetattr(fd, TCSANOW, &tio) != 0)
+    return Error{path + ": tcsetattr: " + std::strerror(errno)};
   return success();
 }
 
@@ -60,22 +61,38 @@ void drop_waiting_input(int fd) {
 
 std::optional<unsigned> termios_speed(int baud) {
   switch (baud) {
-    case 1200: return B1200;
-    case 2400: return B2400;
-    case 4800: return B4800;
-    case 9600: return B9600;
-    case 19200: return B19200;
-    case 38400: return B38400;
-    case 57600: return B57600;
-    case 115200: return B115200;
-    case 230400: return B230400;
-    case 460800: return B460800;
-    case 500000: return B500000;
-    case 921600: return B921600;
-    case 1000000: return B1000000;
-    case 2000000: return B2000000;
-    case 3000000: return B3000000;
-    default: return std::nullopt;
+    case 1200:
+      return B1200;
+    case 2400:
+      return B2400;
+    case 4800:
+      return B4800;
+    case 9600:
+      return B9600;
+    case 19200:
+      return B19200;
+    case 38400:
+      return B38400;
+    case 57600:
+      return B57600;
+    case 115200:
+      return B115200;
+    case 230400:
+      return B230400;
+    case 460800:
+      return B460800;
+    case 500000:
+      return B500000;
+    case 921600:
+      return B921600;
+    case 1000000:
+      return B1000000;
+    case 2000000:
+      return B2000000;
+    case 3000000:
+      return B3000000;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -89,10 +106,14 @@ Result<std::optional<UsbDeviceName>> parse_usb_device_name(std::string_view devi
     unsigned v = 0;
     for (char c : s) {
       int d;
-      if (c >= '0' && c <= '9') d = c - '0';
-      else if (c >= 'a' && c <= 'f') d = c - 'a' + 10;
-      else if (c >= 'A' && c <= 'F') d = c - 'A' + 10;
-      else return false;
+      if (c >= '0' && c <= '9')
+        d = c - '0';
+      else if (c >= 'a' && c <= 'f')
+        d = c - 'a' + 10;
+      else if (c >= 'A' && c <= 'F')
+        d = c - 'A' + 10;
+      else
+        return false;
       v = v * 16 + static_cast<unsigned>(d);
     }
     out = static_cast<uint16_t>(v);
@@ -104,8 +125,8 @@ Result<std::optional<UsbDeviceName>> parse_usb_device_name(std::string_view devi
   }
   const size_t c2 = rest.find(':', c1 + 1);
   UsbDeviceName name;
-  const std::string_view pid = c2 == std::string_view::npos ? rest.substr(c1 + 1)
-                                                            : rest.substr(c1 + 1, c2 - c1 - 1);
+  const std::string_view pid =
+      c2 == std::string_view::npos ? rest.substr(c1 + 1) : rest.substr(c1 + 1, c2 - c1 - 1);
   if (!hex16(rest.substr(0, c1), name.vid) || !hex16(pid, name.pid)) {
     return Error{"device \"" + text + "\": expected usb:VID:PID[:SERIAL] with hex VID and PID"};
   }
@@ -123,8 +144,8 @@ Result<std::string> match_usb_port(const UsbDeviceName& name, const std::vector<
     if (name.serial && p.usb_serial != *name.serial) continue;
     hits.push_back(&p);
   }
-  const std::string wanted = "usb:" + hex4(name.vid) + ":" + hex4(name.pid) +
-                             (name.serial ? ":" + *name.serial : "");
+  const std::string wanted =
+      "usb:" + hex4(name.vid) + ":" + hex4(name.pid) + (name.serial ? ":" + *name.serial : "");
   if (hits.size() == 1) return hits[0]->path;
   if (hits.empty()) {
     std::string seen;
@@ -138,7 +159,8 @@ Result<std::string> match_usb_port(const UsbDeviceName& name, const std::vector<
   }
   std::string list;
   for (const PortInfo* p : hits) {
-    list += (list.empty() ? "" : ", ") + p->path + (p->usb_serial.empty() ? "" : " serial " + p->usb_serial);
+    list += (list.empty() ? "" : ", ") + p->path +
+            (p->usb_serial.empty() ? "" : " serial " + p->usb_serial);
   }
   return Error{std::to_string(hits.size()) + " serial ports match " + wanted + " (" + list +
                "); add the serial number: usb:VID:PID:SERIAL"};

@@ -1,6 +1,7 @@
 #pragma once
 // Serial ports: resolution of `usb:VID:PID[:SERIAL]` device names over the enumeration of
-// serial_port_list/ (which `standctl ports` shares), and opening a port as a raw byte stream (8N1, no flow control, at a baud rate).
+// serial_port_list/ (which `standctl ports` shares), and opening a port as a raw byte stream (8N1,
+// no flow control, at a baud rate).
 //
 // libserialport does the enumeration (USB VID:PID, serial number, description) and opens real
 // ports. It refuses pseudo-terminals (it wants a /sys/class/tty entry and TIOCMGET), so a pty

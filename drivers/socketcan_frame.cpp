@@ -39,8 +39,8 @@ std::optional<CanBusCondition> decode_error_frame(const can_frame& f) {
     c.error_warning = d1 & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING);
     c.rx_overflow = d1 & CAN_ERR_CRTL_RX_OVERFLOW;
   }
-  c.other = cls & (CAN_ERR_TX_TIMEOUT | CAN_ERR_LOSTARB | CAN_ERR_PROT | CAN_ERR_TRX |
-                   CAN_ERR_ACK | CAN_ERR_BUSERROR);
+  c.other = cls & (CAN_ERR_TX_TIMEOUT | CAN_ERR_LOSTARB | CAN_ERR_PROT | CAN_ERR_TRX | CAN_ERR_ACK |
+                   CAN_ERR_BUSERROR);
   return c;
 }
 

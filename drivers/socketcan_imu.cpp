@@ -1,7 +1,5 @@
 #include "drivers/socketcan_imu.hpp"
 
-#include "drivers/byte_stream.hpp"
-
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -15,6 +13,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "drivers/byte_stream.hpp"
 #include "drivers/socketcan_frame.hpp"
 
 namespace calstand::drivers {
@@ -31,8 +30,9 @@ Result<int> open_can_socket(const std::string& interface) {
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
     if (errno == EAFNOSUPPORT) {
-      return Error{"SocketCAN unavailable: the kernel has no AF_CAN support (socket: Address "
-                   "family not supported)"};
+      return Error{
+          "SocketCAN unavailable: the kernel has no AF_CAN support (socket: Address "
+          "family not supported)"};
     }
     return Error{std::string("SocketCAN: socket: ") + std::strerror(errno)};
   }

@@ -65,7 +65,7 @@ class TableDriver {
   virtual int64_t last_heartbeat_ok_ns() const = 0;
 
   virtual std::string describe() const = 0;  // "modbus-tcp 127.0.0.1:1502 unit 1"
-  virtual uint64_t error_count() const = 0;   // transport errors since start, for /metrics
+  virtual uint64_t error_count() const = 0;  // transport errors since start, for /metrics
 
  protected:
   TableDriver() = default;

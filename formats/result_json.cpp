@@ -11,10 +11,12 @@ json entry(const calibration::Vector9d& v, const calibration::TriadEstimate& t, 
 }
 
 // {"bias": [3], "scale_error": [3], "nonorthogonality": {"xy","xz","yz"}} of θ-ordered v.
-void put_parameters(json& out, const calibration::Vector9d& v, const calibration::TriadEstimate& t) {
+void put_parameters(json& out, const calibration::Vector9d& v,
+                    const calibration::TriadEstimate& t) {
   out["bias"] = json::array({entry(v, t, 0), entry(v, t, 1), entry(v, t, 2)});
   out["scale_error"] = json::array({entry(v, t, 3), entry(v, t, 4), entry(v, t, 5)});
-  out["nonorthogonality"] = {{"xy", entry(v, t, 6)}, {"xz", entry(v, t, 7)}, {"yz", entry(v, t, 8)}};
+  out["nonorthogonality"] = {
+      {"xy", entry(v, t, 6)}, {"xz", entry(v, t, 7)}, {"yz", entry(v, t, 8)}};
 }
 
 json matrix_json(const Eigen::Matrix3d& m) {
@@ -27,9 +29,12 @@ json matrix_json(const Eigen::Matrix3d& m) {
 
 const char* method_name(calibration::Method method) {
   switch (method) {
-    case calibration::Method::linear: return "linear";
-    case calibration::Method::nonlinear: return "nonlinear";
-    case calibration::Method::vector: return "vector";
+    case calibration::Method::linear:
+      return "linear";
+    case calibration::Method::nonlinear:
+      return "nonlinear";
+    case calibration::Method::vector:
+      return "vector";
   }
   return "?";
 }

@@ -16,7 +16,7 @@ namespace calstand::formats {
 nlohmann::json to_json(const calibration::CalibrationResult& result);
 nlohmann::json triad_to_json(const calibration::TriadEstimate& triad);
 
-const char* method_name(calibration::Method method);         // "linear" | "nonlinear" | "vector"
+const char* method_name(calibration::Method method);          // "linear" | "nonlinear" | "vector"
 const char* angles_name(calibration::AttitudeSource angles);  // "encoder" | "commanded"
 
 }  // namespace calstand::formats

@@ -39,8 +39,9 @@ SampleTable parse_samples_csv(std::string_view text, const std::string& filename
       for (std::size_t c = 0; c < 7; ++c) {
         const auto it = seen.find(kSampleColumns[c]);
         if (it == seen.end())
-          throw LocatedError(filename, line_no, kSampleColumns[c],
-                             "missing column (need t, acc_x, acc_y, acc_z, gyro_x, gyro_y, gyro_z)");
+          throw LocatedError(
+              filename, line_no, kSampleColumns[c],
+              "missing column (need t, acc_x, acc_y, acc_z, gyro_x, gyro_y, gyro_z)");
         col[c] = it->second;
       }
       header_cells = cells.size();
@@ -49,19 +50,21 @@ SampleTable parse_samples_csv(std::string_view text, const std::string& filename
     }
     if (cells.size() != header_cells)
       throw LocatedError(filename, line_no, "",
-                         "expected " + std::to_string(header_cells) + " cells as in the header, found " +
-                             std::to_string(cells.size()));
+                         "expected " + std::to_string(header_cells) +
+                             " cells as in the header, found " + std::to_string(cells.size()));
     for (std::size_t c = 0; c < 7; ++c) {
       const std::string_view cell = cells[static_cast<std::size_t>(col[c])];
       double v = 0.0;
       const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-      if (cell.empty() || ec != std::errc() || end != cell.data() + cell.size() || !std::isfinite(v))
+      if (cell.empty() || ec != std::errc() || end != cell.data() + cell.size() ||
+          !std::isfinite(v))
         throw LocatedError(filename, line_no, kSampleColumns[c],
                            "'" + std::string(cell) + "' is not a finite number");
       if (c == 0) {
         if (v < t_prev)
-          throw LocatedError(filename, line_no, "t", "time goes backwards (" + std::string(cell) +
-                                                         " after " + std::to_string(t_prev) + ")");
+          throw LocatedError(filename, line_no, "t",
+                             "time goes backwards (" + std::string(cell) + " after " +
+                                 std::to_string(t_prev) + ")");
         t_prev = v;
       }
       table.data.push_back(v);

@@ -16,8 +16,8 @@
 
 namespace calstand::formats {
 
-inline constexpr std::array<const char*, 7> kSampleColumns = {
-    "t", "acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"};
+inline constexpr std::array<const char*, 7> kSampleColumns = {"t",      "acc_x",  "acc_y", "acc_z",
+                                                              "gyro_x", "gyro_y", "gyro_z"};
 
 // An (N, 7) table in the column order of kSampleColumns, row-major (as the NPY file).
 struct SampleTable {

@@ -15,10 +15,10 @@
 #include <cstdlib>
 #include <string>
 
-#include "common/safe_text.hpp"
 #include "api/server/auth.hpp"
 #include "api/server/json_body.hpp"
 #include "api/server/router.hpp"
+#include "common/safe_text.hpp"
 
 namespace bhttp = boost::beast::http;
 using calstand::daemon::ApiReply;

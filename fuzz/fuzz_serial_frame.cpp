@@ -51,6 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
     }
   }
-  if (parser->counters().frames != frames || parser->counters().checksum_errors != bad) std::abort();
+  if (parser->counters().frames != frames || parser->counters().checksum_errors != bad)
+    std::abort();
   return 0;
 }

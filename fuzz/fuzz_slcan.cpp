@@ -17,14 +17,16 @@ std::vector<SlcanItem> run(const uint8_t* data, size_t size, size_t chunk) {
   for (size_t i = 0; i < size; i += chunk) {
     const size_t n = std::min(chunk, size - i);
     p.feed(data + i, n);
-    for (SlcanItem it = p.next(); it.kind != SlcanKind::need_more; it = p.next()) items.push_back(it);
+    for (SlcanItem it = p.next(); it.kind != SlcanKind::need_more; it = p.next())
+      items.push_back(it);
     if (p.buffered() > SlcanParser::kMaxLine + chunk + 1) std::abort();
   }
   return items;
 }
 
 bool same(const SlcanItem& a, const SlcanItem& b) {
-  return a.kind == b.kind && (a.kind != SlcanKind::frame || (a.frame == b.frame && a.timestamp_ms == b.timestamp_ms)) &&
+  return a.kind == b.kind &&
+         (a.kind != SlcanKind::frame || (a.frame == b.frame && a.timestamp_ms == b.timestamp_ms)) &&
          (a.kind != SlcanKind::status || a.status_flags == b.status_flags);
 }
 

@@ -5,8 +5,8 @@ namespace calstand::plans {
 ImuTruth paper_truth(double g_mps2, double gyro_reference_radps) {
   Eigen::Matrix3d M;
   // rows: x, y, z sensor; M = [[e_x, δ_xy, δ_xz], [δ_yx, e_y, δ_yz], [δ_zx, δ_zy, e_z]]
-  M << 2e-4, 2e-4, 2e-4,   //
-      2e-4, 4e-4, -2e-4,   //
+  M << 2e-4, 2e-4, 2e-4,  //
+      2e-4, 4e-4, -2e-4,  //
       2e-4, -2e-4, 4e-4;
   ImuTruth t;
   t.accelerometer = {M, Eigen::Vector3d::Constant(2e-4 * g_mps2)};
@@ -22,9 +22,11 @@ calibration::Positions synthetic_positions(const std::vector<NominalStep>& steps
   const Eigen::Vector3d omega_enu = calibration::earth_rate_enu_radps(site.latitude_deg);
   calibration::Positions out;
   for (const NominalStep& n : steps) {
-    const calibration::StandChain c = n.remount_ek_deg ? chain.with_mount(*n.remount_ek_deg) : chain;
+    const calibration::StandChain c =
+        n.remount_ek_deg ? chain.with_mount(*n.remount_ek_deg) : chain;
     std::vector<double> true_deg = n.angles_deg;
-    for (size_t k = 0; k < true_deg.size() && k < offsets_deg.size(); ++k) true_deg[k] += offsets_deg[k];
+    for (size_t k = 0; k < true_deg.size() && k < offsets_deg.size(); ++k)
+      true_deg[k] += offsets_deg[k];
     const Eigen::Matrix3d A_true = c.dcm(true_deg);
 
     calibration::Position p;
@@ -41,8 +43,8 @@ calibration::Positions synthetic_positions(const std::vector<NominalStep>& steps
     if (n.kind == StepKind::rate_step) {
       p.rate_body_radps =
           c.spin_axis_body(true_deg, n.rate_axis) * (n.rate_dps * calibration::kDegToRad);
-      omega = calibration::rate_step_reference_body_radps(A_true, p.rate_body_radps,
-                                                          site.latitude_deg);
+      omega =
+          calibration::rate_step_reference_body_radps(A_true, p.rate_body_radps, site.latitude_deg);
     }
     const Eigen::Vector3d f = A_true * Eigen::Vector3d(0, 0, g);
     p.acc_mean_mps2 = truth.accelerometer.measure(f);

@@ -1,7 +1,7 @@
 #pragma once
-// A known IMU error model, y = (I + M)·x + B per triad (calibration/triad_model.hpp), and noise-free synthetic
-// positions of a plan on a stand with given stand-angle errors. The truth side of the
-// sensitivity study (planning/sensitivity_study.hpp) and of tests; pure, no I/O.
+// A known IMU error model, y = (I + M)·x + B per triad (calibration/triad_model.hpp), and
+// noise-free synthetic positions of a plan on a stand with given stand-angle errors. The truth side
+// of the sensitivity study (planning/sensitivity_study.hpp) and of tests; pure, no I/O.
 
 #include <Eigen/Core>
 #include <vector>

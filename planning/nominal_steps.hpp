@@ -24,7 +24,7 @@ struct NominalStep {
   std::vector<double> angles_deg;  // outermost first, at the step's start
   int rate_axis = -1;              // chain index of the spinning axis, rate steps
   double rate_dps = 0.0;
-  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();           // ENU → body at the start
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();            // ENU → body at the start
   Eigen::Vector3d spin_body_radps = Eigen::Vector3d::Zero();  // table rate, body axes
   std::optional<Eigen::Vector3d> remount_ek_deg;  // set once a prompt step has remounted
   double dwell_s = 0.0;  // time the means average over (rate: the revolutions)

@@ -24,9 +24,12 @@ std::optional<TriadLimits> read_limits(TomlTable& t, std::string_view key) {
   for (const char* k : {"bias", "scale_error", "nonorthogonality"}) {
     auto v = l->number(k);
     if (v && !(*v > 0)) l->fail(k, "must be greater than 0 (an absolute limit)");
-    if (std::string_view(k) == "bias") out.bias = v;
-    else if (std::string_view(k) == "scale_error") out.scale_error = v;
-    else out.nonorthogonality = v;
+    if (std::string_view(k) == "bias")
+      out.bias = v;
+    else if (std::string_view(k) == "scale_error")
+      out.scale_error = v;
+    else
+      out.nonorthogonality = v;
   }
   l->finish();
   return out;
@@ -36,8 +39,10 @@ std::optional<TriadLimits> read_limits(TomlTable& t, std::string_view key) {
 TriadLimits read_stop_early(TomlTable& root, const Plan& p) {
   auto s = root.table("stop_early");
   auto a = s->table("accelerometer");
-  if (!a) s->fail("accelerometer", "is required: the 1σ targets of the live accelerometer estimate "
-                                   "({bias, scale_error, nonorthogonality}, SI)");
+  if (!a)
+    s->fail("accelerometer",
+            "is required: the 1σ targets of the live accelerometer estimate "
+            "({bias, scale_error, nonorthogonality}, SI)");
   TriadLimits out;
   out.bias = a->number("bias");
   out.scale_error = a->number("scale_error");
@@ -54,8 +59,9 @@ TriadLimits read_stop_early(TomlTable& root, const Plan& p) {
     s->fail("accelerometer", "needs at least one of bias, scale_error, nonorthogonality");
   s->finish();
   if (p.calibrate_gyroscope)
-    root.fail("stop_early", "the live estimate covers the accelerometer only: a plan that stops "
-                            "early must set calibrate = [\"accelerometer\"]");
+    root.fail("stop_early",
+              "the live estimate covers the accelerometer only: a plan that stops "
+              "early must set calibrate = [\"accelerometer\"]");
   return out;
 }
 
@@ -95,8 +101,10 @@ PlanStep read_step(TomlTable& t) {
     s.rate_dps = rates.begin()->second;
     if (s.rate_dps == 0.0) t.fail("rate_dps", "must not be 0 (a static step has no rate_dps)");
     auto rev = t.integer("revolutions");
-    if (!rev) t.fail("revolutions", "is required on a rate step (whole turns, so that Earth rate "
-                                    "across the spin axis averages out)");
+    if (!rev)
+      t.fail("revolutions",
+             "is required on a rate step (whole turns, so that Earth rate "
+             "across the spin axis averages out)");
     if (*rev < 1 || *rev > 10000) t.fail("revolutions", "must be a whole number 1..10000");
     s.revolutions = static_cast<int>(*rev);
     if (t.has("dwell_s")) t.fail("dwell_s", "a rate step lasts its revolutions; use revolutions");
@@ -106,7 +114,8 @@ PlanStep read_step(TomlTable& t) {
       t.fail("angles_deg", "a static step needs the angle of every axis");
   }
   if (auto rec = t.string("record")) {
-    if (*rec != "allan") t.fail("record", "\"" + *rec + "\" is not \"allan\" (the only kind of recording)");
+    if (*rec != "allan")
+      t.fail("record", "\"" + *rec + "\" is not \"allan\" (the only kind of recording)");
     if (s.kind != StepKind::static_step)
       t.fail("record", "only a static step can be a noise recording (no rate_dps, no prompt)");
     s.allan_record = true;
@@ -139,9 +148,12 @@ Plan parse_plan(std::string_view toml_text, const std::string& source_name) {
   if (auto c = root.strings("calibrate")) {
     p.calibrate_accelerometer = p.calibrate_gyroscope = false;
     for (const auto& triad : *c) {
-      if (triad == "accelerometer") p.calibrate_accelerometer = true;
-      else if (triad == "gyroscope") p.calibrate_gyroscope = true;
-      else root.fail("calibrate", "\"" + triad + "\" is not \"accelerometer\" or \"gyroscope\"");
+      if (triad == "accelerometer")
+        p.calibrate_accelerometer = true;
+      else if (triad == "gyroscope")
+        p.calibrate_gyroscope = true;
+      else
+        root.fail("calibrate", "\"" + triad + "\" is not \"accelerometer\" or \"gyroscope\"");
     }
     if (c->empty()) root.fail("calibrate", "must name at least one triad");
   }
@@ -154,8 +166,9 @@ Plan parse_plan(std::string_view toml_text, const std::string& source_name) {
   for (auto& st : root.tables("step")) p.steps.push_back(read_step(st));
   if (p.steps.empty()) root.fail("step", "a plan needs at least one [[step]]");
   if (std::all_of(p.steps.begin(), p.steps.end(), [](const PlanStep& s) { return s.allan_record; }))
-    root.fail("step", "every step is a noise recording (record = \"allan\"): a plan also needs "
-                      "steps to calibrate with");
+    root.fail("step",
+              "every step is a noise recording (record = \"allan\"): a plan also needs "
+              "steps to calibrate with");
   root.finish();
   return p;
 }

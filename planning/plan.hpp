@@ -40,11 +40,11 @@ struct PlanStep {
   std::string rate_axis;                     // rate steps
   double rate_dps = 0.0;
   int revolutions = 0;
-  std::string prompt;                        // prompt steps
+  std::string prompt;                           // prompt steps
   std::optional<Eigen::Vector3d> mount_ek_deg;  // prompt steps: the new nominal mount
-  std::optional<double> settle_s, dwell_s;   // overrides of the plan's values
-  bool allan_record = false;                 // record = "allan" (static steps only)
-  int line = 0;                              // where the step starts in the source
+  std::optional<double> settle_s, dwell_s;      // overrides of the plan's values
+  bool allan_record = false;                    // record = "allan" (static steps only)
+  int line = 0;                                 // where the step starts in the source
 };
 
 struct TriadLimits {
@@ -59,7 +59,7 @@ struct PlanLimits {
 };
 
 struct Plan {
-  std::string source_name;  // for messages
+  std::string source_name;       // for messages
   std::size_t source_bytes = 0;  // size of the text it was parsed from (plan_limits.hpp)
   std::string name;
   std::string description;

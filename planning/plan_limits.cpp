@@ -64,8 +64,8 @@ class Checker {
     const double r = std::abs(s.rate_dps);
     if (!(r >= kMinRateDps)) {
       problem(s.line, key,
-              message_number(s.rate_dps) + "°/s is below the least rate " + message_number(kMinRateDps) +
-                  "°/s (a slower turn is no rate step)");
+              message_number(s.rate_dps) + "°/s is below the least rate " +
+                  message_number(kMinRateDps) + "°/s (a slower turn is no rate step)");
       return;
     }
     const config::TableAxis* a = axis_named(stand_, s.rate_axis);
@@ -74,11 +74,13 @@ class Checker {
     if (!(acquire_s <= kMaxDwellS))
       problem(s.line, key,
               std::to_string(s.revolutions) + " revolutions at " + message_number(r) + "°/s take " +
-                  message_number(acquire_s) + " s; a step acquires at most " + message_number(kMaxDwellS) + " s");
+                  message_number(acquire_s) + " s; a step acquires at most " +
+                  message_number(kMaxDwellS) + " s");
   }
 
   void seconds(int line, const std::string& key, double v, double max) {
-    if (!(v >= 0.0 && v <= max)) problem(line, key, message_number(v) + " s is outside 0.." + message_number(max) + " s");
+    if (!(v >= 0.0 && v <= max))
+      problem(line, key, message_number(v) + " s is outside 0.." + message_number(max) + " s");
   }
 
   void problem(int line, const std::string& key, const std::string& what) {

@@ -48,7 +48,8 @@ PlanCheck check_plan(const Plan& plan, const std::vector<NominalStep>& steps,
   int statics_left_out = 0;
   double gyro_ref = 0.0;
   bool has_rate_steps = false;
-  for (const NominalStep& n : steps) has_rate_steps = has_rate_steps || n.kind == StepKind::rate_step;
+  for (const NominalStep& n : steps)
+    has_rate_steps = has_rate_steps || n.kind == StepKind::rate_step;
   for (const NominalStep& n : steps) {
     const double root_t = std::sqrt(n.dwell_s);
     if (n.kind == StepKind::rate_step) {

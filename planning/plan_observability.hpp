@@ -37,7 +37,7 @@ inline constexpr double kEarthRateResolvedFraction = 0.05;
 
 // Defaults of a good MEMS IMU (docs/plans.md), used when [imu.noise] is absent.
 struct NoiseDensities {
-  double acc_mps2_per_rthz = 6.0e-4;   // ≈ 60 µg/√Hz
+  double acc_mps2_per_rthz = 6.0e-4;    // ≈ 60 µg/√Hz
   double gyro_radps_per_rthz = 8.7e-5;  // ≈ 0.005 °/s/√Hz
 };
 

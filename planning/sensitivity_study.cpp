@@ -1,8 +1,8 @@
 #include "planning/sensitivity_study.hpp"
 
 #include <Eigen/SVD>
-#include <stdexcept>
 #include <array>
+#include <stdexcept>
 
 #include "calibration/observability.hpp"
 #include "calibration/scalar_regressors.hpp"
@@ -15,9 +15,9 @@ double plan_reference_rate_radps(const Plan& plan, const calibration::StandChain
   double r = 0.0;
   for (const NominalStep& n : nominal_steps(plan, chain))
     if (n.kind == StepKind::rate_step)
-      r = std::max(r, calibration::rate_step_reference_body_radps(n.A, n.spin_body_radps,
-                                                                  site.latitude_deg)
-                          .norm());
+      r = std::max(
+          r, calibration::rate_step_reference_body_radps(n.A, n.spin_body_radps, site.latitude_deg)
+                 .norm());
   return r > 0 ? r : calibration::kEarthRate_radps;
 }
 
@@ -34,7 +34,8 @@ struct Estimate {
   std::array<bool, 9> estimated{};
 };
 
-Estimate paper_linear(const std::vector<Eigen::Vector3d>& x, const std::vector<Eigen::Vector3d>& y) {
+Estimate paper_linear(const std::vector<Eigen::Vector3d>& x,
+                      const std::vector<Eigen::Vector3d>& y) {
   Estimate out;
   if (x.empty()) return out;
   double r0 = 0;
@@ -70,7 +71,8 @@ void triad_rows(const std::vector<NominalStep>& steps, const calibration::Positi
   for (const auto& n : steps) has_rate = has_rate || n.kind == StepKind::rate_step;
   for (size_t i = 0; i < steps.size(); ++i) {
     const NominalStep& n = steps[i];
-    const calibration::StandChain c = n.remount_ek_deg ? chain.with_mount(*n.remount_ek_deg) : chain;
+    const calibration::StandChain c =
+        n.remount_ek_deg ? chain.with_mount(*n.remount_ek_deg) : chain;
     std::vector<double> deg = n.angles_deg;
     if (use_true_angles)
       for (size_t k = 0; k < deg.size(); ++k) deg[k] += offsets_deg[k];
@@ -82,10 +84,11 @@ void triad_rows(const std::vector<NominalStep>& steps, const calibration::Positi
       y.push_back(positions[i].acc_mean_mps2);
     } else {
       if (rate != has_rate) continue;
-      x.push_back(rate ? calibration::rate_step_reference_body_radps(
-                             A, c.spin_axis_body(deg, n.rate_axis) * (n.rate_dps * calibration::kDegToRad),
-                             site.latitude_deg)
-                       : Eigen::Vector3d(A * omega_enu));
+      x.push_back(
+          rate ? calibration::rate_step_reference_body_radps(
+                     A, c.spin_axis_body(deg, n.rate_axis) * (n.rate_dps * calibration::kDegToRad),
+                     site.latitude_deg)
+               : Eigen::Vector3d(A * omega_enu));
       y.push_back(positions[i].gyro_mean_radps);
     }
   }
@@ -115,7 +118,8 @@ std::vector<SensitivityPoint> run_sensitivity(const Plan& plan,
       const Estimate c = paper_linear(xc, yc);
       const Estimate e = paper_linear(xe, ye);
       const bool acc = triad == calibration::Triad::accelerometer;
-      const calibration::Vector9d t = (acc ? truth.accelerometer : truth.gyroscope).scalar_parameters();
+      const calibration::Vector9d t =
+          (acc ? truth.accelerometer : truth.gyroscope).scalar_parameters();
       for (int k = 0; k < 9; ++k) {
         SensitivityPoint p;
         p.delta_arcsec = delta;

@@ -89,8 +89,9 @@ TravelRefusal refuse(const TravelRequest& r, int step, int axis, double from_deg
     const double up = v * v / (2 * a);
     what = "axis " + ax.name + ": the spin turns " + num(std::abs(delta_deg)) + "° (spin-up " +
            num(up) + "° at max_accel_dps2 " + num(a) + ", " +
-           num(s.settle_s + r.options.rate_margin_s) + " s at " + num(v) + "°/s for settling and margin, " +
-           num(s.revolutions) + " revolutions, braking " + num(up) + "°)";
+           num(s.settle_s + r.options.rate_margin_s) + " s at " + num(v) +
+           "°/s for settling and margin, " + num(s.revolutions) + " revolutions, braking " +
+           num(up) + "°)";
     if (std::abs(delta_deg) > ax.max_deg - ax.min_deg)
       what += ", more than the whole travel " + travel + " allows";
     else
@@ -143,7 +144,8 @@ std::vector<Node> next_layer(const TravelRequest& r, int axis, const TravelStep&
     return next;
   }
   // x and x + delta within [min, max]  ⇔  x within [lo, hi]
-  const double lo_deg = ax.min_deg - std::min(0.0, delta), hi_deg = ax.max_deg - std::max(0.0, delta);
+  const double lo_deg = ax.min_deg - std::min(0.0, delta),
+               hi_deg = ax.max_deg - std::max(0.0, delta);
   const double lo = lo_deg - kLimitSlack_deg, hi = hi_deg + kLimitSlack_deg;
   std::map<long long, size_t> by_angle;  // merge equal choices reached from several parents
   for (size_t p = 0; p < prev.size(); ++p) {
@@ -151,7 +153,8 @@ std::vector<Node> next_layer(const TravelRequest& r, int axis, const TravelStep&
     std::vector<double> starts;
     const auto k0 = static_cast<long long>(std::ceil((lo - base) / kTurn_deg));
     const auto k1 = static_cast<long long>(std::floor((hi - base) / kTurn_deg));
-    for (long long k = k0; k <= k1; ++k) starts.push_back(base + static_cast<double>(k) * kTurn_deg);
+    for (long long k = k0; k <= k1; ++k)
+      starts.push_back(base + static_cast<double>(k) * kTurn_deg);
     // A spin whose start the plan leaves open may start anywhere that fits: where the axis
     // is (an equivalent, above) or, when that does not fit, the nearest end of the window.
     if (!given && lo_deg <= hi_deg) {

@@ -29,7 +29,8 @@ std::vector<LocatedError> validate_plan_against_stand(const Plan& plan,
     for (const auto& [name, angle] : s.angles_deg) {
       const config::TableAxis* a = find(name);
       if (!a) {
-        problem("angles_deg." + name, "the stand has no axis \"" + name + "\" (it has " + known + ")");
+        problem("angles_deg." + name,
+                "the stand has no axis \"" + name + "\" (it has " + known + ")");
       } else if (!std::isfinite(angle)) {
         problem("angles_deg." + name, "must be a finite angle");
       }
@@ -43,7 +44,8 @@ std::vector<LocatedError> validate_plan_against_stand(const Plan& plan,
         if (!a->rate)
           problem("rate_dps." + s.rate_axis, "axis \"" + a->name + "\" has no rate register");
         if (std::abs(s.rate_dps) > a->max_rate_dps)
-          problem("rate_dps." + s.rate_axis, message_number(std::abs(s.rate_dps)) + "°/s exceeds max_rate_dps " +
+          problem("rate_dps." + s.rate_axis, message_number(std::abs(s.rate_dps)) +
+                                                 "°/s exceeds max_rate_dps " +
                                                  message_number(a->max_rate_dps) + "°/s");
       }
     }

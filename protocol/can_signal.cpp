@@ -27,9 +27,7 @@ void store_be(CanFrame& f, uint64_t v) {
   for (size_t i = 0; i < 8; ++i) f.data[i] = static_cast<uint8_t>(v >> (8 * (7 - i)));
 }
 
-uint64_t mask_of(int length) {
-  return length >= 64 ? ~uint64_t{0} : ((uint64_t{1} << length) - 1);
-}
+uint64_t mask_of(int length) { return length >= 64 ? ~uint64_t{0} : ((uint64_t{1} << length) - 1); }
 
 // Position of the signal's LSB in the 64-bit word the bytes are loaded into: the
 // little-endian word for Intel, the big-endian word (byte 0 most significant) for Motorola.
@@ -102,18 +100,23 @@ void insert_signal(CanFrame& f, const CanSignalSpec& s, double physical) {
     const double hi = std::ldexp(1.0, s.length - 1) - 1.0;
     const double lo = -std::ldexp(1.0, s.length - 1);
     int64_t r = 0;
-    if (std::isnan(x)) r = 0;
-    else if (x >= hi) r = s.length == 64 ? std::numeric_limits<int64_t>::max()
-                                         : static_cast<int64_t>(hi);
-    else if (x <= lo) r = s.length == 64 ? std::numeric_limits<int64_t>::min()
-                                         : static_cast<int64_t>(lo);
-    else r = static_cast<int64_t>(x);
+    if (std::isnan(x))
+      r = 0;
+    else if (x >= hi)
+      r = s.length == 64 ? std::numeric_limits<int64_t>::max() : static_cast<int64_t>(hi);
+    else if (x <= lo)
+      r = s.length == 64 ? std::numeric_limits<int64_t>::min() : static_cast<int64_t>(lo);
+    else
+      r = static_cast<int64_t>(x);
     raw = static_cast<uint64_t>(r) & mask_of(s.length);
   } else {
     const double hi = std::ldexp(1.0, s.length) - 1.0;
-    if (std::isnan(x) || x <= 0.0) raw = 0;
-    else if (x >= hi) raw = mask_of(s.length);
-    else raw = static_cast<uint64_t>(x);
+    if (std::isnan(x) || x <= 0.0)
+      raw = 0;
+    else if (x >= hi)
+      raw = mask_of(s.length);
+    else
+      raw = static_cast<uint64_t>(x);
   }
   const uint64_t field = mask_of(s.length) << lsb;
   if (s.byte_order == ByteOrder::little) {

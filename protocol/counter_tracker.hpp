@@ -10,15 +10,18 @@ namespace calstand::protocol {
 
 class CounterTracker {
  public:
-  explicit CounterTracker(int bits) : modulus_(bits >= 64 || bits <= 0 ? 0 : (uint64_t{1} << bits)) {}
+  explicit CounterTracker(int bits)
+      : modulus_(bits >= 64 || bits <= 0 ? 0 : (uint64_t{1} << bits)) {}
 
   // Returns the number of samples lost just before this one.
   uint64_t observe(uint64_t counter) {
     uint64_t lost = 0;
     if (last_) {
       const uint64_t d = modulus_ ? (counter - *last_) % modulus_ : counter - *last_;
-      if (d == 0) ++duplicates_;
-      else lost = d - 1;
+      if (d == 0)
+        ++duplicates_;
+      else
+        lost = d - 1;
     }
     last_ = counter;
     lost_ += lost;

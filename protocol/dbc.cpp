@@ -39,7 +39,8 @@ class Cursor {
   std::string_view identifier(const std::string& key) {
     skip_ws();
     const size_t b = i_;
-    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) || s_[i_] == '_')) ++i_;
+    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) || s_[i_] == '_'))
+      ++i_;
     if (i_ == b) fail(key, "expected a name" + here());
     return s_.substr(b, i_ - b);
   }
@@ -106,11 +107,13 @@ DbcMessage parse_message(Cursor& c, int line) {
   m.name = std::string(c.identifier("BO_"));
   c.expect(':', "BO_ " + m.name);
   m.dlc = c.integer<int>("BO_ " + m.name);
-  if (m.dlc < 0 || m.dlc > 8) c.fail("BO_ " + m.name, "dlc " + std::to_string(m.dlc) + " is not 0..8");
+  if (m.dlc < 0 || m.dlc > 8)
+    c.fail("BO_ " + m.name, "dlc " + std::to_string(m.dlc) + " is not 0..8");
   return m;  // the sender is not needed
 }
 
-DbcSignal parse_signal(Cursor& c, int line, const std::string& file, std::vector<std::string>& notes) {
+DbcSignal parse_signal(Cursor& c, int line, const std::string& file,
+                       std::vector<std::string>& notes) {
   DbcSignal s;
   s.line = line;
   s.name = std::string(c.identifier("SG_"));
@@ -133,12 +136,18 @@ DbcSignal parse_signal(Cursor& c, int line, const std::string& file, std::vector
   c.expect('|', key);
   s.length = c.integer<int>(key);
   c.expect('@', key);
-  if (c.try_char('1')) s.byte_order = ByteOrder::little;
-  else if (c.try_char('0')) s.byte_order = ByteOrder::big;
-  else c.fail(key, "byte order after '@' must be 1 (Intel) or 0 (Motorola)");
-  if (c.try_char('+')) s.is_signed = false;
-  else if (c.try_char('-')) s.is_signed = true;
-  else c.fail(key, "sign must be '+' or '-'");
+  if (c.try_char('1'))
+    s.byte_order = ByteOrder::little;
+  else if (c.try_char('0'))
+    s.byte_order = ByteOrder::big;
+  else
+    c.fail(key, "byte order after '@' must be 1 (Intel) or 0 (Motorola)");
+  if (c.try_char('+'))
+    s.is_signed = false;
+  else if (c.try_char('-'))
+    s.is_signed = true;
+  else
+    c.fail(key, "sign must be '+' or '-'");
   c.expect('(', key);
   s.factor = c.number(key);
   c.expect(',', key);
@@ -211,8 +220,10 @@ std::vector<CanSignalSpec> dbc_signals(const DbcFile& dbc, const std::string& so
   for (const DbcMessage& m : dbc.messages) {
     for (const DbcSignal& s : m.signals) {
       std::optional<Quantity> q;
-      if (auto it = names.find(s.name); it != names.end()) q = it->second;
-      else q = quantity_from_string(lower(s.name));
+      if (auto it = names.find(s.name); it != names.end())
+        q = it->second;
+      else
+        q = quantity_from_string(lower(s.name));
       if (!q) continue;
       const std::string key = "SG_ " + s.name;
       if (s.multiplexed) {

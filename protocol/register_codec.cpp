@@ -25,8 +25,8 @@ Result<int64_t> integer_raw(double value, double scale, double lo, double hi, Re
   const double raw = std::round(value / scale);
   if (!(raw >= lo && raw <= hi)) {
     return Error{"value " + number(value) + " at scale " + number(scale) + " is raw " +
-                 number(raw) + ", outside the " + to_string(t) + " range " + number(lo) +
-                 ".." + number(hi)};
+                 number(raw) + ", outside the " + to_string(t) + " range " + number(lo) + ".." +
+                 number(hi)};
   }
   return static_cast<int64_t>(raw);
 }
@@ -48,23 +48,27 @@ std::array<uint16_t, 2> split_words(uint32_t value, WordOrder order) {
 Result<double> decode_register_value(std::span<const uint16_t> regs, const RegisterSpec& spec) {
   const int need = register_count(spec.type);
   if (static_cast<int>(regs.size()) < need) {
-    return Error{to_string(spec.type) + " at register " + std::to_string(spec.address) +
-                 " needs " + std::to_string(need) + " registers, got " +
-                 std::to_string(regs.size())};
+    return Error{to_string(spec.type) + " at register " + std::to_string(spec.address) + " needs " +
+                 std::to_string(need) + " registers, got " + std::to_string(regs.size())};
   }
   double raw = 0.0;
   switch (spec.type) {
-    case RegisterType::int16: raw = static_cast<int16_t>(regs[0]); break;
-    case RegisterType::uint16: raw = regs[0]; break;
+    case RegisterType::int16:
+      raw = static_cast<int16_t>(regs[0]);
+      break;
+    case RegisterType::uint16:
+      raw = regs[0];
+      break;
     case RegisterType::int32:
       raw = static_cast<int32_t>(join_words(regs[0], regs[1], spec.word_order));
       break;
-    case RegisterType::uint32: raw = join_words(regs[0], regs[1], spec.word_order); break;
+    case RegisterType::uint32:
+      raw = join_words(regs[0], regs[1], spec.word_order);
+      break;
     case RegisterType::float32: {
       const float f = std::bit_cast<float>(join_words(regs[0], regs[1], spec.word_order));
       if (!std::isfinite(f)) {
-        return Error{"float32 at register " + std::to_string(spec.address) + " reads " +
-                     number(f)};
+        return Error{"float32 at register " + std::to_string(spec.address) + " reads " + number(f)};
       }
       raw = f;
       break;
@@ -122,21 +126,30 @@ Result<RegisterWords> encode_register_value(double value, const RegisterSpec& sp
 
 std::string to_string(RegisterType type) {
   switch (type) {
-    case RegisterType::int16: return "int16";
-    case RegisterType::uint16: return "uint16";
-    case RegisterType::int32: return "int32";
-    case RegisterType::uint32: return "uint32";
-    case RegisterType::float32: return "float32";
+    case RegisterType::int16:
+      return "int16";
+    case RegisterType::uint16:
+      return "uint16";
+    case RegisterType::int32:
+      return "int32";
+    case RegisterType::uint32:
+      return "uint32";
+    case RegisterType::float32:
+      return "float32";
   }
   return "?";
 }
 
 std::string to_string(RegisterKind kind) {
   switch (kind) {
-    case RegisterKind::holding: return "holding";
-    case RegisterKind::input: return "input";
-    case RegisterKind::coil: return "coil";
-    case RegisterKind::discrete_input: return "discrete_input";
+    case RegisterKind::holding:
+      return "holding";
+    case RegisterKind::input:
+      return "input";
+    case RegisterKind::coil:
+      return "coil";
+    case RegisterKind::discrete_input:
+      return "discrete_input";
   }
   return "?";
 }

@@ -8,7 +8,8 @@
 
 namespace calstand::protocol {
 
-SampleAssembler::SampleAssembler(const std::vector<CanSignalSpec>& signals, uint32_t sample_frame_id)
+SampleAssembler::SampleAssembler(const std::vector<CanSignalSpec>& signals,
+                                 uint32_t sample_frame_id)
     : sample_frame_id_(sample_frame_id) {
   for (const CanSignalSpec& s : signals) {
     const std::string name(to_string(s.quantity));

@@ -38,9 +38,9 @@ struct AssemblerCounters {
   uint64_t frames_ignored = 0;  // frames with no configured signal and not the sample frame
   uint64_t short_frames = 0;    // dlc too small for a configured signal
   uint64_t samples = 0;
-  uint64_t incomplete = 0;      // sample frame arrived before every quantity did
-  uint64_t lost = 0;            // samples missing by the counter
-  uint64_t duplicates = 0;      // counter repeated
+  uint64_t incomplete = 0;  // sample frame arrived before every quantity did
+  uint64_t lost = 0;        // samples missing by the counter
+  uint64_t duplicates = 0;  // counter repeated
 };
 
 class SampleAssembler {

@@ -15,8 +15,8 @@ namespace {
 uint64_t load(std::span<const uint8_t> b, size_t at, int n, ByteOrder order) {
   uint64_t v = 0;
   for (int i = 0; i < n; ++i) {
-    const size_t k = order == ByteOrder::big ? at + static_cast<size_t>(i)
-                                             : at + static_cast<size_t>(n - 1 - i);
+    const size_t k =
+        order == ByteOrder::big ? at + static_cast<size_t>(i) : at + static_cast<size_t>(n - 1 - i);
     v = (v << 8) | b[k];
   }
   return v;
@@ -24,8 +24,8 @@ uint64_t load(std::span<const uint8_t> b, size_t at, int n, ByteOrder order) {
 
 void store(std::vector<uint8_t>& b, size_t at, int n, ByteOrder order, uint64_t v) {
   for (int i = 0; i < n; ++i) {
-    const size_t k = order == ByteOrder::big ? at + static_cast<size_t>(n - 1 - i)
-                                             : at + static_cast<size_t>(i);
+    const size_t k =
+        order == ByteOrder::big ? at + static_cast<size_t>(n - 1 - i) : at + static_cast<size_t>(i);
     b[k] = static_cast<uint8_t>(v >> (8 * i));
   }
 }
@@ -34,13 +34,20 @@ double field_raw(std::span<const uint8_t> b, const SerialField& f, ByteOrder ord
   const auto at = static_cast<size_t>(f.offset);
   const uint64_t u = load(b, at, field_size(f.type), order);
   switch (f.type) {
-    case FieldType::int8: return static_cast<int8_t>(u);
-    case FieldType::uint8: return static_cast<double>(u);
-    case FieldType::int16: return static_cast<int16_t>(u);
-    case FieldType::uint16: return static_cast<double>(u);
-    case FieldType::int32: return static_cast<int32_t>(u);
-    case FieldType::uint32: return static_cast<double>(u);
-    case FieldType::float32: return std::bit_cast<float>(static_cast<uint32_t>(u));
+    case FieldType::int8:
+      return static_cast<int8_t>(u);
+    case FieldType::uint8:
+      return static_cast<double>(u);
+    case FieldType::int16:
+      return static_cast<int16_t>(u);
+    case FieldType::uint16:
+      return static_cast<double>(u);
+    case FieldType::int32:
+      return static_cast<int32_t>(u);
+    case FieldType::uint32:
+      return static_cast<double>(u);
+    case FieldType::float32:
+      return std::bit_cast<float>(static_cast<uint32_t>(u));
   }
   return 0.0;
 }
@@ -53,13 +60,20 @@ uint64_t clamp_int(double x, double lo, double hi) {
 uint64_t field_bits(const SerialField& f, double value) {
   const double x = value / f.scale;
   switch (f.type) {
-    case FieldType::int8: return clamp_int(x, -128.0, 127.0);
-    case FieldType::uint8: return clamp_int(x, 0.0, 255.0);
-    case FieldType::int16: return clamp_int(x, -32768.0, 32767.0);
-    case FieldType::uint16: return clamp_int(x, 0.0, 65535.0);
-    case FieldType::int32: return clamp_int(x, -2147483648.0, 2147483647.0);
-    case FieldType::uint32: return clamp_int(x, 0.0, 4294967295.0);
-    case FieldType::float32: return std::bit_cast<uint32_t>(static_cast<float>(x));
+    case FieldType::int8:
+      return clamp_int(x, -128.0, 127.0);
+    case FieldType::uint8:
+      return clamp_int(x, 0.0, 255.0);
+    case FieldType::int16:
+      return clamp_int(x, -32768.0, 32767.0);
+    case FieldType::uint16:
+      return clamp_int(x, 0.0, 65535.0);
+    case FieldType::int32:
+      return clamp_int(x, -2147483648.0, 2147483647.0);
+    case FieldType::uint32:
+      return clamp_int(x, 0.0, 4294967295.0);
+    case FieldType::float32:
+      return std::bit_cast<uint32_t>(static_cast<float>(x));
   }
   return 0;
 }
@@ -67,13 +81,16 @@ uint64_t field_bits(const SerialField& f, double value) {
 // Checksum over frame[sync .. length − checksum) compared with the trailing bytes.
 bool checksum_ok(std::span<const uint8_t> frame, const SerialFrameSpec& spec) {
   const int cs = checksum_size(spec.checksum);
-  const auto body = frame.subspan(spec.sync.size(), frame.size() - spec.sync.size() -
-                                                        static_cast<size_t>(cs));
+  const auto body =
+      frame.subspan(spec.sync.size(), frame.size() - spec.sync.size() - static_cast<size_t>(cs));
   const size_t at = frame.size() - static_cast<size_t>(cs);
   switch (spec.checksum) {
-    case Checksum::none: return true;
-    case Checksum::xor8: return checksum_xor8(body) == frame[at];
-    case Checksum::sum8: return checksum_sum8(body) == frame[at];
+    case Checksum::none:
+      return true;
+    case Checksum::xor8:
+      return checksum_xor8(body) == frame[at];
+    case Checksum::sum8:
+      return checksum_sum8(body) == frame[at];
     case Checksum::crc16_ccitt_false:
       return crc16_ccitt_false(body) == load(frame, at, 2, spec.byte_order);
   }
@@ -84,10 +101,13 @@ bool checksum_ok(std::span<const uint8_t> frame, const SerialFrameSpec& spec) {
 
 int checksum_size(Checksum c) {
   switch (c) {
-    case Checksum::none: return 0;
+    case Checksum::none:
+      return 0;
     case Checksum::xor8:
-    case Checksum::sum8: return 1;
-    case Checksum::crc16_ccitt_false: return 2;
+    case Checksum::sum8:
+      return 1;
+    case Checksum::crc16_ccitt_false:
+      return 2;
   }
   return 0;
 }
@@ -95,12 +115,15 @@ int checksum_size(Checksum c) {
 int field_size(FieldType t) {
   switch (t) {
     case FieldType::int8:
-    case FieldType::uint8: return 1;
+    case FieldType::uint8:
+      return 1;
     case FieldType::int16:
-    case FieldType::uint16: return 2;
+    case FieldType::uint16:
+      return 2;
     case FieldType::int32:
     case FieldType::uint32:
-    case FieldType::float32: return 4;
+    case FieldType::float32:
+      return 4;
   }
   return 1;
 }
@@ -190,7 +213,8 @@ SerialItem SerialFrameParser::next() {
   }
 }
 
-std::vector<uint8_t> encode_serial_frame(const SerialFrameSpec& spec, const QuantityValues& values) {
+std::vector<uint8_t> encode_serial_frame(const SerialFrameSpec& spec,
+                                         const QuantityValues& values) {
   std::vector<uint8_t> out(static_cast<size_t>(std::max(spec.length, 0)), 0);
   if (!validate_serial_frame_spec(spec)) return out;
   std::copy(spec.sync.begin(), spec.sync.end(), out.begin());
@@ -203,9 +227,14 @@ std::vector<uint8_t> encode_serial_frame(const SerialFrameSpec& spec, const Quan
                                       out.size() - spec.sync.size() - static_cast<size_t>(cs));
   const size_t at = out.size() - static_cast<size_t>(cs);
   switch (spec.checksum) {
-    case Checksum::none: break;
-    case Checksum::xor8: out[at] = checksum_xor8(body); break;
-    case Checksum::sum8: out[at] = checksum_sum8(body); break;
+    case Checksum::none:
+      break;
+    case Checksum::xor8:
+      out[at] = checksum_xor8(body);
+      break;
+    case Checksum::sum8:
+      out[at] = checksum_sum8(body);
+      break;
     case Checksum::crc16_ccitt_false:
       store(out, at, 2, spec.byte_order, crc16_ccitt_false(body));
       break;

@@ -158,12 +158,23 @@ SlcanItem SlcanParser::next() {
     }
     SlcanItem item = decode_slcan_line(std::string_view(begin, n));
     switch (item.kind) {
-      case SlcanKind::frame: ++counters_.frames; break;
-      case SlcanKind::status: ++counters_.status_replies; break;
-      case SlcanKind::ack: ++counters_.acks; break;
-      case SlcanKind::nack: ++counters_.nacks; break;
-      case SlcanKind::bad: ++counters_.bad_lines; break;
-      case SlcanKind::need_more: break;
+      case SlcanKind::frame:
+        ++counters_.frames;
+        break;
+      case SlcanKind::status:
+        ++counters_.status_replies;
+        break;
+      case SlcanKind::ack:
+        ++counters_.acks;
+        break;
+      case SlcanKind::nack:
+        ++counters_.nacks;
+        break;
+      case SlcanKind::bad:
+        ++counters_.bad_lines;
+        break;
+      case SlcanKind::need_more:
+        break;
     }
     return item;
   }

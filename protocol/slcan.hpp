@@ -49,7 +49,7 @@ struct SlcanItem {
 
 struct SlcanCounters {
   uint64_t frames = 0;
-  uint64_t bad_lines = 0;      // malformed lines, unknown lines, over-long lines
+  uint64_t bad_lines = 0;  // malformed lines, unknown lines, over-long lines
   uint64_t status_replies = 0;
   uint64_t acks = 0;
   uint64_t nacks = 0;

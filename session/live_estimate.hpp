@@ -45,7 +45,7 @@ class LiveEstimate {
 
  private:
   noise::EkfOptions options_;
-  double white_ = 0.0;  // m/s²/√Hz, 0: sample scatter
+  double white_ = 0.0;           // m/s²/√Hz, 0: sample scatter
   nlohmann::json targets_json_;  // the targets set, by group name; null: none
   calibration::Vector9d target_vec_ = calibration::Vector9d::Zero();
   std::optional<noise::AccelerometerEkf> ekf_;

@@ -1,17 +1,18 @@
 #include "session/plan_admission.hpp"
 
-#include <algorithm>
-#include <sstream>
 #include <toml++/toml.h>
 
+#include <algorithm>
+#include <sstream>
+
 #include "common/located_error.hpp"
-#include "session/program_travel.hpp"
+#include "planning/noise_from_config.hpp"
 #include "planning/nominal_steps.hpp"
 #include "planning/plan.hpp"
-#include "planning/noise_from_config.hpp"
 #include "planning/plan_limits.hpp"
 #include "planning/plan_observability.hpp"
 #include "planning/validate_plan.hpp"
+#include "session/program_travel.hpp"
 
 namespace calstand::daemon {
 
@@ -31,7 +32,8 @@ std::unique_ptr<toml::node> toml_from_json(const nlohmann::json& j, const std::s
       auto t = std::make_unique<toml::table>();
       for (const auto& [k, v] : j.items()) {
         // Plan keys and axis names are ASCII; toml++ 3.3 mis-reads others (toml_prescan.hpp).
-        if (std::any_of(k.begin(), k.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; }))
+        if (std::any_of(k.begin(), k.end(),
+                        [](char c) { return static_cast<unsigned char>(c) >= 0x80; }))
           throw LocatedError("plan", 0, key.empty() ? k : key + "." + k, "keys are ASCII");
         t->insert(k, *toml_from_json(v, key.empty() ? k : key + "." + k));
       }
@@ -98,9 +100,8 @@ StepProgram program_of(const plans::Plan& plan, const std::vector<plans::Nominal
     st.dwell_s = plan.dwell_for(s);
     st.allan_record = s.allan_record;
     st.line = s.line;
-    st.mount_ek_deg = nominal[i].remount_ek_deg.value_or(
-        Eigen::Vector3d(config.stand.mount.alpha_deg, config.stand.mount.beta_deg,
-                        config.stand.mount.gamma_deg));
+    st.mount_ek_deg = nominal[i].remount_ek_deg.value_or(Eigen::Vector3d(
+        config.stand.mount.alpha_deg, config.stand.mount.beta_deg, config.stand.mount.gamma_deg));
     p.steps.push_back(std::move(st));
   }
   return p;
@@ -119,8 +120,8 @@ std::optional<std::string> observability_refusal(const plans::Plan& plan,
       solved_plan.steps.push_back(plan.steps[i]);
       solved_nominal.push_back(nominal[i]);
     }
-  const plans::PlanCheck check = plans::check_plan(solved_plan, solved_nominal, config.site,
-                                                   plans::noise_densities(config));
+  const plans::PlanCheck check =
+      plans::check_plan(solved_plan, solved_nominal, config.site, plans::noise_densities(config));
   if (check.ok()) return std::nullopt;
   std::string msg;
   if (plan.calibrate_accelerometer && !check.accelerometer.fully_observable())

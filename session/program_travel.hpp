@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "config/stand_config.hpp"
-#include "session/step_program.hpp"
 #include "planning/travel_plan.hpp"
+#include "session/step_program.hpp"
 
 namespace calstand::daemon {
 

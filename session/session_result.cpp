@@ -34,8 +34,8 @@ void judge(const calibration::TriadEstimate& t, const std::string& triad,
     if (!group.value) continue;
     const double limit = *group.value;
     for (int i = group.first; i < group.end; ++i) {
-      nlohmann::json p = {{"triad", triad}, {"parameter", calibration::kParameterNames[i]},
-                          {"limit", limit}};
+      nlohmann::json p = {
+          {"triad", triad}, {"parameter", calibration::kParameterNames[i]}, {"limit", limit}};
       bool ok = false;
       if (t.identifiable && t.estimated[i]) {
         p["value"] = t.theta[i];
@@ -58,8 +58,8 @@ void judge(const calibration::TriadEstimate& t, const std::string& triad,
 
 }  // namespace
 
-SolvedSession solve_session(const calibration::Positions& all_positions,
-                            const StepProgram& program, const calibration::Site& site) {
+SolvedSession solve_session(const calibration::Positions& all_positions, const StepProgram& program,
+                            const calibration::Site& site) {
   // Noise recordings (record = "allan") are kept on disk but are not calibration rows.
   calibration::Positions positions;
   for (const auto& p : all_positions) {

@@ -25,7 +25,7 @@ struct SolvedSession {
   nlohmann::json result;      // result.json
   nlohmann::json parameters;  // array for record.json
   bool pass = true;
-  std::string reason;         // why it failed its limits
+  std::string reason;  // why it failed its limits
 };
 
 // Throws std::exception from the calibration core on degenerate input; the caller turns it

@@ -8,9 +8,9 @@ namespace {
 // kAllSessionStates lists the enum in order, so a state's index is its position.
 static_assert(static_cast<size_t>(kAllSessionStates.back()) == kAllSessionStates.size() - 1);
 constexpr std::array<std::string_view, kAllSessionStates.size()> kNames = {
-    "queued", "homing", "moving", "settling", "acquiring", "waiting",
-    "solving", "done", "failed", "aborted", "interrupted"};
-}
+    "queued",  "homing", "moving", "settling", "acquiring",  "waiting",
+    "solving", "done",   "failed", "aborted",  "interrupted"};
+}  // namespace
 
 std::string_view to_string(SessionState s) { return kNames.at(static_cast<size_t>(s)); }
 

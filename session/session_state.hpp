@@ -13,14 +13,25 @@
 namespace calstand::daemon {
 
 enum class SessionState {
-  queued, homing, moving, settling, acquiring, waiting, solving, done, failed, aborted, interrupted
+  queued,
+  homing,
+  moving,
+  settling,
+  acquiring,
+  waiting,
+  solving,
+  done,
+  failed,
+  aborted,
+  interrupted
 };
 
 // Every state in declaration order, for whoever must list them all (metrics, docs).
 inline constexpr std::array<SessionState, 11> kAllSessionStates = {
-    SessionState::queued,   SessionState::homing,  SessionState::moving, SessionState::settling,
-    SessionState::acquiring, SessionState::waiting, SessionState::solving, SessionState::done,
-    SessionState::failed,   SessionState::aborted, SessionState::interrupted};
+    SessionState::queued,   SessionState::homing,     SessionState::moving,
+    SessionState::settling, SessionState::acquiring,  SessionState::waiting,
+    SessionState::solving,  SessionState::done,       SessionState::failed,
+    SessionState::aborted,  SessionState::interrupted};
 
 std::string_view to_string(SessionState s);
 std::optional<SessionState> session_state_from_string(std::string_view s);

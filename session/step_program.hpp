@@ -26,10 +26,11 @@ struct ProgramStep {
   int rate_axis = -1;                             // rate steps
   double rate_dps = 0.0;
   double revolutions = 0.0;
-  std::string prompt;                             // prompt steps
-  double settle_s = 2.0;                          // the plan's value or the step's override
-  double dwell_s = 10.0;                          // static and prompt steps
-  Eigen::Vector3d mount_ek_deg = Eigen::Vector3d::Zero();  // IMU mount in force (prompts may change it)
+  std::string prompt;     // prompt steps
+  double settle_s = 2.0;  // the plan's value or the step's override
+  double dwell_s = 10.0;  // static and prompt steps
+  Eigen::Vector3d mount_ek_deg =
+      Eigen::Vector3d::Zero();  // IMU mount in force (prompts may change it)
   bool allan_record = false;  // record = "allan": samples kept, left out of solve and live estimate
   int line = 0;               // where the step starts in plan.toml, for messages
   // Travel planning's choice: per axis the move before the step (nullopt: the axis stays),

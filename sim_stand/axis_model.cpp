@@ -44,7 +44,8 @@ AxisModel::AxisModel(AxisParams params, uint64_t seed, int axis_index)
 double AxisModel::resolve_target(double target_deg) const {
   const double m = p_.encoder_modulo_deg > 0 ? p_.encoder_modulo_deg : 360.0;
   if (continuous()) return nearest_equivalent(target_deg, pos_deg_, m);
-  if (p_.encoder_modulo_deg > 0) return nearest_equivalent(target_deg, 0.5 * (p_.min_deg + p_.max_deg), m);
+  if (p_.encoder_modulo_deg > 0)
+    return nearest_equivalent(target_deg, 0.5 * (p_.min_deg + p_.max_deg), m);
   return target_deg;
 }
 

@@ -44,12 +44,12 @@ struct AxisParams {
   double bias_deg = 0.0;
   double random_deg = 0.0;
   double encoder_noise_deg = 0.0;
-  bool continuous = false;               // slip rings: no limits
-  double encoder_modulo_deg = 0.0;       // > 0: a single-turn encoder (and target)
-  double limit_switch_deg = 0.1;         // how far past a soft limit the drive faults
-  bool fault_needs_reset = false;        // only command_reset() clears a latched fault
-  int fault_on_move = 0;          // 0: never; n: fault bit half-way through the n-th move
-  bool never_in_position = false;  // stops short of the goal and never reports in position
+  bool continuous = false;          // slip rings: no limits
+  double encoder_modulo_deg = 0.0;  // > 0: a single-turn encoder (and target)
+  double limit_switch_deg = 0.1;    // how far past a soft limit the drive faults
+  bool fault_needs_reset = false;   // only command_reset() clears a latched fault
+  int fault_on_move = 0;            // 0: never; n: fault bit half-way through the n-th move
+  bool never_in_position = false;   // stops short of the goal and never reports in position
 };
 
 class AxisModel {
@@ -71,10 +71,10 @@ class AxisModel {
   void step(double dt_s);
 
   double true_angle_deg() const;
-  double true_rate_dps() const;      // including the settle ring's rate
+  double true_rate_dps() const;  // including the settle ring's rate
   double commanded_deg() const { return commanded_deg_; }
   double goal_deg() const { return goal_deg_; }  // true goal of the current move
-  double encoder_deg();              // draws the encoder noise
+  double encoder_deg();                          // draws the encoder noise
   bool in_position() const;
   bool fault() const { return fault_; }
   bool watchdog() const { return watchdog_; }
@@ -91,7 +91,7 @@ class AxisModel {
   std::mt19937_64 move_rng_;
   std::mt19937_64 encoder_rng_;
   Mode mode_ = Mode::hold;
-  double pos_deg_ = 0.0;   // profile position (without the ring)
+  double pos_deg_ = 0.0;  // profile position (without the ring)
   double vel_dps_ = 0.0;
   double goal_deg_ = 0.0;
   double commanded_deg_ = 0.0;
@@ -100,7 +100,7 @@ class AxisModel {
   double ring_t_s_ = 0.0;
   bool fault_ = false;
   bool watchdog_ = false;
-  bool fault_pending_ = false;   // this move faults half-way
+  bool fault_pending_ = false;  // this move faults half-way
   double move_start_deg_ = 0.0;
   int moves_ = 0;
 };

@@ -88,13 +88,20 @@ ImuStream::ImuStream(const config::ImuConfig& imu, const SimConfig& sim,
 double ImuStream::quantity_value(const ImuSample& s, Quantity q, int counter_bits,
                                  bool counter_signed, double scale, double offset) const {
   switch (q) {
-    case Quantity::acc_x: return s.acc_mps2.x();
-    case Quantity::acc_y: return s.acc_mps2.y();
-    case Quantity::acc_z: return s.acc_mps2.z();
-    case Quantity::gyro_x: return s.gyro_radps.x();
-    case Quantity::gyro_y: return s.gyro_radps.y();
-    case Quantity::gyro_z: return s.gyro_radps.z();
-    case Quantity::temperature: return s.temperature_c;
+    case Quantity::acc_x:
+      return s.acc_mps2.x();
+    case Quantity::acc_y:
+      return s.acc_mps2.y();
+    case Quantity::acc_z:
+      return s.acc_mps2.z();
+    case Quantity::gyro_x:
+      return s.gyro_radps.x();
+    case Quantity::gyro_y:
+      return s.gyro_radps.y();
+    case Quantity::gyro_z:
+      return s.gyro_radps.z();
+    case Quantity::temperature:
+      return s.temperature_c;
     case Quantity::counter:
       return wrapped_counter(s.index, counter_bits, counter_signed) * scale + offset;
   }
@@ -131,7 +138,8 @@ void ImuStream::append_slcan(const ImuSample& s, std::string& out) {
   ++counters_.samples;
   std::optional<uint16_t> ts;
   if (timestamps_) {
-    const auto ms = static_cast<uint64_t>(std::floor(static_cast<double>(s.index) * 1000.0 / rate_hz_));
+    const auto ms =
+        static_cast<uint64_t>(std::floor(static_cast<double>(s.index) * 1000.0 / rate_hz_));
     ts = static_cast<uint16_t>(ms % protocol::kSlcanTimestampWrapMs);
   }
   for (const protocol::CanFrame& frame : can_frames(s)) {
@@ -198,7 +206,8 @@ void ImuStream::append_serial(const ImuSample& s, std::string& out) {
   if (fate == Fate::corrupt) {
     ++counters_.corrupted;
     const size_t first = spec.sync.size();
-    const size_t span = bytes.size() - first - static_cast<size_t>(protocol::checksum_size(spec.checksum));
+    const size_t span =
+        bytes.size() - first - static_cast<size_t>(protocol::checksum_size(spec.checksum));
     if (span > 0) bytes[first + (how % span)] ^= 0x5A;
   } else {
     ++counters_.frames;

@@ -29,9 +29,9 @@ namespace calstand::sim {
 
 struct StreamCounters {
   uint64_t samples = 0;
-  uint64_t frames = 0;      // frames (or serial frames) handed out intact
-  uint64_t lost = 0;        // frames dropped by the loss fault
-  uint64_t corrupted = 0;   // frames corrupted
+  uint64_t frames = 0;     // frames (or serial frames) handed out intact
+  uint64_t lost = 0;       // frames dropped by the loss fault
+  uint64_t corrupted = 0;  // frames corrupted
 };
 
 class ImuStream {

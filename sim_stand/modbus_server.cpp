@@ -79,8 +79,7 @@ Result<std::unique_ptr<ModbusServer>> ModbusServer::tcp(const std::string& host,
   if (!s->ctx_) return Error{"modbus_new_tcp: " + std::string(modbus_strerror(errno))};
   s->listen_fd_ = modbus_tcp_listen(s->ctx_, 8);
   if (s->listen_fd_ < 0) {
-    return Error{"listen on " + host + ":" + std::to_string(port) + ": " +
-                 modbus_strerror(errno)};
+    return Error{"listen on " + host + ":" + std::to_string(port) + ": " + modbus_strerror(errno)};
   }
   sockaddr_in addr{};
   socklen_t len = sizeof addr;
@@ -92,8 +91,8 @@ Result<std::unique_ptr<ModbusServer>> ModbusServer::tcp(const std::string& host,
   return s;
 }
 
-Result<std::unique_ptr<ModbusServer>> ModbusServer::rtu(int fd, const std::string& device,
-                                                        int baud, char parity, int unit_id,
+Result<std::unique_ptr<ModbusServer>> ModbusServer::rtu(int fd, const std::string& device, int baud,
+                                                        char parity, int unit_id,
                                                         RegisterBank& bank, const Faults& faults,
                                                         uint64_t seed) {
   std::unique_ptr<ModbusServer> s(new ModbusServer(bank, faults, seed));

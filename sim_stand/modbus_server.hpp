@@ -30,11 +30,11 @@ namespace calstand::sim {
 struct ModbusCounters {
   uint64_t requests = 0;
   uint64_t replies = 0;
-  uint64_t timeouts = 0;     // swallowed by the fault
-  uint64_t exceptions = 0;   // injected exception replies
-  uint64_t refused = 0;      // exception replies for bad writes
+  uint64_t timeouts = 0;    // swallowed by the fault
+  uint64_t exceptions = 0;  // injected exception replies
+  uint64_t refused = 0;     // exception replies for bad writes
   uint64_t connections = 0;
-  uint64_t dropped = 0;      // connections closed by the fault
+  uint64_t dropped = 0;  // connections closed by the fault
 };
 
 class ModbusServer {

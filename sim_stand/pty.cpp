@@ -49,7 +49,9 @@ Result<Pty> Pty::open(const std::string& link_path) {
 }
 
 Pty::Pty(Pty&& o) noexcept
-    : master_(o.master_), slave_(o.slave_), slave_path_(std::move(o.slave_path_)),
+    : master_(o.master_),
+      slave_(o.slave_),
+      slave_path_(std::move(o.slave_path_)),
       link_(std::move(o.link_)) {
   o.master_ = o.slave_ = -1;
   o.link_.clear();

@@ -70,8 +70,8 @@ void RegisterBank::put(const RegisterSpec& spec, double value) {
 
 double RegisterBank::get(const RegisterSpec& spec) const {
   const std::vector<uint16_t>& b = bank(spec.kind);
-  const auto regs = std::span<const uint16_t>(b).subspan(spec.address,
-                                                         protocol::register_count(spec.type));
+  const auto regs =
+      std::span<const uint16_t>(b).subspan(spec.address, protocol::register_count(spec.type));
   Result<double> v = protocol::decode_register_value(regs, spec);
   return v ? *v : std::numeric_limits<double>::quiet_NaN();
 }

@@ -1,10 +1,11 @@
 #include "sim_stand/sim_config.hpp"
 
+#include <toml++/toml.h>
+
 #include <Eigen/LU>
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "common/located_error.hpp"
 #include "common/read_file.hpp"
@@ -33,8 +34,7 @@ class TableReader {
     return t_.get(key);
   }
 
-  void number(const std::string& key, double& out, double min = -INFINITY,
-              double max = INFINITY) {
+  void number(const std::string& key, double& out, double min = -INFINITY, double max = INFINITY) {
     const toml::node* n = get(key);
     if (!n) return;
     double v;
@@ -243,8 +243,9 @@ SimConfig parse_sim_config(std::string_view toml_text, const std::string& name) 
   const toml::node* simnode = doc.get("sim");
   if (!simnode) return cfg;
   const toml::table* sim = simnode->as_table();
-  if (!sim) throw LocatedError(name, static_cast<int>(simnode->source().begin.line), "sim",
-                               "expected a table");
+  if (!sim)
+    throw LocatedError(name, static_cast<int>(simnode->source().begin.line), "sim",
+                       "expected a table");
   TableReader r(*sim, "sim.", name);
   if (const toml::node* n = r.get("seed")) {
     auto v = n->value_exact<int64_t>();

@@ -23,17 +23,17 @@ namespace calstand::sim {
 
 // The deterministic part, y = (I + M)·x + B, plus the noise terms on top of it.
 struct TriadTruth : calibration::TriadModel {
-  double white = 0.0;                   // noise density, unit/√Hz
-  double bias_instability = 0.0;        // Gauss–Markov 1σ, unit
+  double white = 0.0;             // noise density, unit/√Hz
+  double bias_instability = 0.0;  // Gauss–Markov 1σ, unit
   double bias_instability_tau_s = 100.0;
-  double random_walk = 0.0;             // unit/√s
-  double quantization = 0.0;            // unit per LSB, 0 = none
+  double random_walk = 0.0;   // unit/√s
+  double quantization = 0.0;  // unit per LSB, 0 = none
 };
 
 struct AxisTruth {
   std::string name;
-  double bias_arcsec = 0.0;    // true = commanded + bias + random (per move)
-  double random_arcsec = 0.0;  // 1σ of the per-move error
+  double bias_arcsec = 0.0;           // true = commanded + bias + random (per move)
+  double random_arcsec = 0.0;         // 1σ of the per-move error
   double encoder_noise_arcsec = 0.0;  // 1σ of each encoder read
 };
 
@@ -49,27 +49,27 @@ struct TableTruth {
 };
 
 struct Faults {
-  double modbus_timeout_percent = 0.0;    // no reply at all to this share of requests
-  double modbus_exception_percent = 0.0;  // exception 4 (server device failure) instead
-  int drop_connection_after_requests = 0; // TCP: close the client after N requests (0 = off)
-  double drop_connection_every_s = 0.0;   // TCP: close every client every T s (0 = off)
-  std::string fault_axis;                 // raise this axis's fault bit half-way through a move
-  int fault_on_move = 1;                  // … on its N-th move (1 = the first)
-  std::string never_in_position_axis;     // this axis stops short and never reports in position
-  double can_loss_percent = 0.0;          // frames not sent
-  double can_corrupt_percent = 0.0;       // lines with bad hex or a wrong length
-  double imu_stall_after_s = 0.0;         // stop emitting after T s of sim time (0 = off)
-  double imu_stall_for_s = 0.0;           // … for D s (0 with after > 0: forever)
-  double power_off_s = 2.0;               // SIGUSR1 power-cycles the stand: off this long
-  double backlog_s = 0.0;                 // the adapter queues this much stream nobody read
+  double modbus_timeout_percent = 0.0;     // no reply at all to this share of requests
+  double modbus_exception_percent = 0.0;   // exception 4 (server device failure) instead
+  int drop_connection_after_requests = 0;  // TCP: close the client after N requests (0 = off)
+  double drop_connection_every_s = 0.0;    // TCP: close every client every T s (0 = off)
+  std::string fault_axis;                  // raise this axis's fault bit half-way through a move
+  int fault_on_move = 1;                   // … on its N-th move (1 = the first)
+  std::string never_in_position_axis;      // this axis stops short and never reports in position
+  double can_loss_percent = 0.0;           // frames not sent
+  double can_corrupt_percent = 0.0;        // lines with bad hex or a wrong length
+  double imu_stall_after_s = 0.0;          // stop emitting after T s of sim time (0 = off)
+  double imu_stall_for_s = 0.0;            // … for D s (0 with after > 0: forever)
+  double power_off_s = 2.0;                // SIGUSR1 power-cycles the stand: off this long
+  double backlog_s = 0.0;                  // the adapter queues this much stream nobody read
 };
 
 struct SimConfig {
   uint64_t seed = 1;
   double imu_rate_hz = 1000.0;
   double temperature_c = 25.0;
-  bool slcan_timestamps = false;   // append the adapter's TTTT millisecond stamp
-  bool slcan_wait_open = true;     // like an adapter: no frames before the host sends "O\r"
+  bool slcan_timestamps = false;  // append the adapter's TTTT millisecond stamp
+  bool slcan_wait_open = true;    // like an adapter: no frames before the host sends "O\r"
   TriadTruth accelerometer;
   TriadTruth gyroscope;
   TableTruth table;

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "calibration/reference.hpp"
-#include "config/can_signal_map.hpp"
 #include "common/monotonic_clock.hpp"
+#include "config/can_signal_map.hpp"
 #include "sim_stand/imu_model.hpp"
 #include "sim_stand/imu_stream.hpp"
 #include "sim_stand/modbus_server.hpp"
@@ -72,16 +72,42 @@ class SlcanCommands {
         open_ = true;
         out += '\r';
         break;
-      case 'C': open_ = false; out += '\r'; break;
-      case 'V': out += "V1013\r"; break;
-      case 'v': out += "v1013\r"; break;
-      case 'N': out += "NSIM1\r"; break;
-      case 'F': out += "F00\r"; break;
-      case 't': case 'T': case 'r': case 'R': out += open_ ? "z\r" : "\a"; break;
-      case 'S': case 's': case 'Z': case 'M': case 'm': case 'X': case 'W': case 'Q': case 'U':
+      case 'C':
+        open_ = false;
         out += '\r';
         break;
-      default: out += '\a'; break;
+      case 'V':
+        out += "V1013\r";
+        break;
+      case 'v':
+        out += "v1013\r";
+        break;
+      case 'N':
+        out += "NSIM1\r";
+        break;
+      case 'F':
+        out += "F00\r";
+        break;
+      case 't':
+      case 'T':
+      case 'r':
+      case 'R':
+        out += open_ ? "z\r" : "\a";
+        break;
+      case 'S':
+      case 's':
+      case 'Z':
+      case 'M':
+      case 'm':
+      case 'X':
+      case 'W':
+      case 'Q':
+      case 'U':
+        out += '\r';
+        break;
+      default:
+        out += '\a';
+        break;
     }
   }
   bool open_;
@@ -192,9 +218,12 @@ class Simulator {
   void keep_counters() {
     if (!modbus_) return;
     const ModbusCounters& m = modbus_->counters();
-    for (auto [sum, add] : {std::pair{&kept_.requests, m.requests}, {&kept_.replies, m.replies},
-                            {&kept_.timeouts, m.timeouts}, {&kept_.exceptions, m.exceptions},
-                            {&kept_.refused, m.refused}, {&kept_.connections, m.connections},
+    for (auto [sum, add] : {std::pair{&kept_.requests, m.requests},
+                            {&kept_.replies, m.replies},
+                            {&kept_.timeouts, m.timeouts},
+                            {&kept_.exceptions, m.exceptions},
+                            {&kept_.refused, m.refused},
+                            {&kept_.connections, m.connections},
                             {&kept_.dropped, m.dropped}})
       *sum += add;
   }
@@ -311,7 +340,8 @@ class Simulator {
   }
 
   size_t backlog_bytes() const {
-    return static_cast<size_t>(sim_.faults.backlog_s * sim_.imu_rate_hz) * std::max<size_t>(bytes_per_sample_, 1);
+    return static_cast<size_t>(sim_.faults.backlog_s * sim_.imu_rate_hz) *
+           std::max<size_t>(bytes_per_sample_, 1);
   }
 
   void flush() {
@@ -335,24 +365,21 @@ class Simulator {
     modbus_.reset();
     const ModbusCounters& m = kept_;
     const StreamCounters& c = core_.stream().counters();
-    std::fprintf(stderr,
-                 "sim_stand: stopped after %.3f s: %llu samples, %llu frames sent, %llu lost, "
-                 "%llu corrupted, %llu stalled, %llu overrun; modbus %llu requests, %llu "
-                 "replies, %llu swallowed, %llu exceptions, %llu refused, %llu connections, "
-                 "%llu dropped\n",
-                 core_.table().time_s(), static_cast<unsigned long long>(core_.imu().samples()),
-                 static_cast<unsigned long long>(c.frames),
-                 static_cast<unsigned long long>(c.lost),
-                 static_cast<unsigned long long>(c.corrupted),
-                 static_cast<unsigned long long>(stalled_samples_),
-                 static_cast<unsigned long long>(overrun_samples_),
-                 static_cast<unsigned long long>(m.requests),
-                 static_cast<unsigned long long>(m.replies),
-                 static_cast<unsigned long long>(m.timeouts),
-                 static_cast<unsigned long long>(m.exceptions),
-                 static_cast<unsigned long long>(m.refused),
-                 static_cast<unsigned long long>(m.connections),
-                 static_cast<unsigned long long>(m.dropped));
+    std::fprintf(
+        stderr,
+        "sim_stand: stopped after %.3f s: %llu samples, %llu frames sent, %llu lost, "
+        "%llu corrupted, %llu stalled, %llu overrun; modbus %llu requests, %llu "
+        "replies, %llu swallowed, %llu exceptions, %llu refused, %llu connections, "
+        "%llu dropped\n",
+        core_.table().time_s(), static_cast<unsigned long long>(core_.imu().samples()),
+        static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.lost),
+        static_cast<unsigned long long>(c.corrupted),
+        static_cast<unsigned long long>(stalled_samples_),
+        static_cast<unsigned long long>(overrun_samples_),
+        static_cast<unsigned long long>(m.requests), static_cast<unsigned long long>(m.replies),
+        static_cast<unsigned long long>(m.timeouts), static_cast<unsigned long long>(m.exceptions),
+        static_cast<unsigned long long>(m.refused), static_cast<unsigned long long>(m.connections),
+        static_cast<unsigned long long>(m.dropped));
     const auto& ext = core_.table().extremes_deg();
     for (size_t i = 0; i < ext.size(); ++i)
       std::fprintf(stderr, "sim_stand: axis %s travelled %.3f..%.3f deg\n",

@@ -22,9 +22,9 @@
 namespace calstand::sim {
 
 struct RunOptions {
-  std::optional<int> port;      // overrides [table] port; 0 = any free port
-  bool links = true;            // symlink the configured device paths to the ptys
-  double duration_s = 0.0;      // exit after this long (0 = until SIGTERM/SIGINT)
+  std::optional<int> port;  // overrides [table] port; 0 = any free port
+  bool links = true;        // symlink the configured device paths to the ptys
+  double duration_s = 0.0;  // exit after this long (0 = until SIGTERM/SIGINT)
 };
 
 // Runs until SIGINT/SIGTERM (or duration). Prints the ready line on stdout. Returns the exit

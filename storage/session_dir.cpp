@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "common/located_error.hpp"
 #include "common/durable_file.hpp"
+#include "common/located_error.hpp"
 #include "common/read_file.hpp"
 #include "formats/npy.hpp"
 #include "formats/positions_csv.hpp"

@@ -5,13 +5,13 @@
 // step whose raw data is missing. positions.csv is rewritten whole (tmp + rename) at each
 // step: it is small, and a reader never sees a half-appended row.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "calibration/position.hpp"
 #include "common/result.hpp"
 #include "drivers/imu_source.hpp"
-#include <nlohmann/json.hpp>
 
 namespace calstand::daemon {
 

@@ -42,7 +42,7 @@ class SessionStore {
   ~SessionStore();
 
   Result<void> upsert(const SessionRow& row);
-  Result<void> remove(const std::string& id);  // a session refused before it started
+  Result<void> remove(const std::string& id);    // a session refused before it started
   Result<std::vector<SessionRow>> list() const;  // oldest first
   Result<std::optional<SessionRow>> get(const std::string& id) const;
 

@@ -9,8 +9,8 @@
 #include <memory>
 #include <optional>
 
-#include "test_support/fake_stand.hpp"
 #include "drivers/imu_source.hpp"
+#include "test_support/fake_stand.hpp"
 
 namespace calstand::drivers {
 

@@ -79,7 +79,8 @@ void FakeStand::step_axis(size_t i, double dt_s) {
   a.min_seen_deg = std::min(a.min_seen_deg, a.angle_deg);
   a.max_seen_deg = std::max(a.max_seen_deg, a.angle_deg);
   // The drive's own limit switches sit on the soft limits here: past one it faults.
-  if (!cfg.continuous && !a.fault && (a.angle_deg < cfg.min_deg - 1e-6 || a.angle_deg > cfg.max_deg + 1e-6))
+  if (!cfg.continuous && !a.fault &&
+      (a.angle_deg < cfg.min_deg - 1e-6 || a.angle_deg > cfg.max_deg + 1e-6))
     fault_axis(a, false);
 }
 
@@ -93,7 +94,8 @@ void FakeStand::advance(int64_t now_ns) {
   for (int k = 0; k < steps && dt_ns > 0; ++k)
     for (size_t i = 0; i < axes_.size(); ++i) step_axis(i, dt_s);
   const auto& hb = config_.table.heartbeat;
-  if (hb && last_heartbeat_ns_ != 0 && now_ns - last_heartbeat_ns_ > int64_t{hb->watchdog_ms} * 1'000'000) {
+  if (hb && last_heartbeat_ns_ != 0 &&
+      now_ns - last_heartbeat_ns_ > int64_t{hb->watchdog_ms} * 1'000'000) {
     for (Axis& a : axes_)
       if (!a.fault || !a.watchdog) fault_axis(a, true);
   }
@@ -169,9 +171,10 @@ std::vector<FakeAxisReading> FakeStand::read(int64_t now_ns) {
     FakeAxisReading r;
     r.angle_deg = a.angle_deg;
     r.rate_dps = a.rate_dps;
-    r.in_position = !a.fault && (a.mode == Mode::hold ||
-                                 (a.mode == Mode::spinning &&
-                                  std::abs(a.rate_dps - a.rate_cmd_dps * truth_.rate_scale) < 1e-9));
+    r.in_position =
+        !a.fault && (a.mode == Mode::hold ||
+                     (a.mode == Mode::spinning &&
+                      std::abs(a.rate_dps - a.rate_cmd_dps * truth_.rate_scale) < 1e-9));
     r.fault = a.fault;
     r.watchdog = a.watchdog;
     out.push_back(r);
@@ -218,8 +221,7 @@ Eigen::Vector3d FakeStand::table_rate_body_radps(const std::vector<double>& angl
   return euler_krylov_dcm(config_.stand.mount) * omega;
 }
 
-void FakeStand::imu_sample(int64_t now_ns, Eigen::Vector3d& acc_mps2,
-                           Eigen::Vector3d& gyro_radps) {
+void FakeStand::imu_sample(int64_t now_ns, Eigen::Vector3d& acc_mps2, Eigen::Vector3d& gyro_radps) {
   std::lock_guard lock(mutex_);
   advance(now_ns);
   std::vector<double> angles, rates;

@@ -3,8 +3,8 @@
 // FakeTableDriver (called from the daemon's table thread) and FakeImuSource (on the
 // io_context thread), so that tests drive the unmodified session engine without sockets.
 //
-// Truth model (SPEC §2): A = A_mount · A_n(θ_n) · … · A_1(θ_1) · A_base with A_i(θ) = R(axis_i, θ)ᵀ,
-// computed here independently of calibration/stand_chain so that a test compares the daemon's
+// Truth model (SPEC §2): A = A_mount · A_n(θ_n) · … · A_1(θ_1) · A_base with A_i(θ) = R(axis_i,
+// θ)ᵀ, computed here independently of calibration/stand_chain so that a test compares the daemon's
 // kinematics against a second implementation. IMU: y = (I + M) x + B + white noise, with
 // x = A · [0, 0, g] for the accelerometer and x = A · Ω_enu + ω_table_body for the gyroscope.
 // Axes move at max_rate_dps; rate steps ramp to their rate and brake at the axis's
@@ -30,13 +30,14 @@
 namespace calstand::drivers {
 
 struct FakeTriadTruth : calibration::TriadModel {  // y = (I + M) x + B
-  double noise_sd = 0.0;  // white noise per sample, SI units
+  double noise_sd = 0.0;                           // white noise per sample, SI units
 };
 
 struct FakeStandTruth {
   FakeTriadTruth acc, gyro;
-  std::vector<double> angle_bias_deg;  // true angle = commanded + bias (per axis), encoder reads true
-  std::vector<double> start_deg;       // true angle at power-up (per axis, default 0)
+  std::vector<double>
+      angle_bias_deg;             // true angle = commanded + bias (per axis), encoder reads true
+  std::vector<double> start_deg;  // true angle at power-up (per axis, default 0)
   double rate_scale = 1.0;  // a drive that turns at rate_scale × the commanded rate (a fault)
   uint64_t seed = 1;
 };
@@ -86,7 +87,7 @@ class FakeStand {
     Mode mode = Mode::hold;
     double angle_deg = 0.0;  // true angle
     double target_deg = 0.0;
-    double rate_dps = 0.0;       // actual rate while spinning or braking
+    double rate_dps = 0.0;  // actual rate while spinning or braking
     double rate_cmd_dps = 0.0;
     double max_rate_dps = 30.0;
     double accel_dps2 = 30.0;

@@ -12,7 +12,8 @@ FakeTableDriver::FakeTableDriver(const config::TableConfig& config,
       interlock_open_(faults.interlock_open) {
   for (const config::TableAxis& a : config_.axes) {
     if (a.encoder_modulo_deg)
-      unwrap_.emplace_back(EncoderUnwrap(*a.encoder_modulo_deg, a.min_deg, a.max_deg, a.continuous));
+      unwrap_.emplace_back(
+          EncoderUnwrap(*a.encoder_modulo_deg, a.min_deg, a.max_deg, a.continuous));
     else
       unwrap_.emplace_back(std::nullopt);
   }
@@ -64,7 +65,8 @@ Result<TableState> FakeTableDriver::read_state() {
     ++errors_;
     return Error{"fake table: read timed out (injected at read " + std::to_string(n) + ")"};
   }
-  if (faults_.fault_bit_at && n == *faults_.fault_bit_at) stand_->raise_fault(0, monotonic_now_ns());
+  if (faults_.fault_bit_at && n == *faults_.fault_bit_at)
+    stand_->raise_fault(0, monotonic_now_ns());
   TableState state;
   const int64_t t_read = monotonic_now_ns();
   const auto readings = stand_->read(t_read);
@@ -72,7 +74,8 @@ Result<TableState> FakeTableDriver::read_state() {
     AxisState a;
     a.encoder_t_ns = t_read;
     auto& unwrap = unwrap_[i];
-    a.encoder_deg = unwrap ? unwrap->unwrap(unwrap->wrap(readings[i].angle_deg)) : readings[i].angle_deg;
+    a.encoder_deg =
+        unwrap ? unwrap->unwrap(unwrap->wrap(readings[i].angle_deg)) : readings[i].angle_deg;
     a.in_position = readings[i].in_position;
     a.fault = readings[i].fault;
     a.watchdog = readings[i].watchdog && config_.axes[i].status.watchdog_bit.has_value();
@@ -91,9 +94,9 @@ Result<void> FakeTableDriver::move_to(int axis, double angle_deg) {
   ++moves_;
   const auto& unwrap = unwrap_[static_cast<size_t>(axis)];
   // A single-turn drive gets its target within one turn and resolves it itself.
-  const double target = unwrap ? stand_->resolve_modulo_target(axis, unwrap->wrap(angle_deg),
-                                                               unwrap->modulo_deg())
-                               : angle_deg;
+  const double target =
+      unwrap ? stand_->resolve_modulo_target(axis, unwrap->wrap(angle_deg), unwrap->modulo_deg())
+             : angle_deg;
   stand_->command_move(axis, target, monotonic_now_ns());
   return success();
 }
@@ -122,7 +125,8 @@ Result<void> FakeTableDriver::reset_axis(int axis) {
   if (axis < 0 || axis >= static_cast<int>(config_.axes.size()))
     return Error{"fake table: no axis " + std::to_string(axis)};
   if (!config_.axes[static_cast<size_t>(axis)].command.reset)
-    return Error{config_.axes[static_cast<size_t>(axis)].name + ": no command.reset value configured"};
+    return Error{config_.axes[static_cast<size_t>(axis)].name +
+                 ": no command.reset value configured"};
   ++resets_;
   stand_->command_reset(axis, monotonic_now_ns());
   return success();

@@ -18,16 +18,16 @@
 
 #include "config/stand_config.hpp"
 #include "drivers/encoder_unwrap.hpp"
-#include "test_support/fake_stand.hpp"
 #include "drivers/table_driver.hpp"
+#include "test_support/fake_stand.hpp"
 
 namespace calstand::drivers {
 
 struct FakeTableFaults {
-  std::optional<uint64_t> fail_read_at;     // the Nth read_state (1-based) returns an error once
-  std::optional<uint64_t> fault_bit_at;     // from the Nth read_state on, axis 0 reads fault
-  std::optional<uint64_t> link_lost_at;     // from the Nth read_state on, every call fails
-  bool interlock_open = false;              // axis 0's interlock bit reads 0
+  std::optional<uint64_t> fail_read_at;  // the Nth read_state (1-based) returns an error once
+  std::optional<uint64_t> fault_bit_at;  // from the Nth read_state on, axis 0 reads fault
+  std::optional<uint64_t> link_lost_at;  // from the Nth read_state on, every call fails
+  bool interlock_open = false;           // axis 0's interlock bit reads 0
   bool fail_connect = false;
   std::optional<uint64_t> heartbeat_lost_at;  // from the Nth heartbeat on, none reaches the drive
 };

@@ -19,7 +19,9 @@ struct ApiReply {
   std::string content_type = "application/json";
   std::string body;
 
-  static ApiReply json(int status, const nlohmann::json& j) { return {status, "application/json", j.dump()}; }
+  static ApiReply json(int status, const nlohmann::json& j) {
+    return {status, "application/json", j.dump()};
+  }
   static ApiReply error(int status, std::string_view message) {
     return json(status, nlohmann::json{{"error", message}});
   }
@@ -29,16 +31,16 @@ class ApiBackend {
  public:
   virtual ~ApiBackend() = default;
 
-  virtual ApiReply health() = 0;                                  // GET /v1/health
-  virtual ApiReply stand() = 0;                                   // GET /v1/stand
+  virtual ApiReply health() = 0;  // GET /v1/health
+  virtual ApiReply stand() = 0;   // GET /v1/stand
   // POST /v1/sessions; through the router, `body` has passed check_session_request.
   virtual ApiReply create_session(const nlohmann::json& body) = 0;
-  virtual ApiReply list_sessions() = 0;                           // GET /v1/sessions
-  virtual ApiReply get_session(const std::string& id) = 0;        // GET /v1/sessions/{id}
+  virtual ApiReply list_sessions() = 0;                     // GET /v1/sessions
+  virtual ApiReply get_session(const std::string& id) = 0;  // GET /v1/sessions/{id}
   // POST /v1/sessions/{id}/{action}, action one of "abort", "resume", "confirm".
   virtual ApiReply session_action(const std::string& id, std::string_view action) = 0;
-  virtual ApiReply result(const std::string& id) = 0;             // GET …/result
-  virtual ApiReply positions_csv(const std::string& id) = 0;      // GET …/positions.csv (text/csv)
+  virtual ApiReply result(const std::string& id) = 0;         // GET …/result
+  virtual ApiReply positions_csv(const std::string& id) = 0;  // GET …/positions.csv (text/csv)
   // GET …/samples/{n}.npy: step n's raw samples (application/octet-stream, SPEC §3 NPY). Not
   // pure, so that test backends need not implement it.
   virtual ApiReply samples_npy(const std::string& id, int index) {
@@ -46,7 +48,7 @@ class ApiBackend {
     (void)index;
     return ApiReply::error(404, "no samples route");
   }
-  virtual ApiReply metrics() = 0;                                 // GET /metrics (text/plain; version=0.0.4)
+  virtual ApiReply metrics() = 0;  // GET /metrics (text/plain; version=0.0.4)
 
   // POST /v1/stand/reset: clears latched drive faults. The table is on another thread, so
   // the reply comes later: `done` is called exactly once, on the io_context thread. `who` names

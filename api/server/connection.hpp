@@ -4,11 +4,11 @@
 // headers and one for the whole request), authenticates, hands the request to the Router and
 // writes the reply; keeps the connection alive when the client asks for it. It tells the
 // server's ConnectionSlots whether it is waiting for a request (its slot may then go to a
-// newcomer) or answering one; refusals are logged through the rate-limited RefusalLog. GET …/events turns the connection into a
-// Server-Sent Events stream (sse.hpp) fed by the backend's subscription until event "end".
-// Templated on the stream protocol so TCP and the Unix socket share every line; everything
-// runs on the one io_context thread, so no state here is locked.
-// Errors of the peer (timeouts, resets, garbage) only ever close this connection.
+// newcomer) or answering one; refusals are logged through the rate-limited RefusalLog. GET …/events
+// turns the connection into a Server-Sent Events stream (sse.hpp) fed by the backend's subscription
+// until event "end". Templated on the stream protocol so TCP and the Unix socket share every line;
+// everything runs on the one io_context thread, so no state here is locked. Errors of the peer
+// (timeouts, resets, garbage) only ever close this connection.
 
 #include <spdlog/spdlog.h>
 
@@ -56,7 +56,8 @@ inline constexpr std::string_view kEvictedReply =
     "Connection: close\r\n"
     "\r\n"
     "{\"error\":\"no request on this connection; closed for another\"}";
-static_assert(std::string_view("{\"error\":\"no request on this connection; closed for another\"}").size() == 61);
+static_assert(std::string_view("{\"error\":\"no request on this connection; closed for another\"}")
+                  .size() == 61);
 
 // What the server and its connections share; owned jointly so that a handler still queued
 // after the server object is gone finds it alive.
@@ -81,7 +82,8 @@ struct ServerContext {
 inline constexpr std::string_view kServerName = "standd";
 
 template <class Protocol>
-class Connection final : public ConnectionBase, public std::enable_shared_from_this<Connection<Protocol>> {
+class Connection final : public ConnectionBase,
+                         public std::enable_shared_from_this<Connection<Protocol>> {
  public:
   using Stream = beast::basic_stream<Protocol>;
 
@@ -132,7 +134,9 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
 
  private:
   const HttpLimits& limits() const { return ctx_->limits; }
-  void refused(std::string_view kind, const std::string& line) { ctx_->refusals.refused(kind, line); }
+  void refused(std::string_view kind, const std::string& line) {
+    ctx_->refusals.refused(kind, line);
+  }
 
   void do_read() {
     ctx_->slots.set_idle(id_);  // nothing complete to answer: the slot may go to a newcomer
@@ -141,8 +145,9 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     parser_->body_limit(limits().max_body_bytes);
     read_started_ = std::chrono::steady_clock::now();
     stream_.expires_after(std::min(limits().header_timeout, limits().request_timeout));
-    bhttp::async_read_header(stream_, buffer_, *parser_,
-                             beast::bind_front_handler(&Connection::on_header, this->shared_from_this()));
+    bhttp::async_read_header(
+        stream_, buffer_, *parser_,
+        beast::bind_front_handler(&Connection::on_header, this->shared_from_this()));
   }
 
   void on_header(beast::error_code ec, std::size_t /*bytes*/) {
@@ -162,8 +167,8 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
 
   void on_read_error(beast::error_code ec) {
     if (ec == net::error::operation_aborted) return;  // a normal cancel (stop)
-    if (ec == bhttp::error::end_of_stream || ec == net::error::eof || ec == net::error::connection_reset ||
-        ec == bhttp::error::partial_message) {
+    if (ec == bhttp::error::end_of_stream || ec == net::error::eof ||
+        ec == net::error::connection_reset || ec == bhttp::error::partial_message) {
       return close();
     }
     if (ec == beast::error::timeout) {
@@ -172,20 +177,21 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     }
     keep_alive_ = false;
     if (ec == bhttp::error::body_limit) {
-      refused("413 body too large",
-              "http: " + peer_ + " request body over " + std::to_string(limits().max_body_bytes) +
-                  " bytes refused");
-      return send(daemon::ApiReply::error(
-                      413, "request body over " + std::to_string(limits().max_body_bytes) + " bytes"),
-                  {}, /*linger=*/true);
+      refused("413 body too large", "http: " + peer_ + " request body over " +
+                                        std::to_string(limits().max_body_bytes) + " bytes refused");
+      return send(
+          daemon::ApiReply::error(
+              413, "request body over " + std::to_string(limits().max_body_bytes) + " bytes"),
+          {}, /*linger=*/true);
     }
     if (ec == bhttp::error::header_limit) {
-      refused("431 header too large",
-              "http: " + peer_ + " request header over " + std::to_string(limits().max_header_bytes) +
-                  " bytes refused");
-      return send(daemon::ApiReply::error(
-                      431, "request header over " + std::to_string(limits().max_header_bytes) + " bytes"),
-                  {}, /*linger=*/true);
+      refused("431 header too large", "http: " + peer_ + " request header over " +
+                                          std::to_string(limits().max_header_bytes) +
+                                          " bytes refused");
+      return send(
+          daemon::ApiReply::error(
+              431, "request header over " + std::to_string(limits().max_header_bytes) + " bytes"),
+          {}, /*linger=*/true);
     }
     if (ec.category() == bhttp::make_error_code(bhttp::error::bad_method).category()) {
       refused("400 malformed request", "http: " + peer_ + " malformed request: " + ec.message());
@@ -207,8 +213,9 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     if (!ctx_->auth.allows(path, req[bhttp::field::authorization])) {
       refused("401 unauthorized",
               "http: " + peer_ + " " + method_ + " " + target_ + ": missing or wrong bearer token");
-      return send(daemon::ApiReply::error(401, "authentication required: Authorization: Bearer <token>"),
-                  {{"WWW-Authenticate", "Bearer realm=\"standd\""}});
+      return send(
+          daemon::ApiReply::error(401, "authentication required: Authorization: Bearer <token>"),
+          {{"WWW-Authenticate", "Bearer realm=\"standd\""}});
     }
     // The router turns backend exceptions into 500 itself; this catch is the last line that
     // keeps any other exception (a bad_alloc, a bug) from unwinding out of io_context::run.
@@ -232,10 +239,12 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
 
   void send(daemon::ApiReply reply, std::vector<std::pair<std::string, std::string>> headers,
             bool linger = false) {
-    if (reply.status < 100 || reply.status > 599) reply = daemon::ApiReply::error(500, "backend gave an invalid status");
+    if (reply.status < 100 || reply.status > 599)
+      reply = daemon::ApiReply::error(500, "backend gave an invalid status");
     if (reply.status >= 500) {
-      refused(std::to_string(reply.status) + " reply",
-              "http: " + peer_ + " " + method_ + " " + target_ + " -> " + std::to_string(reply.status));
+      refused(
+          std::to_string(reply.status) + " reply",
+          "http: " + peer_ + " " + method_ + " " + target_ + " -> " + std::to_string(reply.status));
     } else {
       spdlog::debug("http: {} {} {} -> {}", peer_, method_, target_, reply.status);
     }
@@ -251,15 +260,15 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
     res_.prepare_payload();
     stream_.expires_after(limits().write_timeout);
     bhttp::async_write(stream_, res_,
-                       [self = this->shared_from_this(), linger](beast::error_code ec, std::size_t) {
-                         self->on_write(ec, linger);
-                       });
+                       [self = this->shared_from_this(), linger](
+                           beast::error_code ec, std::size_t) { self->on_write(ec, linger); });
   }
 
   void on_write(beast::error_code ec, bool linger) {
     if (closed_) return;
     if (ec) {
-      if (ec != net::error::operation_aborted) spdlog::debug("http: {} write failed: {}", peer_, ec.message());
+      if (ec != net::error::operation_aborted)
+        spdlog::debug("http: {} write failed: {}", peer_, ec.message());
       return close();
     }
     if (linger) return linger_close();
@@ -321,7 +330,8 @@ class Connection final : public ConnectionBase, public std::enable_shared_from_t
       sse_end_ = false;
       queue_.clear();
       queued_bytes_ = 0;
-      if (error.status < 400) error = daemon::ApiReply::error(500, "backend gave no event subscription");
+      if (error.status < 400)
+        error = daemon::ApiReply::error(500, "backend gave no event subscription");
       return send(std::move(error), {});
     }
     spdlog::debug("http: {} event stream for session {} opened", peer_, id);

@@ -10,8 +10,8 @@
 #include <cstring>
 #include <vector>
 
-#include "api/server/connection.hpp"
 #include "api/listen_address.hpp"
+#include "api/server/connection.hpp"
 
 namespace calstand::http {
 
@@ -73,8 +73,11 @@ void refuse_busy(Socket& socket) {
 struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   Impl(net::io_context& io_, daemon::ApiBackend& backend, std::string listen_,
        std::optional<std::string> token, HttpLimits limits)
-      : io(io_), listen(std::move(listen_)), has_token(token.has_value() && !token->empty()),
-        ctx(std::make_shared<ServerContext>(backend, std::move(token), limits, io_.get_executor())) {}
+      : io(io_),
+        listen(std::move(listen_)),
+        has_token(token.has_value() && !token->empty()),
+        ctx(std::make_shared<ServerContext>(backend, std::move(token), limits,
+                                            io_.get_executor())) {}
 
   net::io_context& io;
   std::string listen;
@@ -98,11 +101,13 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
     } else {
       tcp::resolver resolver(io);
       const auto results = resolver.resolve(a.host, std::to_string(a.port), ec);
-      if (ec || results.empty()) return Error{"api " + listen + ": cannot resolve host '" + a.host + "': " + ec.message()};
+      if (ec || results.empty())
+        return Error{"api " + listen + ": cannot resolve host '" + a.host + "': " + ec.message()};
       ep = results.begin()->endpoint();
     }
     tcp::acceptor acc(io);
-    if (acc.open(ep.protocol(), ec); ec) return Error{"api " + listen + ": socket: " + ec.message()};
+    if (acc.open(ep.protocol(), ec); ec)
+      return Error{"api " + listen + ": socket: " + ec.message()};
     acc.set_option(net::socket_base::reuse_address(true), ec);
     if (acc.bind(ep, ec); ec) return Error{"api " + listen + ": bind: " + ec.message()};
     if (acc.listen(net::socket_base::max_listen_connections, ec); ec) {
@@ -126,18 +131,21 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
     beast::error_code ec;
     struct stat st {};
     if (::lstat(path.c_str(), &st) == 0) {
-      if (!S_ISSOCK(st.st_mode)) return Error{"api " + listen + ": " + path + " exists and is not a socket"};
+      if (!S_ISSOCK(st.st_mode))
+        return Error{"api " + listen + ": " + path + " exists and is not a socket"};
       // A socket file: in use if someone accepts on it, otherwise left behind by a dead daemon.
       unix_stream::socket probe(io);
       probe.connect(unix_stream::endpoint(path), ec);
       if (!ec) return Error{"api " + listen + ": another process is listening on " + path};
       if (::unlink(path.c_str()) != 0) {
-        return Error{"api " + listen + ": cannot remove stale socket " + path + ": " + std::strerror(errno)};
+        return Error{"api " + listen + ": cannot remove stale socket " + path + ": " +
+                     std::strerror(errno)};
       }
       spdlog::info("http: removed stale socket {}", path);
     }
     unix_stream::acceptor acc(io);
-    if (acc.open(unix_stream(), ec); ec) return Error{"api " + listen + ": socket: " + ec.message()};
+    if (acc.open(unix_stream(), ec); ec)
+      return Error{"api " + listen + ": socket: " + ec.message()};
     // The file is created by bind with the process umask; narrow it so that there is no
     // moment in which the socket is wider than 0660, then set 0660 exactly.
     const mode_t old_mask = ::umask(0117);
@@ -158,10 +166,11 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
 
   template <class Acceptor>
   void accept(Acceptor& acceptor) {
-    acceptor.async_accept([self = shared_from_this(), &acceptor](beast::error_code ec,
-                                                                 typename Acceptor::protocol_type::socket socket) {
-      self->on_accept(acceptor, ec, std::move(socket));
-    });
+    acceptor.async_accept(
+        [self = shared_from_this(), &acceptor](beast::error_code ec,
+                                               typename Acceptor::protocol_type::socket socket) {
+          self->on_accept(acceptor, ec, std::move(socket));
+        });
   }
 
   template <class Acceptor, class Socket>
@@ -182,8 +191,9 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
     const auto decision = ctx->slots.admit(key);
     if (decision.verdict == ConnectionSlots::Verdict::refuse) {
       ctx->refusals.refused("503 no free connection",
-                            "http: " + peer + ": no connection could give its slot up (each is answering a "
-                                              "request or streaming events); refused with 503");
+                            "http: " + peer +
+                                ": no connection could give its slot up (each is answering a "
+                                "request or streaming events); refused with 503");
       refuse_busy(socket);
       return accept(acceptor);
     }
@@ -230,8 +240,9 @@ struct HttpServer::Impl : std::enable_shared_from_this<HttpServer::Impl> {
   }
 };
 
-HttpServer::HttpServer(boost::asio::io_context& io, daemon::ApiBackend& backend, const std::string& listen,
-                       std::optional<std::string> bearer_token, HttpLimits limits)
+HttpServer::HttpServer(boost::asio::io_context& io, daemon::ApiBackend& backend,
+                       const std::string& listen, std::optional<std::string> bearer_token,
+                       HttpLimits limits)
     : impl_(std::make_shared<Impl>(io, backend, listen, std::move(bearer_token), limits)) {}
 
 HttpServer::~HttpServer() { stop(); }
@@ -239,7 +250,8 @@ HttpServer::~HttpServer() { stop(); }
 Result<void> HttpServer::start() {
   auto address = parse_listen_address(impl_->listen);
   if (!address) return address.error();
-  if (impl_->tcp_acceptor || impl_->unix_acceptor) return Error{"api " + impl_->listen + ": already started"};
+  if (impl_->tcp_acceptor || impl_->unix_acceptor)
+    return Error{"api " + impl_->listen + ": already started"};
   impl_->ctx->stopping = false;
   if (address->kind == ListenAddress::Kind::tcp) {
     if (auto r = impl_->start_tcp(*address); !r) return r;

@@ -16,9 +16,9 @@
 #include <optional>
 #include <string>
 
-#include "common/result.hpp"
 #include "api/server/api_backend.hpp"
 #include "api/server/limits.hpp"
+#include "common/result.hpp"
 
 namespace calstand::http {
 

@@ -3,8 +3,8 @@
 #include <set>
 #include <vector>
 
-#include "common/safe_text.hpp"
 #include "api/server/printable.hpp"
+#include "common/safe_text.hpp"
 
 namespace calstand::http {
 
@@ -25,12 +25,16 @@ int nesting_depth(std::string_view text) {
   bool escaped = false;
   for (const char c : text) {
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
-    if (c == '"') in_string = true;
+    if (c == '"')
+      in_string = true;
     else if (c == '[' || c == '{') {
       if (++depth > max_depth) max_depth = depth;
       if (max_depth > kMaxJsonDepth) return max_depth;
@@ -56,8 +60,12 @@ class DuplicateKeyCheck {
   bool operator()(int /*depth*/, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
     using E = nlohmann::json::parse_event_t;
     switch (event) {
-      case E::object_start: frames_.push_back({true, {}, {}, 0}); break;
-      case E::array_start: frames_.push_back({false, {}, {}, 0}); break;
+      case E::object_start:
+        frames_.push_back({true, {}, {}, 0});
+        break;
+      case E::array_start:
+        frames_.push_back({false, {}, {}, 0});
+        break;
       case E::key: {
         Frame& f = frames_.back();
         f.key = parsed.get<std::string>();
@@ -69,7 +77,9 @@ class DuplicateKeyCheck {
         frames_.pop_back();
         element_done();
         break;
-      case E::value: element_done(); break;
+      case E::value:
+        element_done();
+        break;
     }
     return true;
   }
@@ -87,8 +97,10 @@ class DuplicateKeyCheck {
   std::string path() const {
     std::string p;
     for (const Frame& f : frames_) {
-      if (f.object) p += (p.empty() ? "" : ".") + f.key;
-      else p += "[" + std::to_string(f.index) + "]";
+      if (f.object)
+        p += (p.empty() ? "" : ".") + f.key;
+      else
+        p += "[" + std::to_string(f.index) + "]";
     }
     return p;
   }
@@ -100,8 +112,9 @@ std::optional<JsonBodyError> check_text_field(const nlohmann::json& body, const 
   const auto it = body.find(key);
   if (it == body.end()) return std::nullopt;
   if (!it->is_string()) {
-    return JsonBodyError{std::string("field '") + key + "': expected a string, got " + type_name(*it),
-                         std::nullopt, key};
+    return JsonBodyError{
+        std::string("field '") + key + "': expected a string, got " + type_name(*it), std::nullopt,
+        key};
   }
   const auto& text = it->get_ref<const std::string&>();
   if (text.size() > kMaxTextFieldBytes) {
@@ -124,25 +137,27 @@ std::variant<nlohmann::json, JsonBodyError> parse_json_object(std::string_view b
     return JsonBodyError{"request body: empty, expected a JSON object", std::nullopt, std::nullopt};
   }
   if (nesting_depth(body) > kMaxJsonDepth) {
-    return JsonBodyError{"request body: JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
-                             " levels",
-                         std::nullopt, std::nullopt};
+    return JsonBodyError{
+        "request body: JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels",
+        std::nullopt, std::nullopt};
   }
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(body, DuplicateKeyCheck{});
   } catch (const DuplicateKey& d) {
-    return JsonBodyError{"request body: key '" + printable(d.path, 200) +
-                             "' appears twice (each key at most once)",
-                         std::nullopt, printable(d.path, 200)};
+    return JsonBodyError{
+        "request body: key '" + printable(d.path, 200) + "' appears twice (each key at most once)",
+        std::nullopt, printable(d.path, 200)};
   } catch (const nlohmann::json::parse_error& e) {
     // e.what() is "[json.exception.parse_error.101] parse error at line 1, column 9: …";
     // the bracketed id means nothing to a client.
     std::string what = e.what();
-    if (const auto p = what.find("] "); what.starts_with("[json.exception") && p != std::string::npos) {
+    if (const auto p = what.find("] ");
+        what.starts_with("[json.exception") && p != std::string::npos) {
       what = what.substr(p + 2);
     }
-    return JsonBodyError{"request body: malformed JSON at byte " + std::to_string(e.byte) + ": " + printable(what, 300),
+    return JsonBodyError{"request body: malformed JSON at byte " + std::to_string(e.byte) + ": " +
+                             printable(what, 300),
                          e.byte, std::nullopt};
   } catch (const nlohmann::json::exception& e) {
     // out_of_range 406: a number beyond a double ("1E400"); found by fuzz/fuzz_http_request,
@@ -161,15 +176,16 @@ std::variant<nlohmann::json, JsonBodyError> parse_json_object(std::string_view b
 std::optional<JsonBodyError> check_session_request(const nlohmann::json& body) {
   const auto plan = body.find("plan");
   if (plan == body.end()) {
-    return JsonBodyError{"field 'plan': missing (a plan name or an inline plan object)", std::nullopt,
-                         "plan"};
-  }
-  const bool plan_ok = (plan->is_string() && !plan->get_ref<const std::string&>().empty()) ||
-                       plan->is_object();
-  if (!plan_ok) {
-    return JsonBodyError{std::string("field 'plan': expected a plan name or an inline plan object, got ") +
-                             (plan->is_string() ? "an empty string" : type_name(*plan)),
+    return JsonBodyError{"field 'plan': missing (a plan name or an inline plan object)",
                          std::nullopt, "plan"};
+  }
+  const bool plan_ok =
+      (plan->is_string() && !plan->get_ref<const std::string&>().empty()) || plan->is_object();
+  if (!plan_ok) {
+    return JsonBodyError{
+        std::string("field 'plan': expected a plan name or an inline plan object, got ") +
+            (plan->is_string() ? "an empty string" : type_name(*plan)),
+        std::nullopt, "plan"};
   }
   for (const char* key : {"dut", "label"}) {
     if (auto err = check_text_field(body, key)) return err;

@@ -19,9 +19,9 @@ inline constexpr int kMaxJsonDepth = 64;
 inline constexpr std::size_t kMaxTextFieldBytes = 256;
 
 struct JsonBodyError {
-  std::string message;                  // complete sentence for {"error": …}
-  std::optional<std::size_t> byte;      // 1-based offset of the failure, when known
-  std::optional<std::string> field;     // the offending key (a path when nested), when known
+  std::string message;               // complete sentence for {"error": …}
+  std::optional<std::size_t> byte;   // 1-based offset of the failure, when known
+  std::optional<std::string> field;  // the offending key (a path when nested), when known
   nlohmann::json to_json() const;
 };
 

@@ -12,7 +12,8 @@ bool valid_name(std::string_view name, bool allow_colon) {
   if (name.empty()) return false;
   for (std::size_t i = 0; i < name.size(); ++i) {
     const char c = name[i];
-    const bool alpha = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || (allow_colon && c == ':');
+    const bool alpha =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || (allow_colon && c == ':');
     const bool digit = c >= '0' && c <= '9';
     if (!(alpha || (digit && i > 0))) return false;
   }
@@ -21,17 +22,21 @@ bool valid_name(std::string_view name, bool allow_colon) {
 
 void require_name(std::string_view name, bool metric) {
   if (!valid_name(name, metric)) {
-    throw std::invalid_argument("prometheus: invalid " + std::string(metric ? "metric" : "label") + " name '" +
-                                std::string(name) + "'");
+    throw std::invalid_argument("prometheus: invalid " + std::string(metric ? "metric" : "label") +
+                                " name '" + std::string(name) + "'");
   }
 }
 
 void append_escaped(std::string& out, std::string_view text, bool quote) {
   for (const char c : text) {
-    if (c == '\\') out += "\\\\";
-    else if (c == '\n') out += "\\n";
-    else if (quote && c == '"') out += "\\\"";
-    else out += c;
+    if (c == '\\')
+      out += "\\\\";
+    else if (c == '\n')
+      out += "\\n";
+    else if (quote && c == '"')
+      out += "\\\"";
+    else
+      out += c;
   }
 }
 
@@ -49,9 +54,11 @@ std::string prometheus_number(double value) {
   return buf;
 }
 
-PrometheusText& PrometheusText::family(std::string_view name, std::string_view type, std::string_view help) {
+PrometheusText& PrometheusText::family(std::string_view name, std::string_view type,
+                                       std::string_view help) {
   require_name(name, true);
-  if (type != "counter" && type != "gauge" && type != "histogram" && type != "summary" && type != "untyped") {
+  if (type != "counter" && type != "gauge" && type != "histogram" && type != "summary" &&
+      type != "untyped") {
     throw std::invalid_argument("prometheus: invalid type '" + std::string(type) + "'");
   }
   text_ += "# HELP ";

@@ -44,8 +44,9 @@ RouteResult not_found(std::string_view path) {
 }
 
 RouteResult method_not_allowed(std::string_view method, std::string_view path, std::string allow) {
-  RouteResult r = reply(ApiReply::error(
-      405, "method " + printable(method, 32) + " not allowed on " + printable(path) + " (allowed: " + allow + ")"));
+  RouteResult r =
+      reply(ApiReply::error(405, "method " + printable(method, 32) + " not allowed on " +
+                                     printable(path) + " (allowed: " + allow + ")"));
   r.headers.emplace_back("Allow", std::move(allow));
   return r;
 }
@@ -89,7 +90,8 @@ std::optional<RouteResult> Router::route_stand(const std::vector<std::string_vie
     if (m != "POST") return method_not_allowed(m, path, "POST");
     RouteResult r;
     auto& backend = backend_;
-    r.deferred = [&backend, who = std::string(request.peer)](daemon::ApiBackend::ReplyHandler done) {
+    r.deferred = [&backend,
+                  who = std::string(request.peer)](daemon::ApiBackend::ReplyHandler done) {
       // The handler is called once, whether the backend answers or throws.
       auto pending = std::make_shared<daemon::ApiBackend::ReplyHandler>(std::move(done));
       auto answer = [pending](ApiReply reply) {
@@ -112,7 +114,8 @@ std::optional<RouteResult> Router::route_stand(const std::vector<std::string_vie
 
 RouteResult Router::route(const RouteRequest& request) {
   std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
-  if (!path.starts_with("/")) return reply(ApiReply::error(400, "request target must be an absolute path"));
+  if (!path.starts_with("/"))
+    return reply(ApiReply::error(400, "request target must be an absolute path"));
   const auto parts = split_path(path);
   const std::string_view m = request.method;
   const bool get = m == "GET";
@@ -134,15 +137,16 @@ RouteResult Router::route(const RouteRequest& request) {
     if (get) return reply(guarded("list_sessions", [&] { return backend_.list_sessions(); }));
     if (!post) return method_not_allowed(m, path, "GET, POST");
     auto parsed = parse_json_object(request.body);
-    if (auto* err = std::get_if<JsonBodyError>(&parsed)) return reply(ApiReply::json(400, err->to_json()));
+    if (auto* err = std::get_if<JsonBodyError>(&parsed))
+      return reply(ApiReply::json(400, err->to_json()));
     const auto& body = std::get<nlohmann::json>(parsed);
     if (auto err = check_session_request(body)) return reply(ApiReply::json(400, err->to_json()));
     return reply(guarded("create_session", [&] { return backend_.create_session(body); }));
   }
   if (parts.size() > 5 || (parts.size() == 5 && parts[3] != "samples")) return not_found(path);
   if (!valid_session_id(parts[2])) {
-    return reply(ApiReply::error(400, "invalid session id '" + printable(parts[2], 64) +
-                                          "' (1..128 of A-Z a-z 0-9 . _ -)"));
+    return reply(ApiReply::error(
+        400, "invalid session id '" + printable(parts[2], 64) + "' (1..128 of A-Z a-z 0-9 . _ -)"));
   }
   const std::string id(parts[2]);
 

@@ -44,7 +44,8 @@ AccelerometerEkf::AccelerometerEkf(const EkfOptions& options)
   }
   // b_rw starts at exactly 0 (B is the bias at the start); b_gm at its stationary spread.
   if (gm_)
-    for (int j = 0; j < 3; ++j) P_(gm0_ + j, gm0_ + j) = filters_[static_cast<std::size_t>(j)].gm_variance();
+    for (int j = 0; j < 3; ++j)
+      P_(gm0_ + j, gm0_ + j) = filters_[static_cast<std::size_t>(j)].gm_variance();
   P0_inv9_ = P_.topLeftCorner(9, 9).inverse();
   x0_ = x_;
   P0_ = P_;
@@ -88,7 +89,8 @@ void AccelerometerEkf::add_step(const std::vector<Eigen::Vector3d>& acc_samples,
   if (n == 0) throw std::invalid_argument("AccelerometerEkf::add_step: no samples");
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const Eigen::Vector3d& s : acc_samples) {
-    if (!s.allFinite()) throw std::invalid_argument("AccelerometerEkf::add_step: non-finite sample");
+    if (!s.allFinite())
+      throw std::invalid_argument("AccelerometerEkf::add_step: non-finite sample");
     mean += s;
   }
   mean /= static_cast<double>(n);
@@ -239,7 +241,8 @@ calibration::TriadEstimate AccelerometerEkf::estimate() const {
   e.condition_number = rank > 0 ? std::sqrt(max_ev / min_kept) : 0.0;
   double ss = 0.0;
   for (double r : residuals_) ss += r * r;
-  e.residual_rms = residuals_.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(residuals_.size()));
+  e.residual_rms =
+      residuals_.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(residuals_.size()));
   e.residuals = residuals_;
   e.sigma_from_residuals = false;
   return e;

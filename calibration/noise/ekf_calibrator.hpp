@@ -53,16 +53,16 @@
 namespace calstand::noise {
 
 struct EkfOptions {
-  double sample_rate_hz = 0.0;   // of the samples passed to add_step (required)
-  double gravity_mps2 = 0.0;     // |f|; 0: use |ref_body| of each step
+  double sample_rate_hz = 0.0;            // of the samples passed to add_step (required)
+  double gravity_mps2 = 0.0;              // |f|; 0: use |ref_body| of each step
   std::array<NoiseTerms, 3> acc_noise{};  // per axis; zeros: no shaping states, sample scatter
-  bool shaping_states = true;    // augment b_rw / b_gm where the terms call for them
+  bool shaping_states = true;             // augment b_rw / b_gm where the terms call for them
   // Prior 1σ of θ (the filter starts at θ = 0, the nominal sensor).
   double prior_sigma_bias_mps2 = 1.0;
   double prior_sigma_scale = 0.1;
   double prior_sigma_pair = 0.1;
-  int iterations = 4;            // Gauss–Newton iterations of each update (1 = plain EKF)
-  bool relinearize = true;       // re-run the steps kept about the newest estimate
+  int iterations = 4;       // Gauss–Newton iterations of each update (1 = plain EKF)
+  bool relinearize = true;  // re-run the steps kept about the newest estimate
   int relinearize_passes = 2;
 };
 

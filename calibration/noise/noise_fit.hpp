@@ -34,31 +34,31 @@
 namespace calstand::noise {
 
 struct NoiseTerms {
-  double quantization = 0.0;        // Q
-  double white = 0.0;               // N
-  double bias_instability = 0.0;    // B
+  double quantization = 0.0;            // Q
+  double white = 0.0;                   // N
+  double bias_instability = 0.0;        // B
   double bias_instability_tau_s = 0.0;  // τ at the minimum of the fitted σ(τ) in the τ range
-  double random_walk = 0.0;         // K
-  double ramp = 0.0;                // R
+  double random_walk = 0.0;             // K
+  double ramp = 0.0;                    // R
 };
 
 // The model's σ²(τ) for the given terms.
 double model_avar(const NoiseTerms& terms, double tau_s);
 
 struct NoiseFitOptions {
-  int iterations = 4;                // reweighting passes after the first
-  bool refine_confidence = true;     // re-assign per-point noise types and bounds
+  int iterations = 4;             // reweighting passes after the first
+  bool refine_confidence = true;  // re-assign per-point noise types and bounds
   double confidence = 0.682689492137086;
 };
 
 struct NoiseFit {
   NoiseTerms terms;
-  std::array<bool, 5> resolved{};        // Q, N, B, K, R: false when clamped to 0
-  std::array<double, 5> sigma{};         // 1σ of Q, N, B, K, R from the weighted fit (0 if not
-                                         // resolved); assumes the points independent, which
-                                         // adjacent octaves are not quite: read as a lower bound
-  std::vector<NoiseType> dominant;       // per point of the curve
-  double chi2_per_dof = 0.0;             // weighted residual; ≫ 1 means the model is wrong
+  std::array<bool, 5> resolved{};   // Q, N, B, K, R: false when clamped to 0
+  std::array<double, 5> sigma{};    // 1σ of Q, N, B, K, R from the weighted fit (0 if not
+                                    // resolved); assumes the points independent, which
+                                    // adjacent octaves are not quite: read as a lower bound
+  std::vector<NoiseType> dominant;  // per point of the curve
+  double chi2_per_dof = 0.0;        // weighted residual; ≫ 1 means the model is wrong
 };
 
 // Fits the curve's points (needs ≥ 1 point; with fewer than 5 points some terms stay 0).

@@ -23,7 +23,10 @@ GmPeak gm_peak() {
     const double r = (std::sqrt(5.0) - 1.0) / 2.0;
     for (int i = 0; i < 200; ++i) {
       const double c = b - r * (b - a), d = a + r * (b - a);
-      if (gm_shape(c) > gm_shape(d)) b = d; else a = c;
+      if (gm_shape(c) > gm_shape(d))
+        b = d;
+      else
+        a = c;
     }
     const double u = 0.5 * (a + b);
     return GmPeak{u, gm_shape(u)};
@@ -40,8 +43,8 @@ double gauss_markov_avar(double variance, double corr_time_s, double tau_s) {
 ChannelShapingFilter::ChannelShapingFilter(const NoiseTerms& terms) : terms_(terms) {
   if (terms.bias_instability > 0.0 && terms.bias_instability_tau_s > 0.0) {
     const GmPeak p = gm_peak();
-    const double flicker = 2.0 * std::numbers::ln2 / std::numbers::pi *
-                           terms.bias_instability * terms.bias_instability;
+    const double flicker = 2.0 * std::numbers::ln2 / std::numbers::pi * terms.bias_instability *
+                           terms.bias_instability;
     gm_variance_ = flicker / p.f;
     gm_corr_time_s_ = terms.bias_instability_tau_s / p.u;
   }

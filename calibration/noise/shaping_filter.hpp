@@ -52,7 +52,7 @@ class ChannelShapingFilter {
   ScalarStateModel random_walk(double dt_s) const;
   ScalarStateModel gauss_markov(double dt_s) const;
 
-  double gm_variance() const { return gm_variance_; }      // σ_gm², u²
+  double gm_variance() const { return gm_variance_; }        // σ_gm², u²
   double gm_corr_time_s() const { return gm_corr_time_s_; }  // T_c, s
 
   // Per-sample measurement-noise variance at sample period dt (white + quantization).

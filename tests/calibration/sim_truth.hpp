@@ -50,8 +50,8 @@ inline double magnitude(std::mt19937_64& rng, double lo, double hi) {
   return (s(rng) ? 1.0 : -1.0) * u(rng);
 }
 
-inline TriadTruth random_truth(std::mt19937_64& rng, double bias_lo, double bias_hi, double scale_lo,
-                               double scale_hi, double delta_lo, double delta_hi) {
+inline TriadTruth random_truth(std::mt19937_64& rng, double bias_lo, double bias_hi,
+                               double scale_lo, double scale_hi, double delta_lo, double delta_hi) {
   TriadTruth t;
   for (int j = 0; j < 3; ++j) {
     t.B(j) = magnitude(rng, bias_lo, bias_hi);
@@ -74,7 +74,7 @@ inline Eigen::Vector3d gaussian3(std::mt19937_64& rng, const Eigen::Vector3d& sd
 }
 
 struct Grade {
-  double acc_std_mps2 = 0.0;   // per-sample noise (0: noise-free, no std columns)
+  double acc_std_mps2 = 0.0;  // per-sample noise (0: noise-free, no std columns)
   double gyro_std_radps = 0.0;
   int samples = 1000;
 };
@@ -87,8 +87,9 @@ inline Eigen::Vector3d earth_rate_enu(double lat_deg) {
 }
 
 // Static position: acc reads (I+M_a)·A·[0,0,g] + B_a, gyro (I+M_g)·A·Ω_enu + B_g.
-inline Position static_position(std::mt19937_64& rng, int index, const Quaternion& q, const TriadTruth& acc,
-                                const TriadTruth& gyro, double g, double lat_deg, const Grade& grade) {
+inline Position static_position(std::mt19937_64& rng, int index, const Quaternion& q,
+                                const TriadTruth& acc, const TriadTruth& gyro, double g,
+                                double lat_deg, const Grade& grade) {
   Position p;
   p.index = index;
   p.q_encoder = q;
@@ -111,8 +112,9 @@ inline Position static_position(std::mt19937_64& rng, int index, const Quaternio
 
 // Rate step: whole revolutions at rate_radps about the table axis n_enu (unit, ENU); the
 // mean body rate is the spin plus Earth rate's component along the spin axis.
-inline Position rate_position(std::mt19937_64& rng, int index, const Quaternion& q, const Eigen::Vector3d& n_enu,
-                              double rate_radps, const TriadTruth& gyro, double lat_deg, const Grade& grade) {
+inline Position rate_position(std::mt19937_64& rng, int index, const Quaternion& q,
+                              const Eigen::Vector3d& n_enu, double rate_radps,
+                              const TriadTruth& gyro, double lat_deg, const Grade& grade) {
   Position p;
   p.index = index;
   p.kind = StepKind::rate_step;

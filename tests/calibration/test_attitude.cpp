@@ -68,8 +68,8 @@ TEST(Reference, NormalGravityWgs84) {
 TEST(Reference, RateStepAddsEarthComponentAlongSpin) {
   const double lat = 50.45;
   // Body = ENU, spin about Up at 1 rad/s: mean rate = (1 + Ω sin φ) about z.
-  const Eigen::Vector3d w = rate_step_reference_body_radps(Eigen::Matrix3d::Identity(),
-                                                           Eigen::Vector3d(0, 0, 1.0), lat);
+  const Eigen::Vector3d w =
+      rate_step_reference_body_radps(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1.0), lat);
   EXPECT_NEAR(w.z(), 1.0 + kEarthRate_radps * std::sin(lat * kDegToRad), 1e-15);
   EXPECT_EQ(w.x(), 0.0);
   EXPECT_EQ(w.y(), 0.0);

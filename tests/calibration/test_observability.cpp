@@ -33,7 +33,8 @@ TEST(ScalarRegressors, RowIsFirstOrderExpansionOfTheNorm) {
   const Eigen::Vector3d B(u(rng), u(rng), u(rng));
   const double g = 9.8;
   Vector9d theta;
-  theta << B / g, M(0, 0), M(1, 1), M(2, 2), M(0, 1) + M(1, 0), M(0, 2) + M(2, 0), M(1, 2) + M(2, 1);
+  theta << B / g, M(0, 0), M(1, 1), M(2, 2), M(0, 1) + M(1, 0), M(0, 2) + M(2, 0),
+      M(1, 2) + M(2, 1);
   for (int k = 0; k < 50; ++k) {
     const Eigen::Vector3d xb = random_unit(rng);
     const Eigen::Vector3d y = (Eigen::Matrix3d::Identity() + M) * (g * xb) + B;

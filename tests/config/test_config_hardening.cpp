@@ -115,11 +115,13 @@ TEST(AxisEncoding, AContinuousAxisCarriesATurnEitherWay) {
   const auto e =
       error_of(replace(text, kEncoder, replace(kEncoder, int32, "type = \"int16\", scale = 0.01")));
   EXPECT_EQ(e.key(), "table.axis.continuous");
-  EXPECT_NE(std::string(e.what()).find("-360° does not fit the encoder register (int16 at scale 0.01)"),
-            std::string::npos)
+  EXPECT_NE(
+      std::string(e.what()).find("-360° does not fit the encoder register (int16 at scale 0.01)"),
+      std::string::npos)
       << e.what();
   EXPECT_NO_THROW(parse_stand_config(
-      replace(text, kEncoder, replace(kEncoder, int32, "type = \"int16\", scale = 0.02")), "t.toml"));
+      replace(text, kEncoder, replace(kEncoder, int32, "type = \"int16\", scale = 0.02")),
+      "t.toml"));
 }
 
 TEST(DaemonKeys, MinFreeMb) {

@@ -158,13 +158,13 @@ TEST(LoadConfig, BrokenFilesNameLineAndKey) {
        "table.axis.encoder", "required"},
       {"tcp needs token", "[site]", "[daemon]\napi = \"tcp:0.0.0.0:8650\"\n\n[site]", 1,
        "daemon.token_file", "required"},
-      {"bad api", "[site]", "[daemon]\napi = \"http://x\"\n\n[site]", 2, "daemon.api",
-       "unix:PATH"},
-      {"missing field quantity", "{quantity = \"gyro_z\", offset = 12, type = \"int16\", scale = 0.001}",
+      {"bad api", "[site]", "[daemon]\napi = \"http://x\"\n\n[site]", 2, "daemon.api", "unix:PATH"},
+      {"missing field quantity",
+       "{quantity = \"gyro_z\", offset = 12, type = \"int16\", scale = 0.001}",
        "{quantity = \"gyro_x\", offset = 12, type = \"int16\", scale = 0.001}", 19,
        "imu.serial_frame", "gyro_z"},
-      {"field past checksum", "offset = 12, type = \"int16\", scale", "offset = 13, type = \"int16\", scale",
-       28, "imu.serial_frame.field.offset", "checksum"},
+      {"field past checksum", "offset = 12, type = \"int16\", scale",
+       "offset = 13, type = \"int16\", scale", 28, "imu.serial_frame.field.offset", "checksum"},
       {"bad sync", "sync = \"AA55\"", "sync = \"AZ\"", 20, "imu.serial_frame.sync", "hex"},
       {"syntax error", "length = 15", "length = = 15", 21, "", "TOML syntax"},
   };
@@ -320,7 +320,8 @@ TEST(LoadConfig, MotionKeysHaveTheirDocumentedDefaults) {
   EXPECT_FALSE(a.command.reset.has_value());
   EXPECT_FALSE(a.status.watchdog_bit.has_value());
   EXPECT_FALSE(a.encoder_modulo_deg.has_value());
-  const std::string hb = std::string(kMinimal) + "\n[table.heartbeat]\nregister = 100\nperiod_ms = 300\n";
+  const std::string hb =
+      std::string(kMinimal) + "\n[table.heartbeat]\nregister = 100\nperiod_ms = 300\n";
   const auto h = parse_stand_config(hb, "t.toml");
   // 5 periods unless given; the default timeout_ms (1000) + 300 is below 1500.
   EXPECT_EQ(h.table.heartbeat->watchdog_ms, 1500);
@@ -328,8 +329,9 @@ TEST(LoadConfig, MotionKeysHaveTheirDocumentedDefaults) {
 
 TEST(LoadConfig, MotionKeysAreChecked) {
   const std::vector<BadCase> cases = {
-      {"continuous with limits", "axis = [0, 0, 1]", "axis = [0, 0, 1]\ncontinuous = true\nmax_deg = 90.0",
-       11, "table.axis.max_deg", "no travel limits"},
+      {"continuous with limits", "axis = [0, 0, 1]",
+       "axis = [0, 0, 1]\ncontinuous = true\nmax_deg = 90.0", 11, "table.axis.max_deg",
+       "no travel limits"},
       {"acceleration not positive", "axis = [0, 0, 1]", "axis = [0, 0, 1]\nmax_accel_dps2 = 0", 10,
        "table.axis.max_accel_dps2", "greater than 0"},
       {"reset equal to stop", "command = {register = 4}", "command = {register = 4, reset = 0}", 12,
@@ -366,13 +368,16 @@ TEST(LoadConfig, MotionKeysAreChecked) {
 // spin the table; two axes sharing a target; a command register on a target. Each is refused
 // with the line of the second key and the name and line of the first.
 TEST(LoadConfig, WrittenRegistersMustNotOverlapAnother) {
-  const std::string two_axes = replace(replace(
-      kMinimal, "\n[imu]",
-      "rate = {register = 6, type = \"int32\"}\nmax_rate_dps = 10.0\n\n[[table.axis]]\nname = \"pitch\"\n"
-      "axis = [1, 0, 0]\ntarget = {register = 20, type = \"int32\"}\nencoder = {register = 20, type = "
-      "\"int32\"}\ncommand = {register = 24}\nstatus = {register = 22, in_position_bit = 0, fault_bit = 1}\n"
-      "\n[table.heartbeat]\nregister = 100\nperiod_ms = 200\n\n[imu]"),
-      "transport = \"modbus-tcp\"", "transport = \"modbus-tcp\"\ntimeout_ms = 500");
+  const std::string two_axes =
+      replace(replace(kMinimal, "\n[imu]",
+                      "rate = {register = 6, type = \"int32\"}\nmax_rate_dps = "
+                      "10.0\n\n[[table.axis]]\nname = \"pitch\"\n"
+                      "axis = [1, 0, 0]\ntarget = {register = 20, type = \"int32\"}\nencoder = "
+                      "{register = 20, type = "
+                      "\"int32\"}\ncommand = {register = 24}\nstatus = {register = 22, "
+                      "in_position_bit = 0, fault_bit = 1}\n"
+                      "\n[table.heartbeat]\nregister = 100\nperiod_ms = 200\n\n[imu]"),
+              "transport = \"modbus-tcp\"", "transport = \"modbus-tcp\"\ntimeout_ms = 500");
   ASSERT_NO_THROW(parse_stand_config(two_axes, "t.toml"));
   struct Case {
     const char* name;
@@ -381,8 +386,9 @@ TEST(LoadConfig, WrittenRegistersMustNotOverlapAnother) {
     const char* first;
   };
   const std::vector<Case> cases = {
-      {"heartbeat on a rate register", "[table.heartbeat]\nregister = 100", "[table.heartbeat]\nregister = 7",
-       "table.heartbeat.register", "table.heartbeat is also table.axis.rate of axis \"yaw\" (line 15)"},
+      {"heartbeat on a rate register", "[table.heartbeat]\nregister = 100",
+       "[table.heartbeat]\nregister = 7", "table.heartbeat.register",
+       "table.heartbeat is also table.axis.rate of axis \"yaw\" (line 15)"},
       {"two axes share a target", "target = {register = 20, type", "target = {register = 1, type",
        "table.axis.target.register", "is also table.axis.target of axis \"yaw\" (line 11)"},
       {"command on a target", "command = {register = 24}", "command = {register = 21}",
@@ -400,18 +406,20 @@ TEST(LoadConfig, WrittenRegistersMustNotOverlapAnother) {
   }
   // Reading one register twice is no conflict, and a holding and an input register of the
   // same address are different registers.
-  EXPECT_NO_THROW(parse_stand_config(
-      replace(two_axes, "status = {register = 22, in_position_bit", "status = {register = 2, in_position_bit"),
-      "t.toml"));
+  EXPECT_NO_THROW(parse_stand_config(replace(two_axes, "status = {register = 22, in_position_bit",
+                                             "status = {register = 2, in_position_bit"),
+                                     "t.toml"));
 }
 
 TEST(LoadConfig, HeartbeatMustFitTheDrivesWatchdog) {
-  const std::string hb = replace(kMinimal, "\n[imu]",
-                                 "\n[table.heartbeat]\nregister = 100\nperiod_ms = 200\nwatchdog_ms = 1000\n\n[imu]");
+  const std::string hb =
+      replace(kMinimal, "\n[imu]",
+              "\n[table.heartbeat]\nregister = 100\nperiod_ms = 200\nwatchdog_ms = 1000\n\n[imu]");
   // timeout_ms defaults to 1000: 1000 + 200 ≥ 1000.
   const LocatedError e = error_of(hb);
   EXPECT_EQ(e.key(), "table.heartbeat.watchdog_ms") << e.what();
   EXPECT_NE(std::string(e.what()).find("table.timeout_ms (1000)"), std::string::npos) << e.what();
-  EXPECT_NO_THROW(parse_stand_config(replace(hb, "transport = \"modbus-tcp\"", "transport = \"modbus-tcp\"\ntimeout_ms = 500"),
-                                     "t.toml"));
+  EXPECT_NO_THROW(parse_stand_config(
+      replace(hb, "transport = \"modbus-tcp\"", "transport = \"modbus-tcp\"\ntimeout_ms = 500"),
+      "t.toml"));
 }

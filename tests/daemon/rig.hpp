@@ -19,9 +19,9 @@
 #include "config/make_stand_chain.hpp"
 #include "daemon/imu_supervisor.hpp"
 #include "daemon/sample_buffer.hpp"
-#include "storage/session_store.hpp"
 #include "daemon/standd_backend.hpp"
 #include "daemon/table_worker.hpp"
+#include "storage/session_store.hpp"
 #include "test_support/fake_imu_source.hpp"
 #include "test_support/fake_table_driver.hpp"
 
@@ -33,7 +33,8 @@ inline std::string read_text(const std::string& path) {
 }
 
 inline config::StandConfig test_config(const std::string& state_dir) {
-  auto cfg = config::load_stand_config(std::string(CALSTAND_SOURCE_DIR) + "/config/standd.example.toml");
+  auto cfg =
+      config::load_stand_config(std::string(CALSTAND_SOURCE_DIR) + "/config/standd.example.toml");
   cfg.daemon.state_dir = state_dir;
   cfg.daemon.plans_dirs = {state_dir + "/plans"};
   cfg.table.poll_interval_ms = 10;
@@ -90,7 +91,9 @@ class Rig {
           boost::asio::post(io_, [this, u] { backend_->on_update(u); });
           if (after_post) after_post(u);  // on the table thread, after the update is on its way
         },
-        [this](const TableSnapshot& s) { boost::asio::post(io_, [this, s] { backend_->on_table(s); }); });
+        [this](const TableSnapshot& s) {
+          boost::asio::post(io_, [this, s] { backend_->on_table(s); });
+        });
     auto imu = std::make_unique<drivers::FakeImuSource>(stand_, imu_options);
     fake_imu_ = imu.get();
     imu_ = std::make_unique<ImuSupervisor>(
@@ -134,7 +137,8 @@ class Rig {
   }
 
   // Runs the io_context until pred(session JSON) holds or timeout_s passes; returns the JSON.
-  nlohmann::json run_until(const std::string& id, const std::function<bool(const nlohmann::json&)>& pred,
+  nlohmann::json run_until(const std::string& id,
+                           const std::function<bool(const nlohmann::json&)>& pred,
                            double timeout_s = 60.0) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     auto j = session(id);
@@ -145,10 +149,13 @@ class Rig {
     return j;
   }
   nlohmann::json run_to_end(const std::string& id, double timeout_s = 90.0) {
-    return run_until(id, [](const nlohmann::json& j) {
-      const std::string s = j["state"];
-      return s == "done" || s == "failed" || s == "aborted" || s == "interrupted";
-    }, timeout_s);
+    return run_until(
+        id,
+        [](const nlohmann::json& j) {
+          const std::string s = j["state"];
+          return s == "done" || s == "failed" || s == "aborted" || s == "interrupted";
+        },
+        timeout_s);
   }
 
   std::string create(const nlohmann::json& body) {
@@ -171,7 +178,7 @@ class Rig {
   uint64_t table_stops_at_shutdown_ = 0;
   boost::asio::io_context io_;
   SampleBuffer samples_;
-  std::unique_ptr<ImuSupervisor> imu_;        // owns the fake IMU below
+  std::unique_ptr<ImuSupervisor> imu_;  // owns the fake IMU below
   drivers::FakeImuSource* fake_imu_ = nullptr;
   std::optional<SessionStore> store_;
   std::unique_ptr<StanddBackend> backend_;

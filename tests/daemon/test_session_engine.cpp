@@ -46,16 +46,26 @@ std::string demo_plan_fast() {
 void expect_within_4_sigma(const nlohmann::json& triad, const drivers::FakeTriadTruth& t,
                            const std::string& what) {
   ASSERT_TRUE(triad.contains("bias")) << what << ": " << triad.dump();
-  const double truth[9] = {t.B[0], t.B[1], t.B[2], t.M(0, 0), t.M(1, 1), t.M(2, 2),
-                           2 * t.M(0, 1), 2 * t.M(0, 2), 2 * t.M(1, 2)};
+  const double truth[9] = {t.B[0],    t.B[1],        t.B[2],        t.M(0, 0),    t.M(1, 1),
+                           t.M(2, 2), 2 * t.M(0, 1), 2 * t.M(0, 2), 2 * t.M(1, 2)};
   const auto& s = triad["sigma"];
-  const double est[9] = {triad["bias"][0], triad["bias"][1], triad["bias"][2],
-                         triad["scale_error"][0], triad["scale_error"][1], triad["scale_error"][2],
-                         triad["nonorthogonality"]["xy"], triad["nonorthogonality"]["xz"],
+  const double est[9] = {triad["bias"][0],
+                         triad["bias"][1],
+                         triad["bias"][2],
+                         triad["scale_error"][0],
+                         triad["scale_error"][1],
+                         triad["scale_error"][2],
+                         triad["nonorthogonality"]["xy"],
+                         triad["nonorthogonality"]["xz"],
                          triad["nonorthogonality"]["yz"]};
-  const double sig[9] = {s["bias"][0], s["bias"][1], s["bias"][2],
-                         s["scale_error"][0], s["scale_error"][1], s["scale_error"][2],
-                         s["nonorthogonality"]["xy"], s["nonorthogonality"]["xz"],
+  const double sig[9] = {s["bias"][0],
+                         s["bias"][1],
+                         s["bias"][2],
+                         s["scale_error"][0],
+                         s["scale_error"][1],
+                         s["scale_error"][2],
+                         s["nonorthogonality"]["xy"],
+                         s["nonorthogonality"]["xz"],
                          s["nonorthogonality"]["yz"]};
   for (int i = 0; i < 9; ++i) {
     EXPECT_GT(sig[i], 0.0) << what << " " << calibration::kParameterNames[i];
@@ -66,8 +76,11 @@ void expect_within_4_sigma(const nlohmann::json& triad, const drivers::FakeTriad
 
 TEST(SessionEngine, StaticPlanRunsToDoneAndWritesEveryFile) {
   Rig rig;
-  rig.write_plan("static12", static_plan("static12", 0.3,
-      "[limits]\naccelerometer = {bias = 0.1, scale_error = 0.01, nonorthogonality = 0.01}"));
+  rig.write_plan(
+      "static12",
+      static_plan(
+          "static12", 0.3,
+          "[limits]\naccelerometer = {bias = 0.1, scale_error = 0.01, nonorthogonality = 0.01}"));
   const std::string id = rig.create({{"plan", "static12"}, {"dut", "SN-1"}, {"label", "t"}});
   const auto j = rig.run_to_end(id);
   ASSERT_EQ(j["state"], "done") << j.dump();
@@ -97,7 +110,8 @@ TEST(SessionEngine, StaticPlanRunsToDoneAndWritesEveryFile) {
   EXPECT_NEAR(positions[4].enc_deg.at("inner"), positions[4].cmd_deg.at("inner"), 1e-6);
   double inner_travel = 0.0;  // least motion: no step moves the inner axis more than 180°
   for (size_t i = 1; i < positions.size(); ++i) {
-    const double d = std::abs(positions[i].enc_deg.at("inner") - positions[i - 1].enc_deg.at("inner"));
+    const double d =
+        std::abs(positions[i].enc_deg.at("inner") - positions[i - 1].enc_deg.at("inner"));
     EXPECT_LE(d, 180.0 + 1e-6) << i;
     inner_travel += d;
   }
@@ -269,7 +283,9 @@ TEST(SessionEngine, AdmissionErrors) {
   too_fast += "[[step]]\nangles_deg = {outer = 0.0}\nrate_dps = {inner = 900.0}\nrevolutions = 1\n";
   rig.write_plan("far", too_fast);
 
-  auto status = [&](const nlohmann::json& body) { return rig.backend_->create_session(body).status; };
+  auto status = [&](const nlohmann::json& body) {
+    return rig.backend_->create_session(body).status;
+  };
   EXPECT_EQ(status(nlohmann::json::array()), 400);
   EXPECT_EQ(status({{"dut", "x"}}), 400);
   EXPECT_EQ(status({{"plan", 3}}), 400);
@@ -287,8 +303,11 @@ TEST(SessionEngine, AdmissionErrors) {
   EXPECT_EQ(rig.backend_->list_sessions().body.find("\"id\""), std::string::npos);  // none made
 
   // An inline plan is accepted, stored as plan.toml, and makes the stand busy.
-  nlohmann::json inline_plan = {{"name", "inline"}, {"settle_s", 0.05}, {"dwell_s", 0.3},
-                                {"calibrate", {"accelerometer"}}, {"step", nlohmann::json::array()}};
+  nlohmann::json inline_plan = {{"name", "inline"},
+                                {"settle_s", 0.05},
+                                {"dwell_s", 0.3},
+                                {"calibrate", {"accelerometer"}},
+                                {"step", nlohmann::json::array()}};
   for (double outer : {0.0, 90.0, 180.0, -90.0})
     for (double inner : {30.0, 150.0, -90.0})
       inline_plan["step"].push_back({{"angles_deg", {{"outer", outer}, {"inner", inner}}}});
@@ -347,16 +366,20 @@ TEST(SessionEngine, EventsFollowTheSession) {
   int steps = 0;
   ApiReply err;
   auto handle = rig.backend_->subscribe_events(
-      id, [&](const std::string& e, const nlohmann::json& d) {
+      id,
+      [&](const std::string& e, const nlohmann::json& d) {
         events.push_back(e);
         if (e == "step") {
           ++steps;
           EXPECT_TRUE(d.contains("row"));
         }
         return true;
-      }, err);
+      },
+      err);
   ASSERT_TRUE(handle);
-  EXPECT_EQ(rig.backend_->subscribe_events("nope", [](auto&, auto&) { return true; }, err), nullptr);
+  EXPECT_EQ(rig.backend_->subscribe_events(
+                "nope", [](auto&, auto&) { return true; }, err),
+            nullptr);
   EXPECT_EQ(err.status, 404);
   rig.run_to_end(id);
   rig.io_.run_for(std::chrono::milliseconds(50));

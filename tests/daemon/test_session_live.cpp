@@ -11,11 +11,11 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "calibration/triad_estimate.hpp"
 #include "api/server/router.hpp"
-#include "tools/standctl/progress.hpp"
+#include "calibration/triad_estimate.hpp"
 #include "formats/npy.hpp"
 #include "rig.hpp"
+#include "tools/standctl/progress.hpp"
 
 namespace calstand::daemon::testing {
 namespace {
@@ -36,14 +36,20 @@ std::string static_plan(const std::string& name, double dwell_s, const std::stri
 
 // θ in kParameterNames order from a result.json triad block.
 std::array<double, 9> values(const nlohmann::json& t) {
-  return {t["bias"][0], t["bias"][1], t["bias"][2], t["scale_error"][0], t["scale_error"][1],
-          t["scale_error"][2], t["nonorthogonality"]["xy"], t["nonorthogonality"]["xz"],
+  return {t["bias"][0],
+          t["bias"][1],
+          t["bias"][2],
+          t["scale_error"][0],
+          t["scale_error"][1],
+          t["scale_error"][2],
+          t["nonorthogonality"]["xy"],
+          t["nonorthogonality"]["xz"],
           t["nonorthogonality"]["yz"]};
 }
 
 std::array<double, 9> truth_of(const drivers::FakeTriadTruth& t) {
-  return {t.B[0], t.B[1], t.B[2], t.M(0, 0), t.M(1, 1), t.M(2, 2),
-          2 * t.M(0, 1), 2 * t.M(0, 2), 2 * t.M(1, 2)};
+  return {t.B[0],    t.B[1],        t.B[2],        t.M(0, 0),    t.M(1, 1),
+          t.M(2, 2), 2 * t.M(0, 1), 2 * t.M(0, 2), 2 * t.M(1, 2)};
 }
 
 struct StepEvents {
@@ -56,10 +62,12 @@ StepEvents follow(Rig& rig, const std::string& id) {
   ApiReply err;
   auto* out = &ev.live;
   ev.handle = rig.backend_->subscribe_events(
-      id, [out](const std::string& e, const nlohmann::json& d) {
+      id,
+      [out](const std::string& e, const nlohmann::json& d) {
         if (e == "step") out->push_back(d.value("live", nlohmann::json()));
         return true;
-      }, err);
+      },
+      err);
   EXPECT_TRUE(ev.handle);
   return ev;
 }
@@ -87,9 +95,8 @@ TEST(SessionEngineLive, EstimateConvergesAndAgreesWithTheBatchResult) {
   for (size_t k = 0; k < ev.live.size(); ++k) {
     const auto sg = values(ev.live[k]["accelerometer"]["sigma"]);
     std::printf("live step %2zu rank %d  max sigma bias %.3g  scale %.3g  pair %.3g\n", k + 1,
-                ev.live[k]["accelerometer"]["rank"].get<int>(),
-                std::max({sg[0], sg[1], sg[2]}), std::max({sg[3], sg[4], sg[5]}),
-                std::max({sg[6], sg[7], sg[8]}));
+                ev.live[k]["accelerometer"]["rank"].get<int>(), std::max({sg[0], sg[1], sg[2]}),
+                std::max({sg[3], sg[4], sg[5]}), std::max({sg[6], sg[7], sg[8]}));
   }
   // Convergence: the sigma of every parameter does not grow from step to step (information
   // only adds), and fell by far from the prior (1 m/s², 0.1) once rank 9 is reached.
@@ -134,7 +141,9 @@ TEST(SessionEngineLive, EstimateConvergesAndAgreesWithTheBatchResult) {
 // 9: 1.8e-3 2.2e-4 4.0e-4; 10: 1.6e-3 1.9e-4 2.3e-4; 11: 9.0e-4 1.5e-4 2.0e-4;
 // 12: 6.0e-4 9.5e-5 1.95e-4. The test checks the stop against the trace of targets_met, not a
 // fixed step.
-const char* kEarlyTargets = "[stop_early]\naccelerometer = {bias = 1.2e-3, scale_error = 1.7e-4, nonorthogonality = 2.2e-4}";
+const char* kEarlyTargets =
+    "[stop_early]\naccelerometer = {bias = 1.2e-3, scale_error = 1.7e-4, nonorthogonality = "
+    "2.2e-4}";
 
 TEST(SessionEngineLive, StopEarlyEndsTheSessionOnceEverySigmaIsBelowItsTarget) {
   Rig rig;

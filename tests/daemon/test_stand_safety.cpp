@@ -275,7 +275,8 @@ TEST(StandSafety, PowerCycleWhileIdleRecoversByItself) {
   auto health = [&] { return rig.backend_->health().status; };
   const auto wait_health = [&](int want, double timeout_s) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (health() != want && std::chrono::steady_clock::now() < end) rig.io_.run_for(std::chrono::milliseconds(20));
+    while (health() != want && std::chrono::steady_clock::now() < end)
+      rig.io_.run_for(std::chrono::milliseconds(20));
     return health() == want;
   };
   ASSERT_TRUE(wait_health(200, 10));
@@ -293,7 +294,8 @@ TEST(StandSafety, PowerCycleWhileIdleRecoversByItself) {
   std::string p = "name = \"s\"\nsettle_s = 0.05\ndwell_s = 0.2\ncalibrate = [\"accelerometer\"]\n";
   for (double o : {0.0, 90.0, 180.0, -90.0})
     for (double i : {30.0, 150.0, -90.0})
-      p += "[[step]]\nangles_deg = {outer = " + std::to_string(o) + ", inner = " + std::to_string(i) + "}\n";
+      p += "[[step]]\nangles_deg = {outer = " + std::to_string(o) +
+           ", inner = " + std::to_string(i) + "}\n";
   rig.write_plan("s", p);
   const std::string id = rig.create({{"plan", "s"}});
   EXPECT_EQ(rig.run_to_end(id)["state"], "done");

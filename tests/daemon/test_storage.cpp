@@ -4,13 +4,13 @@
 
 #include <filesystem>
 
-#include "common/located_error.hpp"
-#include "storage/config_hash.hpp"
 #include "common/durable_file.hpp"
+#include "common/located_error.hpp"
 #include "common/read_file.hpp"
-#include "session/plan_admission.hpp"
-#include "storage/session_store.hpp"
 #include "rig.hpp"
+#include "session/plan_admission.hpp"
+#include "storage/config_hash.hpp"
+#include "storage/session_store.hpp"
 
 namespace calstand::daemon {
 namespace {
@@ -64,7 +64,8 @@ TEST(ConfigHash, Sha256OfKnownInput) {
 }
 
 TEST(PlanAdmission, JsonToTomlKeepsTheStructure) {
-  const nlohmann::json j = {{"name", "x"}, {"dwell_s", 1.5}, {"step", {{{"angles_deg", {{"outer", 1}}}}}}};
+  const nlohmann::json j = {
+      {"name", "x"}, {"dwell_s", 1.5}, {"step", {{{"angles_deg", {{"outer", 1}}}}}}};
   const std::string toml = json_to_toml_text(j);
   EXPECT_NE(toml.find("[[step]]"), std::string::npos) << toml;
   EXPECT_NE(toml.find("dwell_s = 1.5"), std::string::npos) << toml;

@@ -75,7 +75,9 @@ int main(int argc, char** argv) {
   boost::asio::io_context io;
   drivers::SlcanImu imu(cfg, sigs);
   uint64_t samples = 0;
-  if (auto ok = imu.start(io, [&](const drivers::ImuSample&) { ++samples; }, [](const Error&) {}); !ok) {
+  if (auto ok = imu.start(
+          io, [&](const drivers::ImuSample&) { ++samples; }, [](const Error&) {});
+      !ok) {
     std::fprintf(stderr, "%s\n", ok.error().message.c_str());
     return 1;
   }
@@ -89,7 +91,8 @@ int main(int argc, char** argv) {
       for (int f = 0; f < frames_per_sample; ++f) {
         protocol::CanFrame fr{0x100 + static_cast<uint32_t>(f), false, false, 8, {}};
         for (const auto& s : sigs) {
-          if (s.frame_id == fr.id) protocol::insert_signal(fr, s, s.quantity == Quantity::counter ? k % 65536 : 0.1);
+          if (s.frame_id == fr.id)
+            protocol::insert_signal(fr, s, s.quantity == Quantity::counter ? k % 65536 : 0.1);
         }
         batch += protocol::encode_slcan(fr, static_cast<uint16_t>(k % 60000));
       }

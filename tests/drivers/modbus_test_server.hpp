@@ -44,7 +44,8 @@ class ModbusTestServer {
     auto s = std::unique_ptr<ModbusTestServer>(new ModbusTestServer(std::move(hook)));
     s->ctx_ = modbus_new_rtu(device.c_str(), 115200, 'N', 8, 1);
     modbus_set_slave(s->ctx_, unit);
-    if (!s->ctx_ || modbus_connect(s->ctx_) != 0) throw std::runtime_error("rtu server: connect failed");
+    if (!s->ctx_ || modbus_connect(s->ctx_) != 0)
+      throw std::runtime_error("rtu server: connect failed");
     s->thread_ = std::thread([p = s.get()] { p->run_rtu(); });
     return s;
   }

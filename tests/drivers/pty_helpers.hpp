@@ -51,8 +51,10 @@ class OpenPty {
     while (out.size() < want && std::chrono::steady_clock::now() < end) {
       char buf[256];
       const ssize_t n = ::read(master_, buf, sizeof buf);
-      if (n > 0) out.append(buf, static_cast<size_t>(n));
-      else std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (n > 0)
+        out.append(buf, static_cast<size_t>(n));
+      else
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     ::fcntl(master_, F_SETFL, flags);
     return out;

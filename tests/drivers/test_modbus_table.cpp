@@ -1,8 +1,6 @@
 // ModbusTable against a real libmodbus server (TCP loopback and RTU over a socat pty pair),
 // with a register map unlike the defaults: int32 counts low word first, rate in mdps, status
 // in a holding register with an interlock bit, unusual command values, a float32 axis.
-#include "drivers/modbus_table.hpp"
-
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -11,6 +9,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "drivers/modbus_table.hpp"
 #include "modbus_test_server.hpp"
 #include "pty_helpers.hpp"
 
@@ -24,7 +23,8 @@ using protocol::WordOrder;
 
 constexpr double kDegPerCount = 360.0 / 1048576.0;  // a 20-bit encoder
 
-RegisterSpec reg(uint16_t address, RegisterKind kind, RegisterType type, WordOrder order, double scale) {
+RegisterSpec reg(uint16_t address, RegisterKind kind, RegisterType type, WordOrder order,
+                 double scale) {
   RegisterSpec r;
   r.address = address;
   r.kind = kind;
@@ -49,8 +49,10 @@ config::TableConfig table_config() {
   c.retries = 2;
   config::TableAxis outer;
   outer.name = "outer";
-  outer.target = reg(100, RegisterKind::holding, RegisterType::int32, WordOrder::little, kDegPerCount);
-  outer.encoder = reg(200, RegisterKind::input, RegisterType::int32, WordOrder::little, kDegPerCount);
+  outer.target =
+      reg(100, RegisterKind::holding, RegisterType::int32, WordOrder::little, kDegPerCount);
+  outer.encoder =
+      reg(200, RegisterKind::input, RegisterType::int32, WordOrder::little, kDegPerCount);
   outer.rate = reg(110, RegisterKind::holding, RegisterType::int32, WordOrder::little, 0.001);
   outer.command.reg = reg(120, RegisterKind::holding, RegisterType::uint16, WordOrder::big, 1.0);
   outer.command.move = 3;
@@ -351,7 +353,8 @@ TEST(ModbusTable, ReadsAndWritesCoilsDiscreteInputsAndRawValues) {
   ModbusTable table(cfg);
   ASSERT_TRUE(table.connect().ok());
   const RegisterSpec coil = reg(3, RegisterKind::coil, RegisterType::uint16, WordOrder::big, 1.0);
-  const RegisterSpec di = reg(5, RegisterKind::discrete_input, RegisterType::uint16, WordOrder::big, 1.0);
+  const RegisterSpec di =
+      reg(5, RegisterKind::discrete_input, RegisterType::uint16, WordOrder::big, 1.0);
   ASSERT_TRUE(table.write_value(coil, 1.0).ok());
   server->with_map([](modbus_mapping_t* m) { EXPECT_EQ(m->tab_bits[3], 1); });
   auto c = table.read_value(coil);

@@ -1,8 +1,6 @@
 // standd --probe's document (SPEC §7) against peers that are not ours: a pymodbus TCP server
 // whose register map was written from SPEC §5 alone, and python-can's slcan interface writing
 // IMU frames into a pty. The config is TOML, parsed by the project's config loader.
-#include "drivers/probe.hpp"
-
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -14,6 +12,7 @@
 #include "config/load_config.hpp"
 #include "drivers/make_drivers.hpp"
 #include "drivers/modbus_table.hpp"
+#include "drivers/probe.hpp"
 #include "pty_helpers.hpp"
 
 namespace calstand::drivers {
@@ -39,7 +38,8 @@ latitude_deg = 48.1
 [table]
 transport = "modbus-tcp"
 host = "127.0.0.1"
-port = )" + std::to_string(port) + R"(
+port = )" +
+         std::to_string(port) + R"(
 unit_id = 5
 timeout_ms = 1000
 retries = 1
@@ -62,7 +62,8 @@ status  = {register = 3300, kind = "input", type = "uint16", in_position_bit = 0
 
 [imu]
 transport = "slcan"
-device = ")" + imu_device + R"("
+device = ")" +
+         imu_device + R"("
 baud = 115200
 can_bitrate = 500000
 sample_frame = 0x18FF0101
@@ -132,14 +133,17 @@ scale = 1
 
 TEST(Probe, ReportsAnglesBitsAndASampleFromForeignPeers) {
   const int port = free_tcp_port();
-  testing::ChildProcess table({"/usr/bin/python3", CALSTAND_SOURCE_DIR "/tests/drivers/pymodbus_table.py",
+  testing::ChildProcess table({"/usr/bin/python3",
+                               CALSTAND_SOURCE_DIR "/tests/drivers/pymodbus_table.py",
                                std::to_string(port)});
   testing::SocatPair pair("probe");
   ASSERT_TRUE(pair.ready());
-  testing::ChildProcess imu({"/usr/bin/python3", CALSTAND_SOURCE_DIR "/tests/drivers/slcan_writer.py",
-                             pair.a(), "200", "0.005", "loop"});
+  testing::ChildProcess imu({"/usr/bin/python3",
+                             CALSTAND_SOURCE_DIR "/tests/drivers/slcan_writer.py", pair.a(), "200",
+                             "0.005", "loop"});
 
-  const config::StandConfig cfg = config::parse_stand_config(stand_toml(port, pair.b()), "probe.toml");
+  const config::StandConfig cfg =
+      config::parse_stand_config(stand_toml(port, pair.b()), "probe.toml");
   {
     // Wait for pymodbus to listen (Python start-up on a loaded machine).
     ModbusTable t(cfg.table);
@@ -153,7 +157,9 @@ TEST(Probe, ReportsAnglesBitsAndASampleFromForeignPeers) {
     boost::asio::io_context io;
     auto imu = make_imu_source(cfg.imu);
     bool got = false;
-    ASSERT_TRUE(imu->start(io, [&](const ImuSample&) { got = true; }, [](const Error&) {}).ok());
+    ASSERT_TRUE(imu->start(
+                       io, [&](const ImuSample&) { got = true; }, [](const Error&) {})
+                    .ok());
     for (int i = 0; i < 300 && !got; ++i) io.run_for(std::chrono::milliseconds(100));
     imu->stop();
     ASSERT_TRUE(got) << "the python-can writer did not start";
@@ -195,7 +201,8 @@ TEST(Probe, ReportsAnglesBitsAndASampleFromForeignPeers) {
 }
 
 TEST(Probe, FailsWithTheReasonWhenTheTableIsAbsent) {
-  const config::StandConfig cfg = config::parse_stand_config(stand_toml(free_tcp_port(), "/dev/null"), "probe.toml");
+  const config::StandConfig cfg =
+      config::parse_stand_config(stand_toml(free_tcp_port(), "/dev/null"), "probe.toml");
   auto doc = probe_stand(cfg, 0.2);
   ASSERT_FALSE(doc.ok());
   EXPECT_NE(doc.error().message.find("table"), std::string::npos) << doc.error().message;

@@ -1,14 +1,13 @@
 // SerialImu over a pseudo-terminal with the binary frames of SPEC §5, built byte by byte here
 // (CRC-16/CCITT-FALSE computed bit by bit in the test, not with the parser's table), with
 // corrupted frames, garbage and a lost frame in the stream.
-#include "drivers/serial_imu.hpp"
-
 #include <gtest/gtest.h>
 
 #include <boost/asio/io_context.hpp>
 #include <cstring>
 #include <thread>
 
+#include "drivers/serial_imu.hpp"
 #include "pty_helpers.hpp"
 
 namespace calstand::drivers {
@@ -25,9 +24,12 @@ config::ImuConfig imu_config(const std::string& device) {
   f.length = 30;
   f.checksum = protocol::Checksum::crc16_ccitt_false;
   f.byte_order = protocol::ByteOrder::big;
-  f.fields = {{Quantity::acc_x, 2, FieldType::float32, 1.0},   {Quantity::acc_y, 6, FieldType::float32, 1.0},
-              {Quantity::acc_z, 10, FieldType::float32, 1.0},  {Quantity::gyro_x, 14, FieldType::int32, 1e-6},
-              {Quantity::gyro_y, 18, FieldType::int32, 1e-6},  {Quantity::gyro_z, 22, FieldType::int32, 1e-6},
+  f.fields = {{Quantity::acc_x, 2, FieldType::float32, 1.0},
+              {Quantity::acc_y, 6, FieldType::float32, 1.0},
+              {Quantity::acc_z, 10, FieldType::float32, 1.0},
+              {Quantity::gyro_x, 14, FieldType::int32, 1e-6},
+              {Quantity::gyro_y, 18, FieldType::int32, 1e-6},
+              {Quantity::gyro_z, 22, FieldType::int32, 1e-6},
               {Quantity::counter, 26, FieldType::uint16, 1.0}};
   config::ImuConfig c;
   c.transport = config::ImuTransport::serial;
@@ -41,7 +43,9 @@ uint16_t crc_bitwise(const uint8_t* p, size_t n) {
   uint16_t crc = 0xFFFF;
   for (size_t i = 0; i < n; ++i) {
     crc ^= static_cast<uint16_t>(p[i] << 8);
-    for (int b = 0; b < 8; ++b) crc = (crc & 0x8000) ? static_cast<uint16_t>((crc << 1) ^ 0x1021) : static_cast<uint16_t>(crc << 1);
+    for (int b = 0; b < 8; ++b)
+      crc = (crc & 0x8000) ? static_cast<uint16_t>((crc << 1) ^ 0x1021)
+                           : static_cast<uint16_t>(crc << 1);
   }
   return crc;
 }
@@ -50,7 +54,9 @@ void put_be32(std::string& s, uint32_t v) {
   for (int i = 3; i >= 0; --i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
 }
 
-float acc_truth(int k, int axis) { return 0.5f * static_cast<float>(axis) - 0.001f * static_cast<float>(k); }
+float acc_truth(int k, int axis) {
+  return 0.5f * static_cast<float>(axis) - 0.001f * static_cast<float>(k);
+}
 int32_t gyro_truth(int k, int axis) { return 1000 * axis - 37 * k; }
 
 std::string frame(int k) {
@@ -85,7 +91,9 @@ TEST(SerialImu, DecodesFramesThroughCorruptionAndGarbage) {
   boost::asio::io_context io;
   SerialImu imu(imu_config(pty.slave_path()));
   std::vector<ImuSample> samples;
-  ASSERT_TRUE(imu.start(io, [&](const ImuSample& s) { samples.push_back(s); }, [](const Error&) {}).ok());
+  ASSERT_TRUE(imu.start(
+                     io, [&](const ImuSample& s) { samples.push_back(s); }, [](const Error&) {})
+                  .ok());
 
   std::string stream = std::string("\x5A\xA5\x00\x13", 4) + frame(0).substr(7);  // joined mid-frame
   std::vector<int> expected;
@@ -109,7 +117,8 @@ TEST(SerialImu, DecodesFramesThroughCorruptionAndGarbage) {
   for (size_t i = 0; i < samples.size(); ++i) {
     const int k = expected[i];
     for (int a = 0; a < 3; ++a) {
-      EXPECT_EQ(samples[i].acc_mps2[a], static_cast<double>(acc_truth(k, a))) << k;  // float32 exact
+      EXPECT_EQ(samples[i].acc_mps2[a], static_cast<double>(acc_truth(k, a)))
+          << k;  // float32 exact
       EXPECT_NEAR(samples[i].gyro_radps[a], gyro_truth(k, a) * 1e-6, 1e-15) << k;
     }
     EXPECT_EQ(samples[i].counter, static_cast<uint32_t>(k));

@@ -1,11 +1,10 @@
 // usb:VID:PID[:SERIAL] names, their resolution against an enumeration, and pty detection.
-#include "drivers/serial_port.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 
+#include "drivers/serial_port.hpp"
 #include "pty_helpers.hpp"
 
 namespace calstand::drivers {
@@ -53,7 +52,8 @@ TEST(SerialPort, MatchesUsbPortsAndExplainsMisses) {
   EXPECT_EQ(*by_serial, "/dev/ttyUSB1");
   auto two = match_usb_port({0x0403, 0x6001, std::nullopt}, ports);
   ASSERT_FALSE(two.ok());
-  EXPECT_NE(two.error().message.find("add the serial number"), std::string::npos) << two.error().message;
+  EXPECT_NE(two.error().message.find("add the serial number"), std::string::npos)
+      << two.error().message;
   auto none = match_usb_port({0x1234, 0x5678, std::nullopt}, ports);
   ASSERT_FALSE(none.ok());
   EXPECT_NE(none.error().message.find("usb:1234:5678"), std::string::npos) << none.error().message;
@@ -68,7 +68,8 @@ TEST(SerialPort, DetectsPtysAndOpensThemRaw) {
   EXPECT_FALSE(is_pseudo_terminal("/dev/null"));
   EXPECT_FALSE(is_pseudo_terminal("/nonexistent"));
   // Through a symlink, as socat and sim_stand make them.
-  const auto link = std::filesystem::temp_directory_path() / ("calstand-ptylink-" + std::to_string(::getpid()));
+  const auto link =
+      std::filesystem::temp_directory_path() / ("calstand-ptylink-" + std::to_string(::getpid()));
   std::filesystem::create_symlink(pty.slave_path(), link);
   EXPECT_TRUE(is_pseudo_terminal(link.string()));
   auto fd = open_serial_fd(link.string(), 921600);
@@ -77,7 +78,7 @@ TEST(SerialPort, DetectsPtysAndOpensThemRaw) {
   ASSERT_EQ(tcgetattr(*fd, &tio), 0);
   EXPECT_EQ(cfgetispeed(&tio), static_cast<speed_t>(B921600));
   EXPECT_EQ(tio.c_lflag & (ICANON | ECHO), 0u);  // raw
-  EXPECT_EQ(tio.c_cc[VMIN], 1);  // VMIN 0 would read as EOF on the Asio loop
+  EXPECT_EQ(tio.c_cc[VMIN], 1);                  // VMIN 0 would read as EOF on the Asio loop
   ::close(*fd);
   std::filesystem::remove(link);
   EXPECT_FALSE(open_serial_fd(pty.slave_path(), 12345).ok());  // no such termios speed

@@ -2,8 +2,6 @@
 // driver opens the slave path exactly as it would open /dev/ttyACM0. Frames are written as
 // text built here by hand (not with the encoder under test); garbage, truncated lines and
 // lost frames are mixed in. A second test has python-can's slcan interface write the frames.
-#include "drivers/slcan_imu.hpp"
-
 #include <gtest/gtest.h>
 
 #include <boost/asio/io_context.hpp>
@@ -11,6 +9,7 @@
 #include <thread>
 
 #include "drivers/byte_stream.hpp"
+#include "drivers/slcan_imu.hpp"
 #include "pty_helpers.hpp"
 
 namespace calstand::drivers {
@@ -102,7 +101,8 @@ std::string gyro_line(const Raw& r) {
 // Runs the io_context until pred() or the deadline (a generous bound for a loaded machine;
 // the test fails on the assertions after it, not on time).
 template <typename Pred>
-void run_until(boost::asio::io_context& io, Pred pred, std::chrono::seconds limit = std::chrono::seconds(10)) {
+void run_until(boost::asio::io_context& io, Pred pred,
+               std::chrono::seconds limit = std::chrono::seconds(10)) {
   const auto end = std::chrono::steady_clock::now() + limit;
   while (!pred() && std::chrono::steady_clock::now() < end) {
     io.run_for(std::chrono::milliseconds(20));
@@ -131,10 +131,12 @@ TEST(SlcanImu, DecodesAStreamWithGarbageTruncationAndLoss) {
   std::vector<ImuSample> samples;
   std::vector<std::string> errors;
   const int64_t t_before = monotonic_ns();
-  auto ok = imu.start(io, [&](const ImuSample& s) { samples.push_back(s); },
-                      [&](const Error& e) { errors.push_back(e.message); });
+  auto ok = imu.start(
+      io, [&](const ImuSample& s) { samples.push_back(s); },
+      [&](const Error& e) { errors.push_back(e.message); });
   ASSERT_TRUE(ok.ok()) << ok.error().message;
-  run_until(io, [] { return false; }, std::chrono::seconds(0));
+  run_until(
+      io, [] { return false; }, std::chrono::seconds(0));
   io.run_for(std::chrono::milliseconds(50));
   // The host commands, in order: close, 500 kbit/s, open.
   EXPECT_EQ(pty.read_some(7, std::chrono::seconds(5)), "C\rS6\rO\r");
@@ -183,8 +185,9 @@ TEST(SlcanImu, ReportsALostLineAndStopsQuietly) {
   SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   int samples = 0;
   std::vector<std::string> errors;
-  ASSERT_TRUE(imu.start(io, [&](const ImuSample&) { ++samples; },
-                        [&](const Error& e) { errors.push_back(e.message); })
+  ASSERT_TRUE(imu.start(
+                     io, [&](const ImuSample&) { ++samples; },
+                     [&](const Error& e) { errors.push_back(e.message); })
                   .ok());
   pty.close_slave();
   pty.write_all(acc_line(truth(1)) + gyro_line(truth(1)));
@@ -203,11 +206,12 @@ TEST(SlcanImu, NoCallbackAfterStopInsideAHandler) {
   boost::asio::io_context io;
   SlcanImu imu(imu_config(pty.slave_path()), signal_map());
   int samples = 0;
-  ASSERT_TRUE(imu.start(io,
-                        [&](const ImuSample&) {
-                          if (++samples == 5) imu.stop();
-                        },
-                        [](const Error&) {})
+  ASSERT_TRUE(imu.start(
+                     io,
+                     [&](const ImuSample&) {
+                       if (++samples == 5) imu.stop();
+                     },
+                     [](const Error&) {})
                   .ok());
   std::string stream;
   for (int k = 0; k < 20; ++k) stream += acc_line(truth(k)) + gyro_line(truth(k));
@@ -226,13 +230,15 @@ TEST(SlcanImu, RejectsAMapWithoutTheSixAxes) {
 TEST(SlcanImu, StartFailsClearlyOnAMissingDeviceOrBitrate) {
   boost::asio::io_context io;
   SlcanImu imu(imu_config("/nonexistent/tty"), signal_map());
-  auto r = imu.start(io, [](const ImuSample&) {}, [](const Error&) {});
+  auto r = imu.start(
+      io, [](const ImuSample&) {}, [](const Error&) {});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("/nonexistent/tty"), std::string::npos) << r.error().message;
   auto cfg = imu_config("/dev/null");
   cfg.can_bitrate = 333000;
   SlcanImu bad(cfg, signal_map());
-  auto b = bad.start(io, [](const ImuSample&) {}, [](const Error&) {});
+  auto b = bad.start(
+      io, [](const ImuSample&) {}, [](const Error&) {});
   ASSERT_FALSE(b.ok());
   EXPECT_NE(b.error().message.find("333000"), std::string::npos);
 }
@@ -246,11 +252,16 @@ TEST(SlcanImu, ReadsFramesWrittenByPythonCan) {
   boost::asio::io_context io;
   SlcanImu imu(imu_config(pair.b()), signal_map());
   std::vector<ImuSample> samples;
-  ASSERT_TRUE(imu.start(io, [&](const ImuSample& s) { samples.push_back(s); }, [](const Error&) {}).ok());
+  ASSERT_TRUE(imu.start(
+                     io, [&](const ImuSample& s) { samples.push_back(s); }, [](const Error&) {})
+                  .ok());
   constexpr int kSamples = 300;
-  testing::ChildProcess writer({"/usr/bin/python3", CALSTAND_SOURCE_DIR "/tests/drivers/slcan_writer.py",
-                                pair.a(), std::to_string(kSamples), "0"});
-  run_until(io, [&] { return samples.size() >= static_cast<size_t>(kSamples); }, std::chrono::seconds(30));
+  testing::ChildProcess writer({"/usr/bin/python3",
+                                CALSTAND_SOURCE_DIR "/tests/drivers/slcan_writer.py", pair.a(),
+                                std::to_string(kSamples), "0"});
+  run_until(
+      io, [&] { return samples.size() >= static_cast<size_t>(kSamples); },
+      std::chrono::seconds(30));
   ASSERT_EQ(writer.wait_exit(std::chrono::seconds(10)), 0);
   ASSERT_EQ(samples.size(), static_cast<size_t>(kSamples));
   for (int k = 0; k < kSamples; ++k) expect_sample_is(samples[static_cast<size_t>(k)], k);

@@ -86,7 +86,8 @@ TEST(SocketCanFrame, KernelTimestampMovesOntoTheMonotonicClock) {
   // Received 1.5 ms before "now": the monotonic stamp is 1.5 ms before monotonic now.
   const int64_t real_now = 1'700'000'000'000'000'000;
   const int64_t mono_now = 5'000'000'000;
-  EXPECT_EQ(realtime_to_monotonic_ns(real_now - 1'500'000, real_now, mono_now), mono_now - 1'500'000);
+  EXPECT_EQ(realtime_to_monotonic_ns(real_now - 1'500'000, real_now, mono_now),
+            mono_now - 1'500'000);
 }
 
 bool kernel_has_af_can() {
@@ -112,7 +113,8 @@ TEST(SocketCanImu, FailsWithAClearMessageWithoutAfCan) {
   }
   SocketCanImu imu(c, sigs);
   boost::asio::io_context io;
-  auto r = imu.start(io, [](const ImuSample&) {}, [](const Error&) {});
+  auto r = imu.start(
+      io, [](const ImuSample&) {}, [](const Error&) {});
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().message,
             "SocketCAN unavailable: the kernel has no AF_CAN support (socket: Address family not "

@@ -52,7 +52,8 @@ class FakeBackend : public daemon::ApiBackend {
   }
   ApiReply list_sessions() override { return answer("list_sessions", nlohmann::json::array()); }
   ApiReply get_session(const std::string& id) override {
-    return answer("get_session " + id, {{"id", id}, {"state", "moving"}, {"step", 1}, {"steps", 4}});
+    return answer("get_session " + id,
+                  {{"id", id}, {"state", "moving"}, {"step", 1}, {"steps", 4}});
   }
   ApiReply session_action(const std::string& id, std::string_view action) override {
     return answer(std::string(action) + " " + id, {{"id", id}, {"action", action}});
@@ -60,12 +61,14 @@ class FakeBackend : public daemon::ApiBackend {
   ApiReply result(const std::string& id) override { return answer("result " + id, {{"id", id}}); }
   ApiReply positions_csv(const std::string& id) override {
     auto r = answer("positions_csv " + id, {});
-    if (r.status == 200 && r.body == "null") r = ApiReply{200, "text/csv", "index,kind\n0,static\n"};
+    if (r.status == 200 && r.body == "null")
+      r = ApiReply{200, "text/csv", "index,kind\n0,static\n"};
     return r;
   }
   ApiReply metrics() override {
     auto r = answer("metrics", {});
-    if (r.status == 200 && r.body == "null") r = ApiReply{200, "text/plain; version=0.0.4", "standd_up 1\n"};
+    if (r.status == 200 && r.body == "null")
+      r = ApiReply{200, "text/plain; version=0.0.4", "standd_up 1\n"};
     return r;
   }
 
@@ -84,7 +87,8 @@ class FakeBackend : public daemon::ApiBackend {
     return last_reset_by_;
   }
 
-  std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink, ApiReply& error) override {
+  std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
+                                         ApiReply& error) override {
     record("subscribe " + id);
     if (id == "nope") {
       error = ApiReply::error(404, "no session nope");

@@ -7,11 +7,11 @@
 
 #include <chrono>
 
-#include "common/safe_text.hpp"
 #include "api/server/connection_slots.hpp"
 #include "api/server/json_body.hpp"
 #include "api/server/refusal_log.hpp"
 #include "api/server/router.hpp"
+#include "common/safe_text.hpp"
 #include "fake_backend.hpp"
 
 namespace calstand::test {

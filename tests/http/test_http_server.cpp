@@ -16,8 +16,8 @@
 #include <chrono>
 
 #include "api/sse.hpp"
-#include "tools/standctl/api_client.hpp"
 #include "test_server.hpp"
+#include "tools/standctl/api_client.hpp"
 
 namespace calstand::test {
 namespace {
@@ -44,7 +44,8 @@ TEST_P(OnBothSockets, EveryRouteReachesItsBackendCallThroughCurl) {
   const std::vector<CurlCase> cases{
       {"GET", "/v1/health", "", 200, "health"},
       {"GET", "/v1/stand", "", 200, "stand"},
-      {"POST", "/v1/sessions", R"({"plan":"quick","dut":"SN7","label":"L"})", 201, "create_session"},
+      {"POST", "/v1/sessions", R"({"plan":"quick","dut":"SN7","label":"L"})", 201,
+       "create_session"},
       {"GET", "/v1/sessions", "", 200, "list_sessions"},
       {"GET", "/v1/sessions/s-1", "", 200, "get_session s-1"},
       {"POST", "/v1/sessions/s-1/abort", "", 200, "abort s-1"},
@@ -58,7 +59,8 @@ TEST_P(OnBothSockets, EveryRouteReachesItsBackendCallThroughCurl) {
   for (const auto& c : cases) {
     auto args = bearer(s);
     args.insert(args.end(), {"-X", c.method});
-    if (!c.body.empty()) args.insert(args.end(), {"-H", "Content-Type: application/json", "--data-binary", c.body});
+    if (!c.body.empty())
+      args.insert(args.end(), {"-H", "Content-Type: application/json", "--data-binary", c.body});
     const auto r = curl(s, c.target, args);
     EXPECT_EQ(r.status, c.status) << c.method << " " << c.target << ": " << r.body;
     expected_calls.push_back(c.call);
@@ -74,7 +76,8 @@ TEST_P(OnBothSockets, ContentTypesPassThrough) {
   EXPECT_NE(r.headers.find("Content-Type: text/csv"), std::string::npos) << r.headers;
   EXPECT_EQ(r.body, "index,kind\n0,static\n");
   r = curl(s, "/metrics", bearer(s));
-  EXPECT_NE(r.headers.find("Content-Type: text/plain; version=0.0.4"), std::string::npos) << r.headers;
+  EXPECT_NE(r.headers.find("Content-Type: text/plain; version=0.0.4"), std::string::npos)
+      << r.headers;
   EXPECT_EQ(r.body, "standd_up 1\n");
 }
 
@@ -93,7 +96,8 @@ TEST_P(OnBothSockets, EveryRouteThroughTheBeastClient) {
   r = c.request("GET", "/v1/sessions/x1");
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(nlohmann::json::parse(r->body)["state"], "moving");
-  const std::vector<std::string> expected{"create_session", "abort x1", "resume x1", "confirm x1", "get_session x1"};
+  const std::vector<std::string> expected{"create_session", "abort x1", "resume x1", "confirm x1",
+                                          "get_session x1"};
   EXPECT_EQ(s.backend().calls(), expected);
 }
 
@@ -127,16 +131,19 @@ TEST_P(OnBothSockets, ErrorStatusesAreJsonAndRefusalsReachNoBackendCall) {
 
 TEST_P(OnBothSockets, BackendConflictsAndRefusalsPassThrough) {
   TestServer s(GetParam());
-  s.backend().set_reply("create_session", daemon::ApiReply::error(409, "busy: session s-0001 is moving"));
-  s.backend().set_reply("resume", daemon::ApiReply::error(409, "session s-2 is done, not interrupted"));
+  s.backend().set_reply("create_session",
+                        daemon::ApiReply::error(409, "busy: session s-0001 is moving"));
+  s.backend().set_reply("resume",
+                        daemon::ApiReply::error(409, "session s-2 is done, not interrupted"));
   auto args = bearer(s);
   args.insert(args.end(), {"--data-binary", R"({"plan":"quick"})"});
   auto r = curl(s, "/v1/sessions", args);
   EXPECT_EQ(r.status, 409);
   EXPECT_EQ(nlohmann::json::parse(r.body)["error"], "busy: session s-0001 is moving");
 
-  s.backend().set_reply("create_session",
-                        daemon::ApiReply::error(422, "plan leaves accelerometer nonorthogonality.xy unobservable"));
+  s.backend().set_reply(
+      "create_session",
+      daemon::ApiReply::error(422, "plan leaves accelerometer nonorthogonality.xy unobservable"));
   r = curl(s, "/v1/sessions", args);
   EXPECT_EQ(r.status, 422);
   EXPECT_NE(r.body.find("nonorthogonality.xy"), std::string::npos);
@@ -156,7 +163,8 @@ TEST_P(OnBothSockets, OversizedBodiesGet413AndNoCall) {
     out << R"({"plan": "quick", "pad": ")" << std::string(1024 * 1024, 'x') << "\"}";
   }
   auto args = bearer(s);
-  args.insert(args.end(), {"-H", "Content-Type: application/json", "--data-binary", "@" + big.string()});
+  args.insert(args.end(),
+              {"-H", "Content-Type: application/json", "--data-binary", "@" + big.string()});
   auto r = curl(s, "/v1/sessions", args);
   EXPECT_EQ(r.status, 413) << r.body;
   EXPECT_TRUE(nlohmann::json::parse(r.body).contains("error"));
@@ -169,17 +177,18 @@ TEST_P(OnBothSockets, OversizedBodiesGet413AndNoCall) {
 
   // Chunked, no length announced: refused once the chunks pass the limit.
   raw = raw_exchange(s.endpoint(), "POST /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth +
-                                       "Transfer-Encoding: chunked\r\n\r\n200000\r\n" + std::string(0x200000, ' ') +
-                                       "\r\n0\r\n\r\n");
+                                       "Transfer-Encoding: chunked\r\n\r\n200000\r\n" +
+                                       std::string(0x200000, ' ') + "\r\n0\r\n\r\n");
   EXPECT_EQ(status_of(raw), 413) << raw.substr(0, 200);
 
   // A request line and fields over the header limit.
-  raw = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Pad: " + std::string(64 * 1024, 'p') +
-                                       "\r\n\r\n");
+  raw = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nHost: x\r\nX-Pad: " +
+                                       std::string(64 * 1024, 'p') + "\r\n\r\n");
   EXPECT_EQ(status_of(raw), 431) << raw.substr(0, 200);
 
   // A body exactly at the limit is read and goes through.
-  const std::string at_limit = R"({"plan": "quick", "pad": ")" + std::string(1024 * 1024 - 28, 'x') + "\"}";
+  const std::string at_limit =
+      R"({"plan": "quick", "pad": ")" + std::string(1024 * 1024 - 28, 'x') + "\"}";
   ASSERT_EQ(at_limit.size(), 1024u * 1024u);
   const auto c = client_for(s);
   auto ok = c.request("POST", "/v1/sessions", at_limit);
@@ -191,7 +200,8 @@ TEST_P(OnBothSockets, OversizedBodiesGet413AndNoCall) {
 TEST_P(OnBothSockets, GarbageGets400AndNoCall) {
   TestServer s(GetParam());
   const std::vector<std::string> garbage{
-      std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03", 11) + "\r\n\r\n",  // a TLS ClientHello
+      std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03", 11) +
+          "\r\n\r\n",  // a TLS ClientHello
       "HELLO\r\n\r\n",
       "GET /v1/health HTTP/1.1\r\nHost: x\r\nContent-Length: abc\r\n\r\n",
       "GET /v1/health HTTP/1.1\r\nHost: x\r\nContent-Length: 1\r\nContent-Length: 2\r\n\r\n",
@@ -201,8 +211,9 @@ TEST_P(OnBothSockets, GarbageGets400AndNoCall) {
   };
   for (const auto& g : garbage) {
     const auto reply = raw_exchange(s.endpoint(), g);
-    EXPECT_EQ(status_of(reply), 400) << "for " << nlohmann::json(g).dump(-1, ' ', true, nlohmann::json::error_handler_t::replace)
-                                     << ": " << reply;
+    EXPECT_EQ(status_of(reply), 400)
+        << "for " << nlohmann::json(g).dump(-1, ' ', true, nlohmann::json::error_handler_t::replace)
+        << ": " << reply;
     const auto body_at = reply.find("\r\n\r\n");
     ASSERT_NE(body_at, std::string::npos);
     EXPECT_TRUE(nlohmann::json::parse(reply.substr(body_at + 4)).contains("error"));
@@ -213,8 +224,8 @@ TEST_P(OnBothSockets, GarbageGets400AndNoCall) {
   const std::string bad_body = "{\"plan\": \"\xff\xfe";
   for (const auto& request :
        {"GET /v1/\xff\xfe HTTP/1.1\r\nHost: x\r\n" + auth + "Connection: close\r\n\r\n",
-        "POST /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth + "Content-Length: " + std::to_string(bad_body.size()) +
-            "\r\nConnection: close\r\n\r\n" + bad_body}) {
+        "POST /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth + "Content-Length: " +
+            std::to_string(bad_body.size()) + "\r\nConnection: close\r\n\r\n" + bad_body}) {
     const auto reply = raw_exchange(s.endpoint(), request);
     const int status = status_of(reply);
     EXPECT_TRUE(status == 400 || status == 404) << reply;
@@ -248,12 +259,16 @@ TEST_P(OnBothSockets, DeferredResetReplyReachesTheClient) {
 TEST_P(OnBothSockets, KeepAliveServesPipelinedRequestsOnOneConnection) {
   TestServer s(GetParam());
   std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
-  const auto reply = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"
-                                                "GET /v1/stand HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n"
-                                                "GET /v1/sessions HTTP/1.1\r\nHost: x\r\n" + auth +
-                                                "Connection: close\r\n\r\n");
+  const auto reply = raw_exchange(s.endpoint(),
+                                  "GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"
+                                  "GET /v1/stand HTTP/1.1\r\nHost: x\r\n" +
+                                      auth +
+                                      "\r\n"
+                                      "GET /v1/sessions HTTP/1.1\r\nHost: x\r\n" +
+                                      auth + "Connection: close\r\n\r\n");
   std::size_t responses = 0;
-  for (std::size_t at = reply.find("HTTP/1.1 200"); at != std::string::npos; at = reply.find("HTTP/1.1 200", at + 1)) {
+  for (std::size_t at = reply.find("HTTP/1.1 200"); at != std::string::npos;
+       at = reply.find("HTTP/1.1 200", at + 1)) {
     ++responses;
   }
   EXPECT_EQ(responses, 3u) << reply;
@@ -266,7 +281,8 @@ TEST_P(OnBothSockets, BackendExceptionIs500AndTheServerCarriesOn) {
   s.backend().throw_on("stand");
   auto r = curl(s, "/v1/stand", bearer(s));
   EXPECT_EQ(r.status, 500);
-  EXPECT_NE(nlohmann::json::parse(r.body)["error"].get<std::string>().find("fake failure"), std::string::npos);
+  EXPECT_NE(nlohmann::json::parse(r.body)["error"].get<std::string>().find("fake failure"),
+            std::string::npos);
   EXPECT_EQ(curl(s, "/v1/health").status, 200);
 }
 
@@ -276,7 +292,8 @@ TEST_P(OnBothSockets, EventStreamArrivesInOrderAndEnds) {
   TestServer s(GetParam());
   auto args = bearer(s);
   args.push_back("-N");
-  auto streamed = std::async(std::launch::async, [&] { return curl(s, "/v1/sessions/s-5/events", args); });
+  auto streamed =
+      std::async(std::launch::async, [&] { return curl(s, "/v1/sessions/s-5/events", args); });
   ASSERT_TRUE(s.backend().wait_subscribers(1));
   for (int step = 1; step <= 3; ++step) {
     s.backend().emit("s-5", "step", {{"step", step}, {"steps", 3}});
@@ -284,7 +301,8 @@ TEST_P(OnBothSockets, EventStreamArrivesInOrderAndEnds) {
   s.backend().emit("s-5", "state", {{"state", "solving"}});
   s.backend().emit("s-5", "end", {{"state", "done"}});
   s.backend().emit("s-5", "step", {{"step", 99}});  // after the end: must not be sent
-  ASSERT_EQ(streamed.wait_for(20s), std::future_status::ready) << "the stream did not end after 'end'";
+  ASSERT_EQ(streamed.wait_for(20s), std::future_status::ready)
+      << "the stream did not end after 'end'";
   const auto r = streamed.get();
   EXPECT_EQ(r.status, 200);
   EXPECT_NE(r.headers.find("Content-Type: text/event-stream"), std::string::npos) << r.headers;
@@ -293,8 +311,9 @@ TEST_P(OnBothSockets, EventStreamArrivesInOrderAndEnds) {
   std::vector<std::string> got;
   for (const auto& e : events) got.push_back(e.event + " " + e.data);
   const std::vector<std::string> expected{
-      R"(state {"state":"moving","step":0})", R"(step {"step":1,"steps":3})", R"(step {"step":2,"steps":3})",
-      R"(step {"step":3,"steps":3})",         R"(state {"state":"solving"})", R"(end {"state":"done"})"};
+      R"(state {"state":"moving","step":0})", R"(step {"step":1,"steps":3})",
+      R"(step {"step":2,"steps":3})",         R"(step {"step":3,"steps":3})",
+      R"(state {"state":"solving"})",         R"(end {"state":"done"})"};
   EXPECT_EQ(got, expected);
   EXPECT_TRUE(s.backend().wait_subscribers(0)) << "the subscription outlived the stream";
 }
@@ -307,10 +326,11 @@ TEST_P(OnBothSockets, EventStreamThroughTheBeastClient) {
     s.backend().emit("s-6", "end", {{"state", "aborted"}});
   });
   std::vector<std::string> names;
-  const auto r = client_for(s).stream_events("/v1/sessions/s-6/events", [&](const http::SseEvent& e) {
-    names.push_back(e.event);
-    return true;
-  });
+  const auto r =
+      client_for(s).stream_events("/v1/sessions/s-6/events", [&](const http::SseEvent& e) {
+        names.push_back(e.event);
+        return true;
+      });
   feeder.join();
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->status, 200);
@@ -322,8 +342,8 @@ TEST_P(OnBothSockets, EventStreamKeepaliveAndClientLeaving) {
   std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
   // No events after the first: the keepalive comment (every 100 ms in test_limits) must show;
   // the client leaves after 1 s, and the server must drop the subscription.
-  const auto raw = raw_exchange(s.endpoint(), "GET /v1/sessions/s-7/events HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n",
-                                1000ms);
+  const auto raw = raw_exchange(
+      s.endpoint(), "GET /v1/sessions/s-7/events HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n", 1000ms);
   EXPECT_EQ(status_of(raw), 200);
   EXPECT_NE(raw.find("event: state\n"), std::string::npos);
   EXPECT_NE(raw.find(": keepalive\n\n"), std::string::npos);
@@ -390,17 +410,20 @@ int connect_raw(const std::string& endpoint, const char* from = nullptr) {
     sa.sin_family = AF_INET;
     if (from) {
       ::inet_pton(AF_INET, from, &sa.sin_addr);
-      if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) throw std::runtime_error("bind");
+      if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0)
+        throw std::runtime_error("bind");
     }
     ::inet_pton(AF_INET, a->host.c_str(), &sa.sin_addr);
     sa.sin_port = htons(a->port);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) throw std::runtime_error("connect");
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0)
+      throw std::runtime_error("connect");
   } else {
     fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     sockaddr_un su{};
     su.sun_family = AF_UNIX;
     std::snprintf(su.sun_path, sizeof su.sun_path, "%s", a->path.c_str());
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&su), sizeof su) != 0) throw std::runtime_error("connect");
+    if (::connect(fd, reinterpret_cast<sockaddr*>(&su), sizeof su) != 0)
+      throw std::runtime_error("connect");
   }
   return fd;
 }
@@ -416,7 +439,8 @@ std::string fate(int fd, std::chrono::milliseconds wait) {
 }
 
 void send_all(int fd, const std::string& bytes) {
-  ASSERT_EQ(::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL), static_cast<ssize_t>(bytes.size()));
+  ASSERT_EQ(::send(fd, bytes.data(), bytes.size(), MSG_NOSIGNAL),
+            static_cast<ssize_t>(bytes.size()));
 }
 
 http::HttpLimits slot_limits(std::size_t total, std::size_t per_peer) {
@@ -457,8 +481,8 @@ TEST_P(OnBothSockets, WhenEverySlotIsAnsweringTheNewcomerGets503) {
   std::vector<int> streams;
   for (int i = 0; i < 4; ++i) {
     streams.push_back(connect_raw(s.endpoint()));
-    send_all(streams.back(), "GET /v1/sessions/s-" + std::to_string(i) + "/events HTTP/1.1\r\nHost: x\r\n" +
-                                 auth + "\r\n");
+    send_all(streams.back(), "GET /v1/sessions/s-" + std::to_string(i) +
+                                 "/events HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n");
   }
   ASSERT_TRUE(s.backend().wait_subscribers(4));
   const int late = connect_raw(s.endpoint());
@@ -475,7 +499,8 @@ TEST(HttpSlots, APeerBeyondItsShareCannotCrowdOutOthers) {
   std::vector<int> streams;
   for (int i = 0; i < 4; ++i) {
     streams.push_back(connect_raw(s.endpoint(), "127.0.0.1"));
-    send_all(streams.back(), "GET /v1/sessions/s-" + std::to_string(i) + "/events HTTP/1.1\r\n" + auth + "\r\n");
+    send_all(streams.back(),
+             "GET /v1/sessions/s-" + std::to_string(i) + "/events HTTP/1.1\r\n" + auth + "\r\n");
   }
   ASSERT_TRUE(s.backend().wait_subscribers(4));
   // 127.0.0.1 holds its share, all busy: its fifth connection is refused although slots are
@@ -500,11 +525,13 @@ TEST_P(OnBothSockets, HeadersMustArriveWithinTheHeaderTimeout) {
   // (30 s, beyond raw_exchange's own 20 s).
   const auto reply = raw_exchange(s.endpoint(), "GET /v1/health HTTP/1.1\r\nX-Slow: a", 20s);
   EXPECT_TRUE(reply.empty()) << reply;
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s) << "a client trickling headers held its slot";
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s)
+      << "a client trickling headers held its slot";
   // A body may take longer than the header timeout: it is bounded by the request timeout.
   const int fd = connect_raw(s.endpoint());
   const std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
-  send_all(fd, "POST /v1/sessions HTTP/1.1\r\nContent-Length: 15\r\nConnection: close\r\n" + auth + "\r\n");
+  send_all(fd, "POST /v1/sessions HTTP/1.1\r\nContent-Length: 15\r\nConnection: close\r\n" + auth +
+                   "\r\n");
   std::this_thread::sleep_for(1500ms);
   send_all(fd, R"({"plan":"q"}   )");
   EXPECT_TRUE(fate(fd, 10000ms).starts_with("HTTP/1.1 201"));
@@ -533,18 +560,25 @@ TEST(HttpLog, RefusalsAreLoggedOnceAWindowNotOnceARequest) {
   LogCapture log;
   TestServer s("tcp", std::string("t0ken-123"));
   std::string requests;
-  for (int i = 0; i < 300; ++i) requests += "GET /v1/stand HTTP/1.1\r\nAuthorization: Bearer nope\r\n\r\n";
+  for (int i = 0; i < 300; ++i)
+    requests += "GET /v1/stand HTTP/1.1\r\nAuthorization: Bearer nope\r\n\r\n";
   requests += "GET /v1/stand HTTP/1.1\r\nConnection: close\r\n\r\n";
   const auto reply = raw_exchange(s.endpoint(), requests, 20s);
   std::size_t answered = 0;
-  for (auto p = reply.find("HTTP/1.1 401"); p != std::string::npos; p = reply.find("HTTP/1.1 401", p + 1)) ++answered;
+  for (auto p = reply.find("HTTP/1.1 401"); p != std::string::npos;
+       p = reply.find("HTTP/1.1 401", p + 1))
+    ++answered;
   EXPECT_EQ(answered, 301u);
   ASSERT_TRUE(s.stop());  // flushes the count of the open window
   const std::string text = log.text();
   std::size_t lines = 0;
-  for (auto p = text.find("wrong bearer token"); p != std::string::npos; p = text.find("wrong bearer token", p + 1)) ++lines;
+  for (auto p = text.find("wrong bearer token"); p != std::string::npos;
+       p = text.find("wrong bearer token", p + 1))
+    ++lines;
   EXPECT_EQ(lines, 1u) << text.substr(0, 2000);
-  EXPECT_NE(text.find("300 more refusals in the last 5 s: 300 × 401 unauthorized"), std::string::npos) << text;
+  EXPECT_NE(text.find("300 more refusals in the last 5 s: 300 × 401 unauthorized"),
+            std::string::npos)
+      << text;
 }
 
 TEST_P(OnBothSockets, ManyConcurrentClientsAllGetAnAnswer) {
@@ -558,10 +592,14 @@ TEST_P(OnBothSockets, ManyConcurrentClientsAllGetAnAnswer) {
       const auto c = client_for(s);
       for (int k = 0; k < 5; ++k) {
         const auto r = c.request("GET", "/v1/stand");
-        if (!r.ok()) ++failed;
-        else if (r->status == 200) ++ok;
-        else if (r->status == 503 || r->status == 408) ++busy;  // refused, or evicted before its request
-        else ++failed;
+        if (!r.ok())
+          ++failed;
+        else if (r->status == 200)
+          ++ok;
+        else if (r->status == 503 || r->status == 408)
+          ++busy;  // refused, or evicted before its request
+        else
+          ++failed;
       }
     });
   }
@@ -576,15 +614,18 @@ TEST_P(OnBothSockets, StopEndsRunWithOpenConnectionsAndStreams) {
   TestServer s(GetParam());
   auto args = bearer(s);
   args.push_back("-N");
-  auto streamed = std::async(std::launch::async, [&] { return curl(s, "/v1/sessions/s-8/events", args); });
+  auto streamed =
+      std::async(std::launch::async, [&] { return curl(s, "/v1/sessions/s-8/events", args); });
   ASSERT_TRUE(s.backend().wait_subscribers(1));
   namespace net = boost::asio;
   net::io_context io;
   auto a = http::parse_listen_address(s.endpoint());
   net::local::stream_protocol::socket us(io);
   net::ip::tcp::socket ts(io);
-  if (a->kind == http::ListenAddress::Kind::tcp) ts.connect({net::ip::make_address(a->host), a->port});
-  else us.connect(net::local::stream_protocol::endpoint(a->path));
+  if (a->kind == http::ListenAddress::Kind::tcp)
+    ts.connect({net::ip::make_address(a->host), a->port});
+  else
+    us.connect(net::local::stream_protocol::endpoint(a->path));
   EXPECT_TRUE(s.stop()) << "io_context::run did not return after stop()";
   EXPECT_EQ(streamed.wait_for(20s), std::future_status::ready);
   EXPECT_TRUE(s.backend().wait_subscribers(0));
@@ -595,12 +636,21 @@ TEST_P(OnBothSockets, StopEndsRunWithOpenConnectionsAndStreams) {
 TEST(HttpAuth, EveryRouteButHealthNeedsTheTokenOnTcp) {
   TestServer s("tcp", std::string("correct-horse"));
   const std::vector<std::pair<std::string, std::string>> routes{
-      {"GET", "/v1/stand"},           {"POST", "/v1/sessions"},        {"GET", "/v1/sessions"},
-      {"GET", "/v1/sessions/a"},      {"POST", "/v1/sessions/a/abort"}, {"POST", "/v1/sessions/a/resume"},
-      {"POST", "/v1/sessions/a/confirm"}, {"GET", "/v1/sessions/a/events"}, {"GET", "/v1/sessions/a/result"},
-      {"GET", "/v1/sessions/a/positions.csv"}, {"GET", "/metrics"},    {"GET", "/v1/unknown"}};
-  for (const auto& token : {std::string(), std::string("Bearer wrong-horse"), std::string("Bearer correct-hors"),
-                            std::string("Basic Y29ycmVjdC1ob3JzZQ==")}) {
+      {"GET", "/v1/stand"},
+      {"POST", "/v1/sessions"},
+      {"GET", "/v1/sessions"},
+      {"GET", "/v1/sessions/a"},
+      {"POST", "/v1/sessions/a/abort"},
+      {"POST", "/v1/sessions/a/resume"},
+      {"POST", "/v1/sessions/a/confirm"},
+      {"GET", "/v1/sessions/a/events"},
+      {"GET", "/v1/sessions/a/result"},
+      {"GET", "/v1/sessions/a/positions.csv"},
+      {"GET", "/metrics"},
+      {"GET", "/v1/unknown"}};
+  for (const auto& token :
+       {std::string(), std::string("Bearer wrong-horse"), std::string("Bearer correct-hors"),
+        std::string("Basic Y29ycmVjdC1ob3JzZQ==")}) {
     for (const auto& [method, target] : routes) {
       std::vector<std::string> args{"-X", method, "--data-binary", R"({"plan":"quick"})"};
       if (!token.empty()) args.insert(args.end(), {"-H", "Authorization: " + token});
@@ -686,7 +736,8 @@ TEST(HttpStart, UnixSocketFileHandling) {
     EXPECT_NE(r.error().message.find("not a socket"), std::string::npos) << r.error().message;
     EXPECT_EQ(read_file(path), "not a socket");  // and it is left alone
   }
-  http::HttpServer missing_dir(io, backend, "unix:" + (dir / "no/such/dir/api.sock").string(), std::nullopt);
+  http::HttpServer missing_dir(io, backend, "unix:" + (dir / "no/such/dir/api.sock").string(),
+                               std::nullopt);
   EXPECT_FALSE(missing_dir.start().ok());
   std::filesystem::remove_all(dir);
 }

@@ -4,9 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "api/listen_address.hpp"
 #include "api/server/auth.hpp"
 #include "api/server/json_body.hpp"
-#include "api/listen_address.hpp"
 #include "api/server/prometheus.hpp"
 #include "api/server/router.hpp"
 #include "api/sse.hpp"
@@ -77,8 +77,8 @@ TEST(ListenAddress, Forms) {
   ASSERT_TRUE(v6.ok());
   EXPECT_EQ(v6->host, "::1");
   EXPECT_EQ(v6->to_string(), "tcp:[::1]:0");
-  for (const char* bad : {"", "unix:", "tcp:", "tcp:host", "tcp::80", "tcp:h:99999", "tcp:h:8x", "http://x",
-                          "tcp:[::1:80"}) {
+  for (const char* bad : {"", "unix:", "tcp:", "tcp:host", "tcp::80", "tcp:h:99999", "tcp:h:8x",
+                          "http://x", "tcp:[::1:80"}) {
     auto r = http::parse_listen_address(bad);
     EXPECT_FALSE(r.ok()) << bad;
     if (!r.ok()) {
@@ -110,7 +110,8 @@ TEST(JsonBody, ShapesAndDepth) {
 TEST(JsonBody, SessionRequestFields) {
   using nlohmann::json;
   EXPECT_FALSE(http::check_session_request(json{{"plan", "quick"}}));
-  EXPECT_FALSE(http::check_session_request(json{{"plan", {{"name", "x"}}}, {"dut", "SN1"}, {"label", "l"}}));
+  EXPECT_FALSE(
+      http::check_session_request(json{{"plan", {{"name", "x"}}}, {"dut", "SN1"}, {"label", "l"}}));
   auto missing = http::check_session_request(json::object());
   ASSERT_TRUE(missing);
   EXPECT_EQ(missing->field.value_or(""), "plan");
@@ -136,7 +137,8 @@ TEST(Sse, FormatThenParseRoundTripsAcrossArbitrarySplits) {
     http::SseParser parser;
     std::vector<http::SseEvent> got;
     for (std::size_t i = 0; i < wire.size(); i += split) {
-      for (auto& e : parser.feed(std::string_view(wire).substr(i, split))) got.push_back(std::move(e));
+      for (auto& e : parser.feed(std::string_view(wire).substr(i, split)))
+        got.push_back(std::move(e));
     }
     ASSERT_EQ(got.size(), sent.size()) << "split " << split;
     for (std::size_t i = 0; i < sent.size(); ++i) {
@@ -224,41 +226,40 @@ TEST_P(RouterRoutes, MapsToBackend) {
 
 INSTANTIATE_TEST_SUITE_P(
     AllRoutes, RouterRoutes,
-    ::testing::Values(RouteCase{"GET", "/v1/health", "", 200, "health"},
-                      RouteCase{"GET", "/v1/stand", "", 200, "stand"},
-                      RouteCase{"POST", "/v1/sessions", R"({"plan":"quick","dut":"SN7"})", 201, "create_session"},
-                      RouteCase{"GET", "/v1/sessions", "", 200, "list_sessions"},
-                      RouteCase{"GET", "/v1/sessions?state=done", "", 200, "list_sessions"},
-                      RouteCase{"GET", "/v1/sessions/s-1", "", 200, "get_session s-1"},
-                      RouteCase{"POST", "/v1/sessions/s-1/abort", "", 200, "abort s-1"},
-                      RouteCase{"POST", "/v1/sessions/s-1/resume", "", 200, "resume s-1"},
-                      RouteCase{"POST", "/v1/sessions/s-1/confirm", "{}", 200, "confirm s-1"},
-                      RouteCase{"GET", "/v1/sessions/s-1/result", "", 200, "result s-1"},
-                      RouteCase{"GET", "/v1/sessions/s-1/positions.csv", "", 200, "positions_csv s-1"},
-                      RouteCase{"GET", "/metrics", "", 200, "metrics"},
-                      // refusals: nothing reaches the backend
-                      RouteCase{"GET", "/v2/health", "", 404, ""}, RouteCase{"GET", "/", "", 404, ""},
-                      RouteCase{"GET", "/v1/sessions/s-1/nothing", "", 404, ""},
-                      RouteCase{"GET", "/v1/sessions/s-1/abort/x", "", 404, ""},
-                      RouteCase{"GET", "/v1/sessions/../etc", "", 400, ""},
-                      RouteCase{"GET", "/v1/sessions/a%2Fb", "", 400, ""},
-                      RouteCase{"GET", "*", "", 400, ""},
-                      RouteCase{"DELETE", "/v1/sessions", "", 405, ""},
-                      RouteCase{"PUT", "/v1/health", "", 405, ""},
-                      RouteCase{"GET", "/v1/sessions/s-1/abort", "", 405, ""},
-                      RouteCase{"POST", "/v1/sessions/s-1/events", "", 405, ""},
-                      RouteCase{"POST", "/metrics", "", 405, ""},
-                      RouteCase{"POST", "/v1/sessions", "", 400, ""},
-                      RouteCase{"POST", "/v1/sessions", "{\"plan\":", 400, ""},
-                      RouteCase{"POST", "/v1/sessions", "[]", 400, ""},
-                      RouteCase{"POST", "/v1/sessions", R"({"plan": 3})", 400, ""},
-                      RouteCase{"POST", "/v1/sessions", R"({"plan": "q", "label": []})", 400, ""},
-                      // bytes that are not UTF-8, echoed into error messages, must still give JSON
-                      RouteCase{"GET", "/v1/\xff\xfe", "", 404, ""},
-                      RouteCase{"GET", "/v1/sessions/\xc3\x28", "", 400, ""},
-                      RouteCase{"\xff", "/v1/health", "", 405, ""},
-                      RouteCase{"POST", "/v1/sessions", "{\"plan\": \xff\xfe", 400, ""},
-                      RouteCase{"POST", "/v1/sessions", "{\"plan\": \"\xff\"", 400, ""}));
+    ::testing::Values(
+        RouteCase{"GET", "/v1/health", "", 200, "health"},
+        RouteCase{"GET", "/v1/stand", "", 200, "stand"},
+        RouteCase{"POST", "/v1/sessions", R"({"plan":"quick","dut":"SN7"})", 201, "create_session"},
+        RouteCase{"GET", "/v1/sessions", "", 200, "list_sessions"},
+        RouteCase{"GET", "/v1/sessions?state=done", "", 200, "list_sessions"},
+        RouteCase{"GET", "/v1/sessions/s-1", "", 200, "get_session s-1"},
+        RouteCase{"POST", "/v1/sessions/s-1/abort", "", 200, "abort s-1"},
+        RouteCase{"POST", "/v1/sessions/s-1/resume", "", 200, "resume s-1"},
+        RouteCase{"POST", "/v1/sessions/s-1/confirm", "{}", 200, "confirm s-1"},
+        RouteCase{"GET", "/v1/sessions/s-1/result", "", 200, "result s-1"},
+        RouteCase{"GET", "/v1/sessions/s-1/positions.csv", "", 200, "positions_csv s-1"},
+        RouteCase{"GET", "/metrics", "", 200, "metrics"},
+        // refusals: nothing reaches the backend
+        RouteCase{"GET", "/v2/health", "", 404, ""}, RouteCase{"GET", "/", "", 404, ""},
+        RouteCase{"GET", "/v1/sessions/s-1/nothing", "", 404, ""},
+        RouteCase{"GET", "/v1/sessions/s-1/abort/x", "", 404, ""},
+        RouteCase{"GET", "/v1/sessions/../etc", "", 400, ""},
+        RouteCase{"GET", "/v1/sessions/a%2Fb", "", 400, ""}, RouteCase{"GET", "*", "", 400, ""},
+        RouteCase{"DELETE", "/v1/sessions", "", 405, ""},
+        RouteCase{"PUT", "/v1/health", "", 405, ""},
+        RouteCase{"GET", "/v1/sessions/s-1/abort", "", 405, ""},
+        RouteCase{"POST", "/v1/sessions/s-1/events", "", 405, ""},
+        RouteCase{"POST", "/metrics", "", 405, ""}, RouteCase{"POST", "/v1/sessions", "", 400, ""},
+        RouteCase{"POST", "/v1/sessions", "{\"plan\":", 400, ""},
+        RouteCase{"POST", "/v1/sessions", "[]", 400, ""},
+        RouteCase{"POST", "/v1/sessions", R"({"plan": 3})", 400, ""},
+        RouteCase{"POST", "/v1/sessions", R"({"plan": "q", "label": []})", 400, ""},
+        // bytes that are not UTF-8, echoed into error messages, must still give JSON
+        RouteCase{"GET", "/v1/\xff\xfe", "", 404, ""},
+        RouteCase{"GET", "/v1/sessions/\xc3\x28", "", 400, ""},
+        RouteCase{"\xff", "/v1/health", "", 405, ""},
+        RouteCase{"POST", "/v1/sessions", "{\"plan\": \xff\xfe", 400, ""},
+        RouteCase{"POST", "/v1/sessions", "{\"plan\": \"\xff\"", 400, ""}));
 
 TEST(Router, StandResetAnswersLaterAndLivenessAlways) {
   boost::asio::io_context io;
@@ -313,7 +314,8 @@ TEST(Router, BodyIsForwardedParsed) {
   boost::asio::io_context io;
   FakeBackend backend(io);
   http::Router router(backend);
-  const auto body = R"({"plan": {"name": "inline", "step": [{"angles_deg": {"outer": 90}}]}, "label": "L"})";
+  const auto body =
+      R"({"plan": {"name": "inline", "step": [{"angles_deg": {"outer": 90}}]}, "label": "L"})";
   ASSERT_EQ(router.route({"POST", "/v1/sessions", body}).reply.status, 201);
   EXPECT_EQ(backend.last_body(), nlohmann::json::parse(body));
 }

@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "api/server/http_server.hpp"
 #include "api/listen_address.hpp"
+#include "api/server/http_server.hpp"
 #include "fake_backend.hpp"
 
 namespace calstand::test {
@@ -41,7 +41,8 @@ inline http::HttpLimits test_limits() {
 class TestServer {
  public:
   // listen "tcp" → tcp:127.0.0.1:0 with `token`; "unix" → a socket in a temp dir, no token.
-  explicit TestServer(const std::string& kind, std::optional<std::string> token = std::string("t0ken-123"),
+  explicit TestServer(const std::string& kind,
+                      std::optional<std::string> token = std::string("t0ken-123"),
                       http::HttpLimits limits = test_limits())
       : dir_(make_temp_dir()),
         listen_(kind == "unix" ? "unix:" + (dir_ / "api.sock").string() : "tcp:127.0.0.1:0"),
@@ -99,8 +100,10 @@ class TestServer {
 inline std::string shell_quote(const std::string& s) {
   std::string out = "'";
   for (const char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
   }
   return out + "'";
 }
@@ -119,12 +122,13 @@ struct CurlResult {
 };
 
 // curl as a child process against the server's endpoint; `args` go before the URL.
-inline CurlResult curl(const TestServer& s, const std::string& target, const std::vector<std::string>& args = {}) {
+inline CurlResult curl(const TestServer& s, const std::string& target,
+                       const std::vector<std::string>& args = {}) {
   const auto dir = s.dir();
   const auto head = dir / "curl.head";
   const auto body = dir / "curl.body";
-  std::string cmd = "curl -sS --max-time 20 -D " + shell_quote(head.string()) + " -o " + shell_quote(body.string()) +
-                    " -w '%{http_code}'";
+  std::string cmd = "curl -sS --max-time 20 -D " + shell_quote(head.string()) + " -o " +
+                    shell_quote(body.string()) + " -w '%{http_code}'";
   auto a = http::parse_listen_address(s.endpoint());
   std::string url;
   if (a->kind == http::ListenAddress::Kind::unix_socket) {
@@ -167,7 +171,8 @@ inline std::string raw_exchange(const std::string& endpoint, const std::string& 
     net::write(stream.socket(), net::buffer(bytes));
     if (shutdown_send) stream.socket().shutdown(net::socket_base::shutdown_send);
     stream.expires_after(limit);
-    std::function<void(beast::error_code, std::size_t)> on_read = [&](beast::error_code ec, std::size_t n) {
+    std::function<void(beast::error_code, std::size_t)> on_read = [&](beast::error_code ec,
+                                                                      std::size_t n) {
       reply.append(buf.data(), n);
       if (!ec) stream.async_read_some(net::buffer(buf), on_read);
     };

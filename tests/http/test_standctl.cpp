@@ -8,10 +8,10 @@
 
 #include <thread>
 
+#include "test_server.hpp"
 #include "tools/standctl/junit.hpp"
 #include "tools/standctl/progress.hpp"
 #include "tools/standctl/text_table.hpp"
-#include "test_server.hpp"
 
 namespace calstand::test {
 namespace {
@@ -28,7 +28,8 @@ const std::string kStandctl = std::string(CALSTAND_BINARY_DIR) + "/tools/standct
 
 // Runs standctl with `args`; `env` is prepended (VAR=value …). --api is not added: tests
 // pass it, or STANDD_API in env.
-Run standctl(const TestServer& s, const std::vector<std::string>& args, const std::string& env = "") {
+Run standctl(const TestServer& s, const std::vector<std::string>& args,
+             const std::string& env = "") {
   const auto out = s.dir() / "standctl.out";
   const auto err = s.dir() / "standctl.err";
   std::string cmd = "env -u STANDD_TOKEN_FILE -u STANDD_API " + env + " " + shell_quote(kStandctl);
@@ -45,7 +46,8 @@ Run standctl(const TestServer& s, const std::vector<std::string>& args, const st
 // Runs a whole shell command line (for wrappers like `script`), output captured.
 Run standctl_via(const TestServer& s, const std::string& command) {
   const auto out = s.dir() / "wrapped.out";
-  const int status = std::system((command + " >" + shell_quote(out.string()) + " 2>&1 </dev/null").c_str());
+  const int status =
+      std::system((command + " >" + shell_quote(out.string()) + " 2>&1 </dev/null").c_str());
   Run r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = read_file(out);
@@ -57,16 +59,21 @@ std::vector<std::string> api(const TestServer& s, std::vector<std::string> rest)
   if (s.token()) {
     const auto tok = s.dir() / "token";
     std::ofstream(tok) << *s.token() << "\n";  // a trailing newline, as `echo` writes it
-    std::filesystem::permissions(tok, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+    std::filesystem::permissions(
+        tok, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
     args.insert(args.end(), {"--token-file", tok.string()});
   }
   args.insert(args.end(), rest.begin(), rest.end());
   return args;
 }
 
-json session_view(const std::string& id, const std::string& state, int step, int steps, const std::string& outcome = "") {
-  json j{{"id", id}, {"state", state}, {"step", step}, {"steps", steps}, {"eta_s", 12.0}, {"error", ""},
-         {"plan", "quick"}, {"dut", "SN1"}, {"label", "L"}, {"created", "2026-12-12T10:00:00Z"}};
+json session_view(const std::string& id, const std::string& state, int step, int steps,
+                  const std::string& outcome = "") {
+  json j{{"id", id},        {"state", state},
+         {"step", step},    {"steps", steps},
+         {"eta_s", 12.0},   {"error", ""},
+         {"plan", "quick"}, {"dut", "SN1"},
+         {"label", "L"},    {"created", "2026-12-12T10:00:00Z"}};
   if (!outcome.empty()) j["outcome"] = outcome;
   return j;
 }
@@ -76,15 +83,25 @@ INSTANTIATE_TEST_SUITE_P(Standctl, StandctlOnBoth, ::testing::Values("tcp", "uni
 
 TEST_P(StandctlOnBoth, StatusTableAndJson) {
   TestServer s(GetParam());
-  s.backend().set_reply("health", daemon::ApiReply::json(200, {{"status", "ok"}, {"version", "0.1.0"},
-                                                               {"station", "stand-1"}, {"busy", false}}));
   s.backend().set_reply(
-      "stand", daemon::ApiReply::json(
-                   200, {{"station", "stand-1"},
-                         {"table", {{"connected", true}, {"modbus_errors", 2},
-                                    {"axes", {{"outer", {{"encoder_deg", 90.001}, {"in_position", true}, {"fault", false}}},
-                                              {"inner", {{"encoder_deg", -0.5}, {"in_position", false}, {"fault", true}}}}}}},
-                         {"imu", {{"source", "slcan /dev/pts/3"}, {"rate_hz", 1000.0}, {"frames", 12345}, {"errors", 0}}}}));
+      "health",
+      daemon::ApiReply::json(
+          200, {{"status", "ok"}, {"version", "0.1.0"}, {"station", "stand-1"}, {"busy", false}}));
+  s.backend().set_reply(
+      "stand",
+      daemon::ApiReply::json(
+          200, {{"station", "stand-1"},
+                {"table",
+                 {{"connected", true},
+                  {"modbus_errors", 2},
+                  {"axes",
+                   {{"outer", {{"encoder_deg", 90.001}, {"in_position", true}, {"fault", false}}},
+                    {"inner", {{"encoder_deg", -0.5}, {"in_position", false}, {"fault", true}}}}}}},
+                {"imu",
+                 {{"source", "slcan /dev/pts/3"},
+                  {"rate_hz", 1000.0},
+                  {"frames", 12345},
+                  {"errors", 0}}}}));
   auto r = standctl(s, api(s, {"status"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("standd 0.1.0"), std::string::npos) << r.out;
@@ -102,11 +119,14 @@ TEST_P(StandctlOnBoth, StatusTableAndJson) {
 
 TEST_P(StandctlOnBoth, CalibrateSendsNameDutAndLabel) {
   TestServer s(GetParam());
-  s.backend().set_reply("create_session", daemon::ApiReply::json(201, session_view("s-0042", "queued", 0, 6)));
-  const auto r = standctl(s, api(s, {"calibrate", "--plan", "six_position", "--dut", "SN-77", "--label", "lot 3"}));
+  s.backend().set_reply("create_session",
+                        daemon::ApiReply::json(201, session_view("s-0042", "queued", 0, 6)));
+  const auto r = standctl(
+      s, api(s, {"calibrate", "--plan", "six_position", "--dut", "SN-77", "--label", "lot 3"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("session s-0042 queued"), std::string::npos) << r.out;
-  EXPECT_EQ(s.backend().last_body(), (json{{"plan", "six_position"}, {"dut", "SN-77"}, {"label", "lot 3"}}));
+  EXPECT_EQ(s.backend().last_body(),
+            (json{{"plan", "six_position"}, {"dut", "SN-77"}, {"label", "lot 3"}}));
 }
 
 TEST_P(StandctlOnBoth, CalibrateSendsAPlanFileInline) {
@@ -141,8 +161,10 @@ TEST_P(StandctlOnBoth, CalibrateWithABrokenPlanFileIsALocatedError) {
 
 TEST_P(StandctlOnBoth, CalibrateWaitFollowsTheEventsToTheEnd) {
   TestServer s(GetParam());
-  s.backend().set_reply("create_session", daemon::ApiReply::json(201, session_view("s-0001", "queued", 0, 3)));
-  s.backend().set_reply("get_session", daemon::ApiReply::json(200, session_view("s-0001", "done", 3, 3, "pass")));
+  s.backend().set_reply("create_session",
+                        daemon::ApiReply::json(201, session_view("s-0001", "queued", 0, 3)));
+  s.backend().set_reply("get_session",
+                        daemon::ApiReply::json(200, session_view("s-0001", "done", 3, 3, "pass")));
   std::thread feeder([&] {
     if (!s.backend().wait_subscribers(1)) return;
     s.backend().emit("s-0001", "step", session_view("s-0001", "moving", 1, 3));
@@ -154,9 +176,11 @@ TEST_P(StandctlOnBoth, CalibrateWaitFollowsTheEventsToTheEnd) {
   feeder.join();
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   // stdout is a file here, so plain lines (no bar), in event order.
-  const std::vector<std::string> lines{"session s-0001: step 0/0 moving", "session s-0001: step 1/3 moving, ETA 12s",
+  const std::vector<std::string> lines{"session s-0001: step 0/0 moving",
+                                       "session s-0001: step 1/3 moving, ETA 12s",
                                        "session s-0001: step 2/3 acquiring, ETA 12s",
-                                       "session s-0001: step 3/3 solving, ETA 12s", "session s-0001: step 3/3 done",
+                                       "session s-0001: step 3/3 solving, ETA 12s",
+                                       "session s-0001: step 3/3 done",
                                        "session s-0001 done (pass)"};
   std::size_t at = 0;
   for (const auto& l : lines) {
@@ -169,8 +193,10 @@ TEST_P(StandctlOnBoth, CalibrateWaitFollowsTheEventsToTheEnd) {
 
 TEST_P(StandctlOnBoth, CalibrateWaitDrawsABarOnATerminal) {
   TestServer s(GetParam());
-  s.backend().set_reply("create_session", daemon::ApiReply::json(201, session_view("s-0003", "queued", 0, 4)));
-  s.backend().set_reply("get_session", daemon::ApiReply::json(200, session_view("s-0003", "done", 4, 4, "pass")));
+  s.backend().set_reply("create_session",
+                        daemon::ApiReply::json(201, session_view("s-0003", "queued", 0, 4)));
+  s.backend().set_reply("get_session",
+                        daemon::ApiReply::json(200, session_view("s-0003", "done", 4, 4, "pass")));
   std::thread feeder([&] {
     if (!s.backend().wait_subscribers(1)) return;
     s.backend().emit("s-0003", "step", session_view("s-0003", "settling", 2, 4));
@@ -178,17 +204,21 @@ TEST_P(StandctlOnBoth, CalibrateWaitDrawsABarOnATerminal) {
   });
   // util-linux `script` gives standctl a pseudo-terminal as stdout.
   std::string inner = shell_quote(kStandctl);
-  for (const auto& a : api(s, {"calibrate", "--plan", "quick", "--wait"})) inner += " " + shell_quote(a);
+  for (const auto& a : api(s, {"calibrate", "--plan", "quick", "--wait"}))
+    inner += " " + shell_quote(a);
   const auto r = standctl_via(s, "script -qec " + shell_quote(inner) + " /dev/null");
   feeder.join();
   EXPECT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("\r\x1b[K[###############---------------]  2/4  settling  ETA 12s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\r\x1b[K[###############---------------]  2/4  settling  ETA 12s"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("[##############################]  4/4  done"), std::string::npos) << r.out;
 }
 
 TEST_P(StandctlOnBoth, CalibrateWaitExitsOneWhenTheSessionFails) {
   TestServer s(GetParam());
-  s.backend().set_reply("create_session", daemon::ApiReply::json(201, session_view("s-0002", "queued", 0, 3)));
+  s.backend().set_reply("create_session",
+                        daemon::ApiReply::json(201, session_view("s-0002", "queued", 0, 3)));
   auto failed = session_view("s-0002", "failed", 1, 3, "error");
   failed["error"] = "table fault on axis outer";
   s.backend().set_reply("get_session", daemon::ApiReply::json(200, failed));
@@ -212,9 +242,11 @@ TEST_P(StandctlOnBoth, CalibrateWaitExitsOneWhenTheSessionFails) {
 
 TEST_P(StandctlOnBoth, SessionsShowAndActions) {
   TestServer s(GetParam());
-  s.backend().set_reply("list_sessions",
-                        daemon::ApiReply::json(200, {{"sessions", json::array({session_view("s-0001", "done", 6, 6, "pass"),
-                                                                               session_view("s-0002", "moving", 2, 6)})}}));
+  s.backend().set_reply(
+      "list_sessions",
+      daemon::ApiReply::json(
+          200, {{"sessions", json::array({session_view("s-0001", "done", 6, 6, "pass"),
+                                          session_view("s-0002", "moving", 2, 6)})}}));
   auto r = standctl(s, api(s, {"sessions"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("ID"), std::string::npos);
@@ -228,8 +260,8 @@ TEST_P(StandctlOnBoth, SessionsShowAndActions) {
     r = standctl(s, api(s, {action, "s-0002"}));
     EXPECT_EQ(r.code, 0) << action << ": " << r.err;
   }
-  const std::vector<std::string> expected{"list_sessions", "list_sessions", "get_session s-0002", "abort s-0002",
-                                          "resume s-0002", "confirm s-0002"};
+  const std::vector<std::string> expected{"list_sessions", "list_sessions", "get_session s-0002",
+                                          "abort s-0002",  "resume s-0002", "confirm s-0002"};
   EXPECT_EQ(s.backend().calls(), expected);
 }
 
@@ -238,10 +270,12 @@ TEST_P(StandctlOnBoth, ResetSaysWhatClearedAndExitsOneWhenAFaultStays) {
   auto r = standctl(s, api(s, {"reset"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("reset: cleared outer"), std::string::npos) << r.out;
-  s.backend().set_reply("stand_reset",
-                        daemon::ApiReply::json(409, {{"cleared", json::array()},
-                                                     {"still_faulted", json::array({{{"axis", "inner"},
-                                                                                     {"reason", "no command.reset"}}})}}));
+  s.backend().set_reply(
+      "stand_reset",
+      daemon::ApiReply::json(
+          409,
+          {{"cleared", json::array()},
+           {"still_faulted", json::array({{{"axis", "inner"}, {"reason", "no command.reset"}}})}}));
   r = standctl(s, api(s, {"reset"}));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("still faulted: inner: no command.reset"), std::string::npos) << r.out;
@@ -253,8 +287,11 @@ TEST_P(StandctlOnBoth, ResetSaysWhatClearedAndExitsOneWhenAFaultStays) {
 
 TEST_P(StandctlOnBoth, StatusShowsADegradedStand) {
   TestServer s(GetParam());
-  s.backend().set_reply("health", daemon::ApiReply::json(503, {{"status", "degraded"}, {"version", "0.1.0"},
-                                                               {"problems", json::array({"axis outer: fault latched"})}}));
+  s.backend().set_reply(
+      "health",
+      daemon::ApiReply::json(503, {{"status", "degraded"},
+                                   {"version", "0.1.0"},
+                                   {"problems", json::array({"axis outer: fault latched"})}}));
   const auto r = standctl(s, api(s, {"status"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("degraded"), std::string::npos) << r.out;
@@ -263,11 +300,14 @@ TEST_P(StandctlOnBoth, StatusShowsADegradedStand) {
 
 TEST_P(StandctlOnBoth, ErrorRepliesExitOneWithTheMessage) {
   TestServer s(GetParam());
-  s.backend().set_reply("resume", daemon::ApiReply::error(409, "session s-1 is done, not interrupted"));
+  s.backend().set_reply("resume",
+                        daemon::ApiReply::error(409, "session s-1 is done, not interrupted"));
   auto r = standctl(s, api(s, {"resume", "s-1"}));
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("HTTP 409: session s-1 is done, not interrupted"), std::string::npos) << r.err;
-  s.backend().set_reply("create_session", daemon::ApiReply::error(422, "plan leaves gyroscope rank 7"));
+  EXPECT_NE(r.err.find("HTTP 409: session s-1 is done, not interrupted"), std::string::npos)
+      << r.err;
+  s.backend().set_reply("create_session",
+                        daemon::ApiReply::error(422, "plan leaves gyroscope rank 7"));
   r = standctl(s, api(s, {"calibrate", "--plan", "rate"}));
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("HTTP 422: plan leaves gyroscope rank 7"), std::string::npos) << r.err;
@@ -277,18 +317,46 @@ json result_doc() {
   json tri{{"bias", {0.01, -0.03, 0.001}},
            {"scale_error", {0.001, 0.002, -0.003}},
            {"nonorthogonality", {{"xy", 0.0001}, {"xz", nullptr}, {"yz", -0.0002}}},
-           {"sigma", {{"bias", {1e-4, 1e-4, 1e-4}}, {"scale_error", {1e-5, 1e-5, 1e-5}},
-                      {"nonorthogonality", {{"xy", 1e-5}, {"xz", nullptr}, {"yz", 1e-5}}}}},
-           {"rank", 8}, {"condition_number", 12.5}, {"residual_rms", 0.002}, {"unobservable", {"nonorthogonality.xz"}}};
+           {"sigma",
+            {{"bias", {1e-4, 1e-4, 1e-4}},
+             {"scale_error", {1e-5, 1e-5, 1e-5}},
+             {"nonorthogonality", {{"xy", 1e-5}, {"xz", nullptr}, {"yz", 1e-5}}}}},
+           {"rank", 8},
+           {"condition_number", 12.5},
+           {"residual_rms", 0.002},
+           {"unobservable", {"nonorthogonality.xz"}}};
   json params = json::array();
-  params.push_back({{"triad", "accelerometer"}, {"parameter", "bias.x"}, {"limit", 0.02}, {"value", 0.01}, {"sigma", 1e-4}, {"pass", true}});
-  params.push_back({{"triad", "accelerometer"}, {"parameter", "bias.y"}, {"limit", 0.02}, {"value", -0.03}, {"sigma", 1e-4}, {"pass", false}});
-  params.push_back({{"triad", "accelerometer"}, {"parameter", "nonorthogonality.xz"}, {"limit", 0.005}, {"value", nullptr}, {"sigma", nullptr}, {"pass", false}});
-  return {{"method", "nonlinear"}, {"angles", "encoder"}, {"accelerometer", tri},
+  params.push_back({{"triad", "accelerometer"},
+                    {"parameter", "bias.x"},
+                    {"limit", 0.02},
+                    {"value", 0.01},
+                    {"sigma", 1e-4},
+                    {"pass", true}});
+  params.push_back({{"triad", "accelerometer"},
+                    {"parameter", "bias.y"},
+                    {"limit", 0.02},
+                    {"value", -0.03},
+                    {"sigma", 1e-4},
+                    {"pass", false}});
+  params.push_back({{"triad", "accelerometer"},
+                    {"parameter", "nonorthogonality.xz"},
+                    {"limit", 0.005},
+                    {"value", nullptr},
+                    {"sigma", nullptr},
+                    {"pass", false}});
+  return {{"method", "nonlinear"},
+          {"angles", "encoder"},
+          {"accelerometer", tri},
           {"gyroscope", {{"identifiable", false}, {"reason", "no rate steps"}}},
-          {"record", {{"id", "s-9"}, {"dut", "SN<&>\"9"}, {"station", "stand-1"}, {"plan", "quick"},
-                      {"outcome", "fail"}, {"reason", "accelerometer.bias.y outside its limit"},
-                      {"ended", "2026-12-12T11:00:00Z"}, {"parameters", params}}}};
+          {"record",
+           {{"id", "s-9"},
+            {"dut", "SN<&>\"9"},
+            {"station", "stand-1"},
+            {"plan", "quick"},
+            {"outcome", "fail"},
+            {"reason", "accelerometer.bias.y outside its limit"},
+            {"ended", "2026-12-12T11:00:00Z"},
+            {"parameters", params}}}};
 }
 
 // Counts of the JUnit file as Python's xml.etree sees them.
@@ -297,14 +365,19 @@ json parse_junit(const std::filesystem::path& file) {
       "import json, sys, xml.etree.ElementTree as ET\n"
       "root = ET.parse(sys.argv[1]).getroot()\n"
       "cases = root.findall('./testsuite/testcase')\n"
-      "print(json.dumps({'root': root.tag, 'tests': int(root.get('tests')), 'failures': int(root.get('failures')),\n"
-      "  'errors': int(root.get('errors')), 'cases': [c.get('classname') + '/' + c.get('name') for c in cases],\n"
-      "  'failed': [c.get('name') + ':' + c.find('failure').get('type') for c in cases if c.find('failure') is not None],\n"
+      "print(json.dumps({'root': root.tag, 'tests': int(root.get('tests')), 'failures': "
+      "int(root.get('failures')),\n"
+      "  'errors': int(root.get('errors')), 'cases': [c.get('classname') + '/' + c.get('name') for "
+      "c in cases],\n"
+      "  'failed': [c.get('name') + ':' + c.find('failure').get('type') for c in cases if "
+      "c.find('failure') is not None],\n"
       "  'errored': [c.get('name') for c in cases if c.find('error') is not None],\n"
-      "  'props': {p.get('name'): p.get('value') for p in root.findall('./testsuite/properties/property')}}))\n";
+      "  'props': {p.get('name'): p.get('value') for p in "
+      "root.findall('./testsuite/properties/property')}}))\n";
   const auto py = file.parent_path() / "junit_check.py";
   std::ofstream(py) << script;
-  const std::string cmd = "/usr/bin/python3 " + shell_quote(py.string()) + " " + shell_quote(file.string());
+  const std::string cmd =
+      "/usr/bin/python3 " + shell_quote(py.string()) + " " + shell_quote(file.string());
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::string out;
   char buf[512];
@@ -344,7 +417,8 @@ TEST_P(StandctlOnBoth, ResultTableAndJunit) {
 
 TEST_P(StandctlOnBoth, ResultOfASessionWithoutOneStillWritesJunit) {
   TestServer s(GetParam());
-  s.backend().set_reply("result", daemon::ApiReply::error(409, "session s-3 has no result (state failed)"));
+  s.backend().set_reply("result",
+                        daemon::ApiReply::error(409, "session s-3 has no result (state failed)"));
   const auto junit = s.dir() / "report.xml";
   const auto r = standctl(s, api(s, {"result", "s-3", "--junit", junit.string()}));
   EXPECT_EQ(r.code, 1);
@@ -378,12 +452,14 @@ TEST(Standctl, TokenIsRequiredOnTcpAndReadFromTheFile) {
   auto r = standctl(s, {"--api", s.endpoint(), "sessions"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("HTTP 401"), std::string::npos) << r.err;
-  r = standctl(s, {"--api", s.endpoint(), "--token-file", (s.dir() / "missing").string(), "sessions"});
+  r = standctl(s,
+               {"--api", s.endpoint(), "--token-file", (s.dir() / "missing").string(), "sessions"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("cannot read token file"), std::string::npos) << r.err;
   // STANDD_API and STANDD_TOKEN_FILE as defaults.
   std::ofstream(s.dir() / "tok") << "the-token\n";
-  r = standctl(s, {"sessions"}, "STANDD_API=" + s.endpoint() + " STANDD_TOKEN_FILE=" + (s.dir() / "tok").string());
+  r = standctl(s, {"sessions"},
+               "STANDD_API=" + s.endpoint() + " STANDD_TOKEN_FILE=" + (s.dir() / "tok").string());
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(s.backend().calls(), std::vector<std::string>{"list_sessions"});
 }
@@ -394,16 +470,19 @@ TEST(Standctl, TokenFileWithBlanksAndTabsAroundTheTokenWorks) {
   // Blanks, tabs, a vertical tab, a form feed and CRLF around the token: all of it trimmed,
   // exactly as standd trims it (one reader, common/token_file.hpp).
   std::ofstream(tok) << " \t\v the-token \t\f\r\n\n";
-  std::filesystem::permissions(tok, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  std::filesystem::permissions(
+      tok, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
   auto r = standctl(s, {"--api", s.endpoint(), "--token-file", tok.string(), "sessions"});
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(s.backend().calls(), std::vector<std::string>{"list_sessions"});
   // Readable by others: standctl uses it but says so (standd refuses such a file).
-  std::filesystem::permissions(tok, std::filesystem::perms::others_read, std::filesystem::perm_options::add);
+  std::filesystem::permissions(tok, std::filesystem::perms::others_read,
+                               std::filesystem::perm_options::add);
   r = standctl(s, {"--api", s.endpoint(), "--token-file", tok.string(), "sessions"});
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("warning: token file " + tok.string() + " has mode 0604"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: token file " + tok.string() + " has mode 0604"), std::string::npos)
+      << r.err;
   // A blank inside the token is an error, not a silent 401.
   std::ofstream(tok) << "the token\n";
   r = standctl(s, {"--api", s.endpoint(), "--token-file", tok.string(), "sessions"});
@@ -421,12 +500,16 @@ TEST_P(StandctlOnBoth, EverythingPrintedFromTheDaemonIsTerminalSafe) {
   TestServer s(GetParam());
   json view = session_view("s-1", "waiting", 1, 4);
   view["label"] = "\x1b]0;owned\x07L\x1b[2J";
-  view["prompt"] = "turn it \x1b[31mnow\xc2\x9b" "1m";
+  view["prompt"] =
+      "turn it \x1b[31mnow\xc2\x9b"
+      "1m";
   view["error"] = "del\x7f";
   s.backend().set_reply("get_session", daemon::ApiReply::json(200, view));
-  s.backend().set_reply("list_sessions", daemon::ApiReply::json(200, {{"sessions", json::array({view})}}));
+  s.backend().set_reply("list_sessions",
+                        daemon::ApiReply::json(200, {{"sessions", json::array({view})}}));
   s.backend().set_reply("abort", daemon::ApiReply::error(409, "busy \x1b[H\x1b[2J"));
-  for (const std::vector<std::string>& cmd : {std::vector<std::string>{"show", "s-1"}, {"sessions"}}) {
+  for (const std::vector<std::string>& cmd :
+       {std::vector<std::string>{"show", "s-1"}, {"sessions"}}) {
     const auto r = standctl(s, api(s, cmd));
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_FALSE(has_control(r.out)) << cmd[0] << ": " << json(r.out).dump();
@@ -450,7 +533,8 @@ TEST_P(StandctlOnBoth, ADamagedSessionIsListedAsDamaged) {
   TestServer s(GetParam());
   json view = session_view("s-7", "failed", 2, 6);
   view["damaged"] = "record.json: reason is a number, expected a string";
-  s.backend().set_reply("list_sessions", daemon::ApiReply::json(200, {{"sessions", json::array({view})}}));
+  s.backend().set_reply("list_sessions",
+                        daemon::ApiReply::json(200, {{"sessions", json::array({view})}}));
   s.backend().set_reply("get_session", daemon::ApiReply::json(200, view));
   auto r = standctl(s, api(s, {"sessions"}));
   ASSERT_EQ(r.code, 0) << r.err;
@@ -461,9 +545,12 @@ TEST_P(StandctlOnBoth, ADamagedSessionIsListedAsDamaged) {
 
 TEST(Standctl, UsageErrorsExitTwoAndConnectionFailuresOne) {
   TestServer s("unix");
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{}, {"frobnicate"}, {"show"}, {"calibrate"}, {"sessions", "--bogus"},
-        {"--api", "http://x", "sessions"}}) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{},
+                                               {"frobnicate"},
+                                               {"show"},
+                                               {"calibrate"},
+                                               {"sessions", "--bogus"},
+                                               {"--api", "http://x", "sessions"}}) {
     const auto r = standctl(s, args);
     std::string joined;
     for (const auto& a : args) joined += a + " ";

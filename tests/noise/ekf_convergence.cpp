@@ -64,7 +64,8 @@ int main(int argc, char** argv) {
   }
   const int R = argc > 2 ? std::atoi(argv[2]) : 20;
   std::ofstream out(argv[1]);
-  out << "study,x,parameter,ekf_rms_err,ekf_sigma,plain_rms_err,plain_sigma,batch_rms_err,batch_sigma\n";
+  out << "study,x,parameter,ekf_rms_err,ekf_sigma,plain_rms_err,plain_sigma,batch_rms_err,batch_"
+         "sigma\n";
   const sim::Truth truth = sim::default_truth();
   sim::SessionSpec base;
   base.white = 1e-3;        // m/s²/√Hz, a tactical-grade MEMS accelerometer
@@ -85,7 +86,8 @@ int main(int argc, char** argv) {
       e[static_cast<std::size_t>(k)].add(ekf.theta(), truth.theta, ekf.sigma());
       p[static_cast<std::size_t>(k)].add(plain.theta(), truth.theta, plain.sigma());
       if (k >= 10) {
-        const sim::BatchResult br = sim::batch_ls(steps, static_cast<std::size_t>(k), s.white, s.rate_hz, s.g);
+        const sim::BatchResult br =
+            sim::batch_ls(steps, static_cast<std::size_t>(k), s.white, s.rate_hz, s.g);
         b[static_cast<std::size_t>(k)].add(br.theta, truth.theta, br.sigma());
       }
     }

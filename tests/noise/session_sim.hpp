@@ -7,7 +7,6 @@
 // random-walk bias b_rw of strength K (m/s³/√Hz) running over the whole session, and white
 // noise of density N (m/s²/√Hz). Moves between dwells take move_s.
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -42,15 +41,15 @@ struct SessionSpec {
   double move_s = 5.0;
   double rate_hz = 100.0;
   double g = 9.80665;
-  double white = 1e-3;        // N, m/s²/√Hz
-  double random_walk = 0.0;   // K, m/s³/√Hz
+  double white = 1e-3;       // N, m/s²/√Hz
+  double random_walk = 0.0;  // K, m/s³/√Hz
   unsigned seed = 1;
 };
 
 struct Step {
-  Eigen::Vector3d f_body;                 // reference specific force (|f| = g)
+  Eigen::Vector3d f_body;  // reference specific force (|f| = g)
   double t_start_s = 0.0;
-  std::vector<Eigen::Vector3d> samples;   // raw readings
+  std::vector<Eigen::Vector3d> samples;  // raw readings
 };
 
 inline std::vector<Step> simulate(const SessionSpec& s, const Truth& truth) {

@@ -8,12 +8,11 @@
 //      h₋₁ = B²/π, and flicker FM has σ² = 2 ln2 · h₋₁ = (2 ln2/π) B² — the model's term;
 //   K: random walk with increments of sd K·√τ0 → σ² → K²τ/3 for m ≫ 1;
 //   R: the deterministic ramp R·t → σ² = R²τ²/2 exactly.
-#include <unsupported/Eigen/FFT>
-
 #include <cmath>
 #include <complex>
 #include <cstdint>
 #include <random>
+#include <unsupported/Eigen/FFT>
 #include <vector>
 
 namespace calstand::noise::synth {

@@ -36,8 +36,10 @@ TEST(ShapingFilter, GaussMarkovMatchesTheFlickerFloorAtItsTau) {
   const ChannelShapingFilter f(t);
   ASSERT_TRUE(f.has_gauss_markov());
   // The GM's Allan variance peaks at τ_B with the flicker value (2 ln2/π)B².
-  const double flicker = 2 * std::numbers::ln2 / std::numbers::pi * t.bias_instability * t.bias_instability;
-  EXPECT_NEAR(gauss_markov_avar(f.gm_variance(), f.gm_corr_time_s(), 40.0), flicker, 1e-9 * flicker);
+  const double flicker =
+      2 * std::numbers::ln2 / std::numbers::pi * t.bias_instability * t.bias_instability;
+  EXPECT_NEAR(gauss_markov_avar(f.gm_variance(), f.gm_corr_time_s(), 40.0), flicker,
+              1e-9 * flicker);
   EXPECT_LT(gauss_markov_avar(f.gm_variance(), f.gm_corr_time_s(), 30.0), flicker);
   EXPECT_LT(gauss_markov_avar(f.gm_variance(), f.gm_corr_time_s(), 55.0), flicker);
   // Discretisation: stationary variance preserved for any dt.
@@ -84,7 +86,8 @@ TEST(ShapingFilter, MeanVarianceOfADwell) {
   // White noise only: the mean of n samples of sd N/√dt has variance N²/(n·dt).
   NoiseTerms w;
   w.white = 2e-3;
-  EXPECT_NEAR(ChannelShapingFilter(w).mean_variance(5.0, 500), ChannelShapingFilter(w).sample_variance(0.01) / 500, 1e-18);
+  EXPECT_NEAR(ChannelShapingFilter(w).mean_variance(5.0, 500),
+              ChannelShapingFilter(w).sample_variance(0.01) / 500, 1e-18);
 }
 
 TEST(Ekf, AgreesWithBatchLeastSquaresAtTheEndWithinItsSigma) {
@@ -102,7 +105,8 @@ TEST(Ekf, AgreesWithBatchLeastSquaresAtTheEndWithinItsSigma) {
   for (int j = 0; j < 9; ++j) {
     // The prior (σ 1 m/s², 0.1) adds information ~1e-6 of the data's: the two differ by far
     // less than 0.1 σ; "within its sigma" is the bar, 0.1 σ is what we hold.
-    EXPECT_NEAR(ekf.theta()(j), b.theta(j), 0.1 * se(j)) << calstand::calibration::kParameterNames[j];
+    EXPECT_NEAR(ekf.theta()(j), b.theta(j), 0.1 * se(j))
+        << calstand::calibration::kParameterNames[j];
     EXPECT_NEAR(se(j) / sb(j), 1.0, 0.02) << j;
     EXPECT_NEAR(ekf.theta()(j), truth.theta(j), 4.0 * se(j)) << j;
   }

@@ -48,11 +48,15 @@ TEST(SamplesCsv, ErrorsNameFileLineAndColumn) {
     return std::string("accepted");
   };
   const std::string h = "t,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n";
-  EXPECT_EQ(message(h + "0,1,2,3,4,5,6\n0.1,1,2,,4,5,6\n"), "e.csv:3: acc_z: '' is not a finite number");
+  EXPECT_EQ(message(h + "0,1,2,3,4,5,6\n0.1,1,2,,4,5,6\n"),
+            "e.csv:3: acc_z: '' is not a finite number");
   EXPECT_EQ(message(h + "0,1,2,3,4,5,nan\n"), "e.csv:2: gyro_z: 'nan' is not a finite number");
-  EXPECT_EQ(message(h + "1,1,2,3,4,5,6\n0.5,1,2,3,4,5,6\n").rfind("e.csv:3: t: time goes backwards", 0), 0u);
+  EXPECT_EQ(
+      message(h + "1,1,2,3,4,5,6\n0.5,1,2,3,4,5,6\n").rfind("e.csv:3: t: time goes backwards", 0),
+      0u);
   EXPECT_EQ(message(h + "0,1,2,3,4,5\n"), "e.csv:2: expected 7 cells as in the header, found 6");
-  EXPECT_EQ(message("t,acc_x,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"), "e.csv:1: acc_x: column named twice");
+  EXPECT_EQ(message("t,acc_x,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"),
+            "e.csv:1: acc_x: column named twice");
   EXPECT_EQ(message("# only a comment\n"), "e.csv: no header row");
   EXPECT_EQ(message("t,acc_x\n").rfind("e.csv:1: acc_y: missing column", 0), 0u);
 }

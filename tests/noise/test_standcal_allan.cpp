@@ -74,7 +74,8 @@ for c in range(6):
     walk = np.concatenate([[0.0], np.cumsum(rng.normal(0.0, K / np.sqrt(fs), n - 1))])
     a[:, 1 + c] = offsets[c] + white + walk
     truth[c] = (N, K)
-np.save(')PY" + npy.string() + R"PY(', a)
+np.save(')PY" + npy.string() +
+                       R"PY(', a)
 # Independent overlapping ADEV: long-double cumulative sums of the mean-removed samples,
 # σ²(m) = Σ (θ[k+2m] − 2θ[k+m] + θ[k])² / (2 m² (n − 2m + 1)) for m = 1, 2, 4, … ≤ n/4.
 names = ['acc_x', 'acc_y', 'acc_z', 'gyro_x', 'gyro_y', 'gyro_z']
@@ -90,7 +91,8 @@ for c in range(6):
         ms.append(m); adev.append(float(np.sqrt((d*d).sum() / (2.0*m*m*(n - 2*m + 1)))))
         m *= 2
     ref[names[c]] = {'m': ms, 'adev': adev, 'N': truth[c][0], 'K': truth[c][1]}
-json.dump(ref, open(')PY" + ref.string() + "', 'w'))\n"),
+json.dump(ref, open(')PY" +
+                       ref.string() + "', 'w'))\n"),
             0);
   std::string log;
   ASSERT_EQ(run(kStandcal + " allan " + npy.string() + " --json " + out.string() + " --kalibr " +
@@ -135,30 +137,43 @@ json.dump(ref, open(')PY" + ref.string() + "', 'w'))\n"),
     return std::max({doc["channels"][a][key].get<double>(), doc["channels"][b][key].get<double>(),
                      doc["channels"][c][key].get<double>()});
   };
-  EXPECT_NEAR(field("accelerometer_noise_density"), max_of("acc_x", "acc_y", "acc_z", "white"), 1e-9);
-  EXPECT_NEAR(field("accelerometer_random_walk"), max_of("acc_x", "acc_y", "acc_z", "random_walk"), 1e-9);
-  EXPECT_NEAR(field("gyroscope_noise_density"), max_of("gyro_x", "gyro_y", "gyro_z", "white"), 1e-9);
-  EXPECT_NEAR(field("gyroscope_random_walk"), max_of("gyro_x", "gyro_y", "gyro_z", "random_walk"), 1e-9);
+  EXPECT_NEAR(field("accelerometer_noise_density"), max_of("acc_x", "acc_y", "acc_z", "white"),
+              1e-9);
+  EXPECT_NEAR(field("accelerometer_random_walk"), max_of("acc_x", "acc_y", "acc_z", "random_walk"),
+              1e-9);
+  EXPECT_NEAR(field("gyroscope_noise_density"), max_of("gyro_x", "gyro_y", "gyro_z", "white"),
+              1e-9);
+  EXPECT_NEAR(field("gyroscope_random_walk"), max_of("gyro_x", "gyro_y", "gyro_z", "random_walk"),
+              1e-9);
   EXPECT_NEAR(field("update_rate"), 100.0, 1e-6);
 }
 
 TEST(StandcalAllan, CsvGivesTheSameCurveAsNpy) {
   const fs::path dir = temp_dir();
   const fs::path npy = dir / "small.npy", csv = dir / "small.csv";
-  ASSERT_EQ(run_python("import numpy as np\n"
-                       "rng = np.random.default_rng(3)\n"
-                       "n = 5000\n"
-                       "a = rng.normal(0, 1e-2, (n, 7)); a[:, 0] = np.arange(n) / 50.0\n"
-                       "np.save('" + npy.string() + "', a)\n"
-                       "cols = ['gyro_z','t','acc_x','acc_y','acc_z','gyro_x','gyro_y','extra']\n"
-                       "idx = [6,0,1,2,3,4,5,0]\n"
-                       "with open('" + csv.string() + "', 'w') as f:\n"
-                       "    f.write('# provenance: numpy seed 3\\n' + ','.join(cols) + '\\n')\n"
-                       "    for r in a: f.write(','.join(repr(float(r[i])) for i in idx) + '\\n')\n"),
-            0);
+  ASSERT_EQ(
+      run_python("import numpy as np\n"
+                 "rng = np.random.default_rng(3)\n"
+                 "n = 5000\n"
+                 "a = rng.normal(0, 1e-2, (n, 7)); a[:, 0] = np.arange(n) / 50.0\n"
+                 "np.save('" +
+                 npy.string() +
+                 "', a)\n"
+                 "cols = ['gyro_z','t','acc_x','acc_y','acc_z','gyro_x','gyro_y','extra']\n"
+                 "idx = [6,0,1,2,3,4,5,0]\n"
+                 "with open('" +
+                 csv.string() +
+                 "', 'w') as f:\n"
+                 "    f.write('# provenance: numpy seed 3\\n' + ','.join(cols) + '\\n')\n"
+                 "    for r in a: f.write(','.join(repr(float(r[i])) for i in idx) + '\\n')\n"),
+      0);
   std::string log;
-  ASSERT_EQ(run(kStandcal + " allan " + npy.string() + " --json " + (dir / "n.json").string(), log), 0) << log;
-  ASSERT_EQ(run(kStandcal + " allan " + csv.string() + " --json " + (dir / "c.json").string(), log), 0) << log;
+  ASSERT_EQ(run(kStandcal + " allan " + npy.string() + " --json " + (dir / "n.json").string(), log),
+            0)
+      << log;
+  ASSERT_EQ(run(kStandcal + " allan " + csv.string() + " --json " + (dir / "c.json").string(), log),
+            0)
+      << log;
   const nlohmann::json a = read_json(dir / "n.json"), b = read_json(dir / "c.json");
   EXPECT_EQ(a["channels"]["gyro_z"]["adev"], b["channels"]["gyro_z"]["adev"]);
   EXPECT_EQ(a["channels"]["acc_x"]["white"], b["channels"]["acc_x"]["white"]);
@@ -175,18 +190,22 @@ TEST(StandcalAllan, BadInputIsALocatedErrorWithExitCode1) {
   }
   EXPECT_EQ(run(kStandcal + " allan " + (dir / "bad.csv").string(), log), 1);
   EXPECT_NE(log.find("bad.csv:3: acc_z:"), std::string::npos) << log;
-  {
-    std::ofstream(dir / "nocol.csv") << "t,acc_x,acc_y,acc_z,gyro_x,gyro_y\n0,1,2,3,4,5\n";
-  }
+  { std::ofstream(dir / "nocol.csv") << "t,acc_x,acc_y,acc_z,gyro_x,gyro_y\n0,1,2,3,4,5\n"; }
   EXPECT_EQ(run(kStandcal + " allan " + (dir / "nocol.csv").string(), log), 1);
   EXPECT_NE(log.find("nocol.csv:1: gyro_z: missing column"), std::string::npos) << log;
-  ASSERT_EQ(run_python("import numpy as np\n"
-                       "np.save('" + (dir / "six.npy").string() + "', np.zeros((100, 6)))\n"
-                       "a = np.zeros((100, 7)); a[:, 0] = np.arange(100) * 0.01; a[50, 4] = np.nan\n"
-                       "np.save('" + (dir / "nan.npy").string() + "', a)\n"
-                       "a[:, 4] = 0; a[60, 0] = a[59, 0]\n"
-                       "np.save('" + (dir / "tback.npy").string() + "', a)\n"),
-            0);
+  ASSERT_EQ(
+      run_python("import numpy as np\n"
+                 "np.save('" +
+                 (dir / "six.npy").string() +
+                 "', np.zeros((100, 6)))\n"
+                 "a = np.zeros((100, 7)); a[:, 0] = np.arange(100) * 0.01; a[50, 4] = np.nan\n"
+                 "np.save('" +
+                 (dir / "nan.npy").string() +
+                 "', a)\n"
+                 "a[:, 4] = 0; a[60, 0] = a[59, 0]\n"
+                 "np.save('" +
+                 (dir / "tback.npy").string() + "', a)\n"),
+      0);
   EXPECT_EQ(run(kStandcal + " allan " + (dir / "six.npy").string(), log), 1);
   EXPECT_NE(log.find("six.npy: shape:"), std::string::npos) << log;
   EXPECT_EQ(run(kStandcal + " allan " + (dir / "nan.npy").string(), log), 1);

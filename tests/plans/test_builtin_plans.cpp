@@ -81,10 +81,10 @@ TEST(BuiltinPlans, SixPositionIsSingularForExactlyThePairs) {
   const auto c = check("six-position", example_stand());
   EXPECT_EQ(c.accelerometer.rows, 6);
   EXPECT_EQ(c.accelerometer.report.rank, 6);
-  EXPECT_EQ(std::set<std::string>(c.accelerometer.report.unobservable.begin(),
-                                  c.accelerometer.report.unobservable.end()),
-            (std::set<std::string>{"nonorthogonality.xy", "nonorthogonality.xz",
-                                   "nonorthogonality.yz"}));
+  EXPECT_EQ(
+      std::set<std::string>(c.accelerometer.report.unobservable.begin(),
+                            c.accelerometer.report.unobservable.end()),
+      (std::set<std::string>{"nonorthogonality.xy", "nonorthogonality.xz", "nonorthogonality.yz"}));
   EXPECT_FALSE(c.ok());
   // Closed form for ± pairs of each axis with white noise σ = density/√dwell on each mean:
   // B_j = (y⁺ − y⁻)/2 → σ/√2; e_j = (y⁺ + y⁻ − 2g)/(2g)-ish → σ/(g√2).
@@ -142,7 +142,8 @@ TEST(BuiltinPlans, PerpendicularTrapHoldsWhateverTheMount) {
   const auto c = check("rate-two-axis", stand);
   EXPECT_EQ(c.gyroscope.report.rank, 7);
   EXPECT_EQ(c.gyroscope.report.unobservable.size(), 2u);
-  for (const auto& u : c.gyroscope.report.unobservable) EXPECT_EQ(u.find("bias"), std::string::npos) << u;
+  for (const auto& u : c.gyroscope.report.unobservable)
+    EXPECT_EQ(u.find("bias"), std::string::npos) << u;
 }
 
 TEST(BuiltinPlans, PlanCheckExitCodesAndNames) {

@@ -9,8 +9,8 @@
 #include "config/load_config.hpp"
 #include "config/read_text_file.hpp"
 #include "planning/plan.hpp"
-#include "tests/plans/plan_error_of.hpp"
 #include "planning/validate_plan.hpp"
+#include "tests/plans/plan_error_of.hpp"
 
 using calstand::LocatedError;
 using calstand::plans::parse_plan;
@@ -45,7 +45,6 @@ angles_deg = {outer = 180, inner = -90}
 settle_s = 5
 dwell_s = 20.5
 )";
-
 
 std::string replace(std::string s, const std::string& from, const std::string& to) {
   const auto pos = s.find(from);
@@ -152,14 +151,14 @@ TEST(PlanValidate, ProblemsNameStepAxisAndLimit) {
   stand.table.axes[1].continuous = false;
   stand.table.axes[1].min_deg = -100.0;
   stand.table.axes[1].max_deg = 100.0;
-  stand.table.axes[0].rate.reset();     // the outer axis has no rate register
+  stand.table.axes[0].rate.reset();  // the outer axis has no rate register
   const std::string text = std::string("name = \"v\"\n") +
-                           "[[step]]\nangles_deg = {outer = 0, innr = 0}\n" +        // line 2
-                           "[[step]]\nangles_deg = {outer = 0, inner = 120}\n" +     // line 4
+                           "[[step]]\nangles_deg = {outer = 0, innr = 0}\n" +     // line 2
+                           "[[step]]\nangles_deg = {outer = 0, inner = 120}\n" +  // line 4
                            "[[step]]\nangles_deg = {outer = 0}\nrate_dps = {inner = 500}\n"
-                           "revolutions = 1\n" +                                     // line 6
+                           "revolutions = 1\n" +  // line 6
                            "[[step]]\nangles_deg = {inner = 0}\nrate_dps = {outer = 10}\n"
-                           "revolutions = 1\n";                                      // line 10
+                           "revolutions = 1\n";  // line 10
   const auto problems =
       calstand::plans::validate_plan_against_stand(parse_plan(text, "v.toml"), stand);
   std::vector<std::string> got;

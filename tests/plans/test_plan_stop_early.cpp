@@ -19,11 +19,10 @@ std::string plan(const std::string& head, const std::string& step_extra = "") {
          "\n[[step]]\nangles_deg = {outer = 90, inner = 0}\n";
 }
 
-
 TEST(PlanStopEarly, ParsesTheTargets) {
-  const auto p = parse_plan(
-      plan("[stop_early]\naccelerometer = {bias = 1e-3, scale_error = 1e-4, nonorthogonality = 2e-4}"),
-      "p.toml");
+  const auto p = parse_plan(plan("[stop_early]\naccelerometer = {bias = 1e-3, scale_error = 1e-4, "
+                                 "nonorthogonality = 2e-4}"),
+                            "p.toml");
   ASSERT_TRUE(p.stop_early);
   EXPECT_DOUBLE_EQ(*p.stop_early->bias, 1e-3);
   EXPECT_DOUBLE_EQ(*p.stop_early->scale_error, 1e-4);
@@ -74,12 +73,14 @@ TEST(PlanAllanRecord, StaticStepOnly) {
   auto e = plan_error_of(plan("", "record = \"adev\""));
   EXPECT_EQ(e.key(), "step.record") << e.what();
   EXPECT_EQ(e.line(), 6) << e.what();
-  e = plan_error_of("name = \"p\"\n[[step]]\nangles_deg = {inner = 0}\nrate_dps = {outer = 60}\n"
-               "revolutions = 1\nrecord = \"allan\"\n");
+  e = plan_error_of(
+      "name = \"p\"\n[[step]]\nangles_deg = {inner = 0}\nrate_dps = {outer = 60}\n"
+      "revolutions = 1\nrecord = \"allan\"\n");
   EXPECT_NE(std::string(e.what()).find("only a static step"), std::string::npos) << e.what();
   e = plan_error_of("name = \"p\"\n[[step]]\nprompt = \"flip it\"\nrecord = \"allan\"\n");
   EXPECT_NE(std::string(e.what()).find("only a static step"), std::string::npos) << e.what();
-  e = plan_error_of("name = \"p\"\n[[step]]\nangles_deg = {outer = 0, inner = 0}\nrecord = \"allan\"\n");
+  e = plan_error_of(
+      "name = \"p\"\n[[step]]\nangles_deg = {outer = 0, inner = 0}\nrecord = \"allan\"\n");
   EXPECT_NE(std::string(e.what()).find("steps to calibrate with"), std::string::npos) << e.what();
 }
 

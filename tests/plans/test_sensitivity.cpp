@@ -28,8 +28,8 @@ const std::string kSrc = CALSTAND_SOURCE_DIR;
 struct StudySetup {
   config::StandConfig stand = config::load_stand_config(kSrc + "/config/standd.example.toml");
   calibration::StandChain chain = config::make_stand_chain(stand);
-  plans::Plan plan = plans::parse_plan(
-      config::read_text_file(kSrc + "/plans/two-axis-24.toml"), "two-axis-24.toml");
+  plans::Plan plan = plans::parse_plan(config::read_text_file(kSrc + "/plans/two-axis-24.toml"),
+                                       "two-axis-24.toml");
   double g = calibration::site_gravity_mps2(stand.site);
   plans::ImuTruth truth = plans::paper_truth(g, 1.0);
 };
@@ -110,16 +110,20 @@ TEST(Sensitivity, CommandedErrorFollowsEquation8) {
     const MatrixXd& X = d.X;
     const MatrixXd dX = d.X_cmd - d.X;
     const MatrixXd XtX_inv = (X.transpose() * X).inverse();
-    const MatrixXd E = (X.transpose() * X + dX.transpose() * X + X.transpose() * dX +
-                        dX.transpose() * dX).inverse() - XtX_inv;
-    const VectorXd de_exact = (E * X.transpose() + XtX_inv * dX.transpose() + E * dX.transpose()) * d.u;
+    const MatrixXd E =
+        (X.transpose() * X + dX.transpose() * X + X.transpose() * dX + dX.transpose() * dX)
+            .inverse() -
+        XtX_inv;
+    const VectorXd de_exact =
+        (E * X.transpose() + XtX_inv * dX.transpose() + E * dX.transpose()) * d.u;
     const VectorXd e = XtX_inv * X.transpose() * d.u;
     const VectorXd de_first = XtX_inv * (dX.transpose() * (d.u - X * e) - X.transpose() * (dX * e));
 
     const StudyPair st = study_at(s, delta_arcsec);
     const VectorXd de_study = st.commanded - st.encoder;
     // Exact eq. 8: the same algebra, rounding only (|Δê| ~ 1e-8, rounding ~1e-18).
-    EXPECT_LT((de_study - de_exact).cwiseAbs().maxCoeff(), 1e-14 + 1e-9 * de_exact.cwiseAbs().maxCoeff());
+    EXPECT_LT((de_study - de_exact).cwiseAbs().maxCoeff(),
+              1e-14 + 1e-9 * de_exact.cwiseAbs().maxCoeff());
     // First order: the neglected terms are O(Δ) relative to Δê₁; Δ ≤ 30" = 1.5e-4 rad, so
     // 2e-3 of the largest component leaves an order of magnitude of margin.
     EXPECT_LT((de_study - de_first).cwiseAbs().maxCoeff(), 2e-3 * de_first.cwiseAbs().maxCoeff());
@@ -154,7 +158,8 @@ TEST(Sensitivity, CommandedErrorGrowsLinearlyEncoderStaysAtTheFloor) {
   // And the commanded error at 60" is well above the floor's change for at least one parameter.
   double worst = 0;
   for (int k = 0; k < 18; ++k)
-    worst = std::max(worst, std::abs(points[54 + k].relative_error_commanded - points[k].relative_error_commanded));
+    worst = std::max(worst, std::abs(points[54 + k].relative_error_commanded -
+                                     points[k].relative_error_commanded));
   EXPECT_GT(worst, 1e-4);
 }
 
@@ -166,7 +171,8 @@ TEST(Sensitivity, CommandLineWritesTheSpecCsvAndAnSvg) {
   const std::string cmd = bin + "/tools/standcal sensitivity --plan " + kSrc +
                           "/plans/demo.toml --config " + kSrc +
                           "/config/standd.example.toml --max-arcsec 30 --step-arcsec 10 "
-                          "--axis inner --csv " + csv + " --svg " + svg;
+                          "--axis inner --csv " +
+                          csv + " --svg " + svg;
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::ifstream in(csv);
   std::string header;
@@ -207,7 +213,8 @@ TEST(Sensitivity, TruthFileInResultJsonKeys) {
   while (std::fgets(line, sizeof line, p)) {
     double delta, rc, re;
     char triad[32], param[64];
-    if (std::sscanf(line, "%lf,%31[^,],%63[^,],%lf,%lf", &delta, triad, param, &rc, &re) != 5) continue;
+    if (std::sscanf(line, "%lf,%31[^,],%63[^,],%lf,%lf", &delta, triad, param, &rc, &re) != 5)
+      continue;
     ++rows;
     EXPECT_DOUBLE_EQ(rc, re) << line;  // Δ = 0: commanded and encoder angles coincide
     if (std::string(triad) == "accelerometer") worst_acc = std::max(worst_acc, std::abs(re));

@@ -1,10 +1,10 @@
 // CAN signal extraction against bit layouts computed by hand from the DBC rules.
-#include "protocol/can_signal.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "protocol/can_signal.hpp"
 
 namespace calstand::protocol {
 namespace {
@@ -33,7 +33,7 @@ struct Layout {
   const char* name;
   CanSignalSpec spec;
   CanFrame frame;
-  uint64_t raw;     // worked out by hand from the bit picture in the comment
+  uint64_t raw;  // worked out by hand from the bit picture in the comment
   double physical;
   int bytes_needed;
 };
@@ -51,8 +51,8 @@ TEST(CanSignal, HandComputedLayouts) {
       // Motorola 4 bit, MSB at bit 13 (byte 1, bit 5): bits 13,12,11,10 of byte1 0b00111100.
       {"moto4@13", sig(13, 4, ByteOrder::big, false), frame({0x00, 0x3C}), 0xF, 15, 2},
       // Motorola crossing three bytes: MSB at bit 2 of byte 0, 19 bits: 3 + 8 + 8.
-      {"moto19@2", sig(2, 19, ByteOrder::big, false), frame({0x05, 0x55, 0xAA}), 0x555AA,
-       0x555AA, 3},
+      {"moto19@2", sig(2, 19, ByteOrder::big, false), frame({0x05, 0x55, 0xAA}), 0x555AA, 0x555AA,
+       3},
       // Signed Intel 16 bit: 0xFF38 = -200, scale 0.01 → -2.0.
       {"intel s16", sig(16, 16, ByteOrder::little, true, 0.01), frame({0, 0, 0x38, 0xFF}), 0xFF38,
        -2.0, 4},
@@ -62,12 +62,11 @@ TEST(CanSignal, HandComputedLayouts) {
       // Single bit, Intel bit 9.
       {"bit9", sig(9, 1, ByteOrder::little, false), frame({0x00, 0x02}), 1, 1.0, 2},
       // A full 64-bit Intel signal.
-      {"intel64", sig(0, 64, ByteOrder::little, false),
-       frame({0, 0, 0, 0, 0, 0, 0, 0x80}), 0x8000000000000000ull, 9223372036854775808.0, 8},
+      {"intel64", sig(0, 64, ByteOrder::little, false), frame({0, 0, 0, 0, 0, 0, 0, 0x80}),
+       0x8000000000000000ull, 9223372036854775808.0, 8},
       // A full 64-bit Motorola signal: MSB is bit 7 of byte 0.
-      {"moto64", sig(7, 64, ByteOrder::big, true), frame({0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF,
-                                                          0xFF, 0xFE}),
-       0xFFFFFFFFFFFFFFFEull, -2.0, 8},
+      {"moto64", sig(7, 64, ByteOrder::big, true),
+       frame({0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFE}), 0xFFFFFFFFFFFFFFFEull, -2.0, 8},
   };
   for (const Layout& l : table) {
     ASSERT_TRUE(validate_signal(l.spec).ok()) << l.name;

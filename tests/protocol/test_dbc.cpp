@@ -1,10 +1,9 @@
 // DBC subset parser: a vendor-style file, the bit layouts it implies, and located errors.
-#include "protocol/dbc.hpp"
-
 #include <gtest/gtest.h>
 
 #include "common/located_error.hpp"
 #include "protocol/can_signal.hpp"
+#include "protocol/dbc.hpp"
 
 namespace calstand::protocol {
 namespace {
@@ -67,7 +66,8 @@ TEST(Dbc, ParsesMessagesAndSignals) {
 
 TEST(Dbc, MapsNamesToQuantitiesAndDecodesAFrame) {
   const DbcFile f = parse_dbc(kImuDbc, "imu.dbc");
-  const auto sigs = dbc_signals(f, "imu.dbc", {{"CNT", Quantity::counter}, {"TEMP", Quantity::temperature}});
+  const auto sigs =
+      dbc_signals(f, "imu.dbc", {{"CNT", Quantity::counter}, {"TEMP", Quantity::temperature}});
   ASSERT_EQ(sigs.size(), 8u);  // six axes by their names, two by the map; Diag* unmapped
   // The gyro frame built by hand: GYRO_X = 0x0102 (big-endian in bytes 0–1) = 258 · 1e-4,
   // GYRO_Z = 0xFFFF = −1 → −1e-4, TEMP byte 6 = 0xFC = −4 → −4·0.5 + 20 = 18.
@@ -133,7 +133,8 @@ TEST(Dbc, MappingErrors) {
   // Two signals for acc_x.
   EXPECT_THROW((void)dbc_signals(f, "imu.dbc", {{"ACC_Y", Quantity::acc_x}}), LocatedError);
   // A signal beyond the message's dlc.
-  const DbcFile shortmsg = parse_dbc("BO_ 1 A: 2 X\n SG_ acc_x : 16|16@1- (1,0) [0|0] \"\" X\n", "s.dbc");
+  const DbcFile shortmsg =
+      parse_dbc("BO_ 1 A: 2 X\n SG_ acc_x : 16|16@1- (1,0) [0|0] \"\" X\n", "s.dbc");
   EXPECT_THROW((void)dbc_signals(shortmsg, "s.dbc"), LocatedError);
 }
 

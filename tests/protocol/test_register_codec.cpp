@@ -1,12 +1,12 @@
 // Modbus register values: known bit patterns (IEEE 754 by hand), word orders, validation.
-#include "protocol/register_codec.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
+
+#include "protocol/register_codec.hpp"
 
 namespace calstand::protocol {
 namespace {
@@ -34,8 +34,10 @@ TEST(RegisterCodec, KnownPatterns) {
       {"uint16 max", spec(RegisterType::uint16), {0xFFFF}, 65535.0},
       {"int32 big", spec(RegisterType::int32), {0xFFFE, 0x7960}, -100000.0},
       {"int32 little", spec(RegisterType::int32, WordOrder::little), {0x7960, 0xFFFE}, -100000.0},
-      {"int32 counts", spec(RegisterType::int32, WordOrder::little, 360.0 / 1048576.0),
-       {0x0000, 0x0004}, 90.0},  // low word first: 0x00040000 = 2^18 counts · 360/2^20 = 90°
+      {"int32 counts",
+       spec(RegisterType::int32, WordOrder::little, 360.0 / 1048576.0),
+       {0x0000, 0x0004},
+       90.0},  // low word first: 0x00040000 = 2^18 counts · 360/2^20 = 90°
       {"uint32 big", spec(RegisterType::uint32), {0x8000, 0x0001}, 2147483649.0},
       // 1.5f = 0x3FC00000, −90.25f = 0xC2B48000.
       {"float big", spec(RegisterType::float32), {0x3FC0, 0x0000}, 1.5},
@@ -69,9 +71,12 @@ TEST(RegisterCodec, EncodeRejectsRawValuesOutsideTheType) {
 
 TEST(RegisterCodec, DecodeRejectsNonFiniteFloatsAndShortInput) {
   // 0x7FC00000 is a quiet NaN, 0x7F800000 +inf.
-  EXPECT_FALSE(decode_register_value(std::vector<uint16_t>{0x7FC0, 0}, spec(RegisterType::float32)).ok());
-  EXPECT_FALSE(decode_register_value(std::vector<uint16_t>{0x7F80, 0}, spec(RegisterType::float32)).ok());
-  EXPECT_FALSE(decode_register_value(std::vector<uint16_t>{0x0001}, spec(RegisterType::int32)).ok());
+  EXPECT_FALSE(
+      decode_register_value(std::vector<uint16_t>{0x7FC0, 0}, spec(RegisterType::float32)).ok());
+  EXPECT_FALSE(
+      decode_register_value(std::vector<uint16_t>{0x7F80, 0}, spec(RegisterType::float32)).ok());
+  EXPECT_FALSE(
+      decode_register_value(std::vector<uint16_t>{0x0001}, spec(RegisterType::int32)).ok());
 }
 
 TEST(RegisterCodec, RoundTripsRandomValues) {
@@ -81,13 +86,15 @@ TEST(RegisterCodec, RoundTripsRandomValues) {
   for (int i = 0; i < 5000; ++i) {
     const RegisterSpec s = spec(types[rng() % 5], (rng() & 1) ? WordOrder::big : WordOrder::little,
                                 0.001 * (1 + rng() % 50));
-    const std::array<uint16_t, 2> regs = {static_cast<uint16_t>(rng()), static_cast<uint16_t>(rng())};
+    const std::array<uint16_t, 2> regs = {static_cast<uint16_t>(rng()),
+                                          static_cast<uint16_t>(rng())};
     auto v = decode_register_value(regs, s);
     if (!v.ok()) continue;  // a NaN/inf float pattern
     auto w = encode_register_value(*v, s);
     ASSERT_TRUE(w.ok()) << w.error().message;
     // The decoded value re-encodes to the very same registers.
-    for (int k = 0; k < w->count; ++k) EXPECT_EQ(w->words[static_cast<size_t>(k)], regs[static_cast<size_t>(k)]);
+    for (int k = 0; k < w->count; ++k)
+      EXPECT_EQ(w->words[static_cast<size_t>(k)], regs[static_cast<size_t>(k)]);
   }
 }
 

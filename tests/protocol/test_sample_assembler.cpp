@@ -1,14 +1,14 @@
 // Sample assembly over frame groups, with lost frames and counter wrap-around.
-#include "protocol/sample_assembler.hpp"
-
 #include <gtest/gtest.h>
 
 #include "protocol/can_signal.hpp"
+#include "protocol/sample_assembler.hpp"
 
 namespace calstand::protocol {
 namespace {
 
-CanSignalSpec sig(Quantity q, uint32_t frame, int start, int length, double scale, bool is_signed = true) {
+CanSignalSpec sig(Quantity q, uint32_t frame, int start, int length, double scale,
+                  bool is_signed = true) {
   CanSignalSpec s;
   s.quantity = q;
   s.frame_id = frame;
@@ -21,16 +21,18 @@ CanSignalSpec sig(Quantity q, uint32_t frame, int start, int length, double scal
 
 // acc in 0x100, gyro in 0x101, counter (4 bits, to exercise wrap) in 0x101 too.
 std::vector<CanSignalSpec> layout() {
-  return {sig(Quantity::acc_x, 0x100, 0, 16, 0.001),  sig(Quantity::acc_y, 0x100, 16, 16, 0.001),
-          sig(Quantity::acc_z, 0x100, 32, 16, 0.001),  sig(Quantity::gyro_x, 0x101, 0, 16, 1e-4),
-          sig(Quantity::gyro_y, 0x101, 16, 16, 1e-4), sig(Quantity::gyro_z, 0x101, 32, 16, 1e-4),
-          sig(Quantity::counter, 0x101, 48, 4, 1.0, false)};
+  return {
+      sig(Quantity::acc_x, 0x100, 0, 16, 0.001),       sig(Quantity::acc_y, 0x100, 16, 16, 0.001),
+      sig(Quantity::acc_z, 0x100, 32, 16, 0.001),      sig(Quantity::gyro_x, 0x101, 0, 16, 1e-4),
+      sig(Quantity::gyro_y, 0x101, 16, 16, 1e-4),      sig(Quantity::gyro_z, 0x101, 32, 16, 1e-4),
+      sig(Quantity::counter, 0x101, 48, 4, 1.0, false)};
 }
 
 std::pair<CanFrame, CanFrame> frames_for(int k) {
   CanFrame a{0x100, false, false, 0, {}}, g{0x101, false, false, 0, {}};
   for (const CanSignalSpec& s : layout()) {
-    const double v = s.quantity == Quantity::counter ? k % 16 : 0.001 * k * (1 + static_cast<int>(s.quantity));
+    const double v =
+        s.quantity == Quantity::counter ? k % 16 : 0.001 * k * (1 + static_cast<int>(s.quantity));
     insert_signal(s.frame_id == 0x100 ? a : g, s, v);
   }
   return {a, g};

@@ -1,13 +1,12 @@
 // Binary serial IMU frames: checksums against published check values, frames built byte by
 // byte in the test, garbage and corruption in the stream.
-#include "protocol/serial_frame.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
 #include <string>
 
 #include "protocol/checksum.hpp"
+#include "protocol/serial_frame.hpp"
 
 namespace calstand::protocol {
 namespace {
@@ -97,7 +96,9 @@ TEST(SerialFrame, StreamsWithGarbageAndCorruption) {
     corrupt[3] ^= 0x10;  // one flipped payload bit: every checksum here catches it
 
     std::vector<uint8_t> stream;
-    auto add = [&](const std::vector<uint8_t>& b) { stream.insert(stream.end(), b.begin(), b.end()); };
+    auto add = [&](const std::vector<uint8_t>& b) {
+      stream.insert(stream.end(), b.begin(), b.end());
+    };
     add({0x01, 0x02, 0xAA});  // garbage, ending in half a sync word
     add(good);
     add(corrupt);

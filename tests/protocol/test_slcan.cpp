@@ -1,10 +1,10 @@
 // SLCAN parser: raw bytes in, expected items and counters out (table-driven, gpsd style).
-#include "protocol/slcan.hpp"
-
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
+
+#include "protocol/slcan.hpp"
 
 namespace calstand::protocol {
 namespace {
@@ -57,37 +57,45 @@ void check(const Case& c, const std::vector<SlcanItem>& got) {
 const std::vector<Case>& cases() {
   static const std::vector<Case> k = {
       {"standard frame", "t1232AABB\r", {{SlcanKind::frame, 0x123, false, false, {0xAA, 0xBB}}}},
-      {"lower-case hex", "t7ff80102030405060aff\r",
+      {"lower-case hex",
+       "t7ff80102030405060aff\r",
        {{SlcanKind::frame, 0x7FF, false, false, {1, 2, 3, 4, 5, 6, 0x0A, 0xFF}}}},
       {"dlc 0", "t0000\r", {{SlcanKind::frame, 0, false, false, {}}}},
-      {"extended", "T1ABCDEF03010203\r",
-       {{SlcanKind::frame, 0x1ABCDEF0, true, false, {1, 2, 3}}}},
+      {"extended", "T1ABCDEF03010203\r", {{SlcanKind::frame, 0x1ABCDEF0, true, false, {1, 2, 3}}}},
       {"six trailing digits", "t10011122EA5F\r", {{SlcanKind::bad}}},
-      {"timestamp ok", "t100111EA5F\r",
+      {"timestamp ok",
+       "t100111EA5F\r",
        {{SlcanKind::frame, 0x100, false, false, {0x11}, uint16_t{59999}}}},
       {"timestamp 60000 is out of range", "t100111EA60\r", {{SlcanKind::bad}}},
       {"remote std", "r1234\r", {{SlcanKind::frame, 0x123, false, true}}},
-      {"remote ext ts", "R000000018001F\r",
+      {"remote ext ts",
+       "R000000018001F\r",
        {{SlcanKind::frame, 0x1, true, true, {}, uint16_t{0x1F}}}},
       {"status", "F0C\r", {{SlcanKind::status, 0, false, false, {}, {}, 0x0C}}},
-      {"acks and nack", "\rz\rZ\r\a", {{SlcanKind::ack}, {SlcanKind::ack}, {SlcanKind::ack},
-                                       {SlcanKind::nack}}},
-      {"crlf", "t1231AA\r\nt1231BB\r\n",
-       {{SlcanKind::frame, 0x123, false, false, {0xAA}}, {SlcanKind::frame, 0x123, false, false, {0xBB}}}},
+      {"acks and nack",
+       "\rz\rZ\r\a",
+       {{SlcanKind::ack}, {SlcanKind::ack}, {SlcanKind::ack}, {SlcanKind::nack}}},
+      {"crlf",
+       "t1231AA\r\nt1231BB\r\n",
+       {{SlcanKind::frame, 0x123, false, false, {0xAA}},
+        {SlcanKind::frame, 0x123, false, false, {0xBB}}}},
       {"std id out of range", "t8001AA\r", {{SlcanKind::bad}}},
       {"ext id out of range", "T200000001AA\r", {{SlcanKind::bad}}},
       {"dlc 9", "t1239\r", {{SlcanKind::bad}}},
       {"bad hex in data", "t1231G0\r", {{SlcanKind::bad}}},
-      {"truncated data then frame", "t1233AABB\rt1231CC\r",
+      {"truncated data then frame",
+       "t1233AABB\rt1231CC\r",
        {{SlcanKind::bad}, {SlcanKind::frame, 0x123, false, false, {0xCC}}}},
       {"extra characters", "t1231CC1\r", {{SlcanKind::bad}}},
-      {"unknown letter", "V1013\rt0011FF\r",
+      {"unknown letter",
+       "V1013\rt0011FF\r",
        {{SlcanKind::bad}, {SlcanKind::frame, 0x001, false, false, {0xFF}}}},
       {"garbage then BEL", "xx\a", {{SlcanKind::bad}, {SlcanKind::nack}}},
       {"overlong garbage is dropped up to its terminator",
        std::string(100, 'q') + "\rt0011FF\r",
        {{SlcanKind::bad}, {SlcanKind::frame, 0x001, false, false, {0xFF}}}},
-      {"binary noise", std::string("\x00\xff\x80t", 4) + "\rt0011FF\r",
+      {"binary noise",
+       std::string("\x00\xff\x80t", 4) + "\rt0011FF\r",
        {{SlcanKind::bad}, {SlcanKind::frame, 0x001, false, false, {0xFF}}}},
       {"partial line stays buffered", "t1231A", {}},
   };
@@ -176,7 +184,7 @@ TEST(SlcanEncode, KnownText) {
 
 TEST(SlcanCommands, BitrateCodes) {
   const std::vector<std::pair<int, const char*>> table = {
-      {10000, "S0\r"},  {20000, "S1\r"},  {50000, "S2\r"},  {100000, "S3\r"},  {125000, "S4\r"},
+      {10000, "S0\r"},  {20000, "S1\r"},  {50000, "S2\r"},  {100000, "S3\r"}, {125000, "S4\r"},
       {250000, "S5\r"}, {500000, "S6\r"}, {800000, "S7\r"}, {1000000, "S8\r"}};
   for (auto [bps, cmd] : table) {
     auto r = slcan_bitrate_command(bps);

@@ -193,7 +193,7 @@ TEST(AxisModel, LatchedFaultNeedsTheResetCode) {
   EXPECT_TRUE(a.fault());
   EXPECT_TRUE(a.watchdog());
   a.command_stop();
-  EXPECT_TRUE(a.fault());               // stop does not clear it
+  EXPECT_TRUE(a.fault());  // stop does not clear it
   EXPECT_FALSE(a.command_move(10.0));
   a.command_reset();
   EXPECT_FALSE(a.fault());

@@ -60,8 +60,7 @@ TEST(ImuModel, AtRestLevelZUpMeansMatchTheTruthModel) {
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const Eigen::Vector3d acc_expected =
       (I + sim.accelerometer.M) * Eigen::Vector3d(0, 0, g) + sim.accelerometer.B;
-  const Eigen::Vector3d gyro_expected = (I + sim.gyroscope.M) * omega +
-                                        sim.gyroscope.B;
+  const Eigen::Vector3d gyro_expected = (I + sim.gyroscope.M) * omega + sim.gyroscope.B;
   // Noise of the mean: white σ/√n per channel, plus the Gauss–Markov bias, which barely moves
   // in 20 s (τ = 300 s) and so shifts the mean by about one draw of σ_bi. 4σ of both.
   auto tol = [&](const TriadTruth& t) {
@@ -88,7 +87,8 @@ TEST(ImuModel, QuantizesToTheLsb) {
   sim.accelerometer.white = 1e-3;
   ImuModel imu(sim, 9.8, Eigen::Vector3d::Zero());
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d y = imu.next(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()).acc_mps2;
+    const Eigen::Vector3d y =
+        imu.next(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()).acc_mps2;
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(y[k] / 0.01, std::round(y[k] / 0.01), 1e-9);
   }
 }
@@ -104,7 +104,8 @@ TEST(ImuModel, RandomWalkGrowsLikeTheSquareRootOfTime) {
     sim.seed = static_cast<uint64_t>(r + 1);
     ImuModel imu(sim, 9.8, Eigen::Vector3d::Zero());
     Eigen::Vector3d y;
-    for (int i = 0; i < steps; ++i) y = imu.next(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()).gyro_radps;
+    for (int i = 0; i < steps; ++i)
+      y = imu.next(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()).gyro_radps;
     s2 += y.squaredNorm() / 3;
   }
   // 900 squared draws: relative error of σ about 1/√(2·900) = 2.4 %, 4σ ≈ 10 %.
@@ -136,8 +137,7 @@ TEST(TableModel, TrueAttitudeAndRateFromTheStandChain) {
   const int outer = table.axis_index("outer"), inner = table.axis_index("inner");
   ASSERT_TRUE(table.axis(outer).command_move(90.0));
   ASSERT_TRUE(table.axis(inner).command_move(-45.0));
-  for (int i = 0; i < 10000 && !(table.axis(0).in_position() && table.axis(1).in_position());
-       ++i) {
+  for (int i = 0; i < 10000 && !(table.axis(0).in_position() && table.axis(1).in_position()); ++i) {
     table.step(1e-3);
   }
   ASSERT_TRUE(table.axis(0).in_position() && table.axis(1).in_position());

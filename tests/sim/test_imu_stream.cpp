@@ -43,14 +43,22 @@ std::vector<protocol::CanFrame> parse_all(const std::string& text, uint64_t* bad
 double value_of(const ImuSample& s, protocol::Quantity q) {
   using protocol::Quantity;
   switch (q) {
-    case Quantity::acc_x: return s.acc_mps2.x();
-    case Quantity::acc_y: return s.acc_mps2.y();
-    case Quantity::acc_z: return s.acc_mps2.z();
-    case Quantity::gyro_x: return s.gyro_radps.x();
-    case Quantity::gyro_y: return s.gyro_radps.y();
-    case Quantity::gyro_z: return s.gyro_radps.z();
-    case Quantity::temperature: return s.temperature_c;
-    case Quantity::counter: return static_cast<double>(s.index);
+    case Quantity::acc_x:
+      return s.acc_mps2.x();
+    case Quantity::acc_y:
+      return s.acc_mps2.y();
+    case Quantity::acc_z:
+      return s.acc_mps2.z();
+    case Quantity::gyro_x:
+      return s.gyro_radps.x();
+    case Quantity::gyro_y:
+      return s.gyro_radps.y();
+    case Quantity::gyro_z:
+      return s.gyro_radps.z();
+    case Quantity::temperature:
+      return s.temperature_c;
+    case Quantity::counter:
+      return static_cast<double>(s.index);
   }
   return 0;
 }

@@ -73,7 +73,8 @@ TEST(SimConfig, PowerCycleAndBacklogKeys) {
   const SimConfig d = parse_sim_config("[sim]\n", "t.toml");
   EXPECT_DOUBLE_EQ(d.faults.power_off_s, 2.0);
   EXPECT_DOUBLE_EQ(d.faults.backlog_s, 0.0);
-  const SimConfig c = parse_sim_config("[sim]\n[sim.faults]\npower_off_s = 0.5\nbacklog_s = 3\n", "t.toml");
+  const SimConfig c =
+      parse_sim_config("[sim]\n[sim.faults]\npower_off_s = 0.5\nbacklog_s = 3\n", "t.toml");
   EXPECT_DOUBLE_EQ(c.faults.power_off_s, 0.5);
   EXPECT_DOUBLE_EQ(c.faults.backlog_s, 3.0);
   EXPECT_EQ(error_of("[sim]\n[sim.faults]\nbacklog_s = 61\n"),

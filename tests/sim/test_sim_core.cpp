@@ -79,7 +79,8 @@ TEST(SimCore, GyroSeesTheTableRateAboutTheSpunAxis) {
   const Eigen::Vector3d expected =
       (Eigen::Matrix3d::Identity() + sim.gyroscope.M) * w_table + sim.gyroscope.B;
   const double white_sd = sim.gyroscope.white * std::sqrt(sim.imu_rate_hz);
-  const double tol = 4 * white_sd / std::sqrt(500.0) + 7.3e-5 * 1.03 + 4 * sim.gyroscope.bias_instability;
+  const double tol =
+      4 * white_sd / std::sqrt(500.0) + 7.3e-5 * 1.03 + 4 * sim.gyroscope.bias_instability;
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(gyro[i], expected[i], tol) << "axis " << i;
 }
 

@@ -133,7 +133,8 @@ TEST(StandChain, SpinAxisMatchesTheDerivativeOfA) {
   // v_body = A·v_enu; turning axis i at rate θ̇ gives dA/dt = −[ω×]·A with ω = θ̇·s_i in body
   // axes. Central difference with h = 1e-4°: truncation O(h²) ≈ 1e-12 relative, rounding
   // ≈ 1e-16 / 1.7e-6 ≈ 1e-10; 1e-8 leaves margin for both.
-  const StandChain chain({{"outer", Vector3d(1, 0, 0)}, {"mid", Vector3d(0.2, 1, 0.3)},
+  const StandChain chain({{"outer", Vector3d(1, 0, 0)},
+                          {"mid", Vector3d(0.2, 1, 0.3)},
                           {"inner", Vector3d(0.3, -0.1, 1)}},
                          Vector3d(10, 5, -3), Vector3d(-20, 30, 40));
   const std::vector<double> deg = {33.0, -71.0, 125.0};
@@ -191,9 +192,9 @@ TEST(StandcalAttitude, AgreesWithIndependentChainForTiltedAxisBaseAndMount) {
   ASSERT_EQ(got, 13);
 
   const auto stand = calstand::config::load_stand_config(path);
-  const Matrix3d B = independent_dcm({stand.table.axes[0].axis, stand.table.axes[1].axis},
-                                     {123.5, -47.25}, Vector3d(12.5, -1.25, 0.75),
-                                     Vector3d(-33.0, 4.0, 91.0));
+  const Matrix3d B =
+      independent_dcm({stand.table.axes[0].axis, stand.table.axes[1].axis}, {123.5, -47.25},
+                      Vector3d(12.5, -1.25, 0.75), Vector3d(-33.0, 4.0, 91.0));
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(v[4 + 3 * r + c], B(r, c), 1e-12);
   // The quaternion line: the paper's (a, b, c, d) of the same A, a ≥ 0.

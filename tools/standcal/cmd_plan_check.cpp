@@ -29,23 +29,23 @@ nlohmann::json sigma_json(const plans::TriadCheck& c) {
 }
 
 nlohmann::json triad_json(const plans::TriadCheck& c, bool calibrated) {
-  nlohmann::json j = {{"rank", c.report.rank},
-                      {"condition_number", c.report.rank > 0
-                                               ? nlohmann::json(c.report.condition_number)
-                                               : nlohmann::json(nullptr)},
-                      {"sigma", sigma_json(c)},
-                      {"unobservable", c.report.unobservable},
-                      {"rows", c.rows},
-                      {"calibrate", calibrated},
-                      {"fully_observable", c.fully_observable()}};
+  nlohmann::json j = {
+      {"rank", c.report.rank},
+      {"condition_number",
+       c.report.rank > 0 ? nlohmann::json(c.report.condition_number) : nlohmann::json(nullptr)},
+      {"sigma", sigma_json(c)},
+      {"unobservable", c.report.unobservable},
+      {"rows", c.rows},
+      {"calibrate", calibrated},
+      {"fully_observable", c.fully_observable()}};
   if (!c.note.empty()) j["note"] = c.note;
   return j;
 }
 
 void print_triad(const char* title, const plans::TriadCheck& c, bool calibrated,
                  const char* bias_unit) {
-  std::printf("%s%s: %d rows, rank %d of 9", title, calibrated ? "" : " (not calibrated by this plan)",
-              c.rows, c.report.rank);
+  std::printf("%s%s: %d rows, rank %d of 9", title,
+              calibrated ? "" : " (not calibrated by this plan)", c.rows, c.report.rank);
   if (c.report.rank > 0) std::printf(", condition number %.3g", c.report.condition_number);
   std::printf("\n");
   if (!c.note.empty()) std::printf("  note: %s\n", c.note.c_str());
@@ -53,7 +53,8 @@ void print_triad(const char* title, const plans::TriadCheck& c, bool calibrated,
   for (int k = 0; k < 9; ++k) {
     const char* unit = k < 3 ? bias_unit : "";
     if (c.report.estimable[k])
-      std::printf("  %-22s expected 1σ %.3g %s\n", calibration::kParameterNames[k], c.sigma(k), unit);
+      std::printf("  %-22s expected 1σ %.3g %s\n", calibration::kParameterNames[k], c.sigma(k),
+                  unit);
     else
       std::printf("  %-22s not observable\n", calibration::kParameterNames[k]);
   }
@@ -83,13 +84,14 @@ nlohmann::json travel_json(const plans::TravelPlan& t, const std::vector<plans::
     nlohmann::json st = {{"step", i + 1}, {"duration_s", s.duration_s}};
     for (size_t k = 0; k < axes.size(); ++k) {
       const std::string& n = axes[k].name;
-      st["target_deg"][n] = s.target_deg[k] ? nlohmann::json(*s.target_deg[k]) : nlohmann::json(nullptr);
+      st["target_deg"][n] =
+          s.target_deg[k] ? nlohmann::json(*s.target_deg[k]) : nlohmann::json(nullptr);
       st["low_deg"][n] = s.low_deg[k];
       st["high_deg"][n] = s.high_deg[k];
       st["end_deg"][n] = s.end_deg[k];
     }
-    if (s.spin_axis >= 0) st["spin"] = {{"axis", axes[static_cast<size_t>(s.spin_axis)].name},
-                                         {"deg", s.spin_deg}};
+    if (s.spin_axis >= 0)
+      st["spin"] = {{"axis", axes[static_cast<size_t>(s.spin_axis)].name}, {"deg", s.spin_deg}};
     steps.push_back(st);
   }
   j["steps"] = steps;
@@ -102,8 +104,8 @@ void print_travel(const plans::TravelPlan& t, const std::vector<plans::TravelAxi
                 t.refusal->error.what());
     return;
   }
-  std::printf("travel (from 0° on %s): %.0f s with moves, planned angles:\n", axis_list(axes).c_str(),
-              t.duration_s);
+  std::printf("travel (from 0° on %s): %.0f s with moves, planned angles:\n",
+              axis_list(axes).c_str(), t.duration_s);
   for (size_t i = 0; i < t.steps.size(); ++i) {
     const plans::StepTravel& s = t.steps[i];
     std::printf("  step %3zu", i + 1);
@@ -153,11 +155,14 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
       exit_code = 2;
       return;
     }
-    const auto check =
-        plans::check_plan(plan, config::make_stand_chain(stand), stand.site, noise);
+    const auto check = plans::check_plan(plan, config::make_stand_chain(stand), stand.site, noise);
     const std::vector<plans::TravelAxis> axes = plans::travel_axes(stand.table);
-    plans::TravelRequest request{plan.source_name, axes, plans::travel_steps(plan, stand.table),
-                                 std::vector<double>(axes.size(), 0.0), 0, {}};
+    plans::TravelRequest request{plan.source_name,
+                                 axes,
+                                 plans::travel_steps(plan, stand.table),
+                                 std::vector<double>(axes.size(), 0.0),
+                                 0,
+                                 {}};
     const plans::TravelPlan travel = plans::plan_travel(request);
     const bool ok = check.ok() && travel.ok();
     double duration_s = 0.0;  // at the table, without moves and operators
@@ -167,8 +172,8 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
           {"plan", plan.name},
           {"accelerometer", triad_json(check.accelerometer, check.calibrate_accelerometer)},
           {"gyroscope", triad_json(check.gyroscope, check.calibrate_gyroscope)},
-          {"noise", {{"acc_density", noise.acc_mps2_per_rthz},
-                     {"gyro_density", noise.gyro_radps_per_rthz}}},
+          {"noise",
+           {{"acc_density", noise.acc_mps2_per_rthz}, {"gyro_density", noise.gyro_radps_per_rthz}}},
           {"duration_s", duration_s},
           {"travel", travel_json(travel, axes)},
           {"ok", ok}};
@@ -179,7 +184,7 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
       print_triad("accelerometer", check.accelerometer, check.calibrate_accelerometer, "m/s²");
       print_triad("gyroscope", check.gyroscope, check.calibrate_gyroscope, "rad/s");
       print_travel(travel, axes);
-      std::printf("%s\n", ok            ? "ok: every calibrated triad is fully observable and the travel fits"
+      std::printf("%s\n", ok ? "ok: every calibrated triad is fully observable and the travel fits"
                           : !check.ok() ? "NOT OBSERVABLE: see the combinations above"
                                         : "TRAVEL DOES NOT FIT: see above");
     }

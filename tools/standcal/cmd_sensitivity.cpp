@@ -106,7 +106,8 @@ void write_svg(const std::string& svg_path, const std::vector<plans::Sensitivity
     // index = triad*9 + parameter; columns: Δ, |rel commanded|, |rel encoder|
     for (int triad = 0; triad < 2; ++triad) {
       for (int k = 0; k < 9; ++k) {
-        data << "# " << (triad ? "gyroscope " : "accelerometer ") << calibration::kParameterNames[k] << "\n";
+        data << "# " << (triad ? "gyroscope " : "accelerometer ") << calibration::kParameterNames[k]
+             << "\n";
         for (const auto& p : points)
           if (static_cast<int>(p.triad) == triad && p.parameter == k && p.estimated)
             data << p.delta_arcsec << " " << std::abs(p.relative_error_commanded) << " "
@@ -117,9 +118,13 @@ void write_svg(const std::string& svg_path, const std::vector<plans::Sensitivity
   }
   std::string script =
       "set terminal svg size 1200,520 dynamic enhanced font 'sans,11'\n"
-      "set output '" + svg_path + "'\n"
+      "set output '" +
+      svg_path +
+      "'\n"
       "set datafile missing 'nan'\n"
-      "set multiplot layout 1,2 title '" + title + "' noenhanced\n"
+      "set multiplot layout 1,2 title '" +
+      title +
+      "' noenhanced\n"
       "set logscale y\nset format y '10^{%T}'\nset grid\n"
       "set xlabel 'stand angle error Δ, arcsec'\nset ylabel '|relative error|'\n"
       "set key outside right top font ',9'\n";
@@ -145,7 +150,8 @@ void write_svg(const std::string& svg_path, const std::vector<plans::Sensitivity
   }
   std::remove(data_path);
   if (!gp || !WIFEXITED(status) || WEXITSTATUS(status) == 127)
-    throw std::runtime_error("--svg needs gnuplot on the PATH (Debian: apt-get install gnuplot-nox)");
+    throw std::runtime_error(
+        "--svg needs gnuplot on the PATH (Debian: apt-get install gnuplot-nox)");
   if (WEXITSTATUS(status) != 0) throw std::runtime_error("gnuplot failed to write " + svg_path);
 }
 
@@ -165,7 +171,8 @@ void add_sensitivity_command(CLI::App& app, int& exit_code) {
                   "IMU truth in result.json's keys (default: the paper's input values)");
   cmd->add_option("--max-arcsec", args->max_arcsec, "largest Δ (default 60)");
   cmd->add_option("--step-arcsec", args->step_arcsec, "Δ step (default 5)");
-  cmd->add_option("--axis", args->axis, "the axis whose angle is off, or all (default, the paper's)");
+  cmd->add_option("--axis", args->axis,
+                  "the axis whose angle is off, or all (default, the paper's)");
   cmd->add_option("--csv", args->csv, "CSV output file (default: stdout)");
   cmd->add_option("--svg", args->svg, "plot of the 9 lines per triad (needs gnuplot)");
   cmd->callback([args, &exit_code] {
@@ -189,7 +196,8 @@ void add_sensitivity_command(CLI::App& app, int& exit_code) {
     if (args->axis != "all") {
       options.axis = chain.axis_index(args->axis);
       if (options.axis < 0) {
-        std::cerr << "standcal sensitivity: --axis " << args->axis << ": the stand has no such axis\n";
+        std::cerr << "standcal sensitivity: --axis " << args->axis
+                  << ": the stand has no such axis\n";
         exit_code = 2;
         return;
       }
@@ -197,8 +205,9 @@ void add_sensitivity_command(CLI::App& app, int& exit_code) {
     for (int i = 0; i * args->step_arcsec <= args->max_arcsec * (1 + 1e-12); ++i)
       options.deltas_arcsec.push_back(i * args->step_arcsec);
 
-    plans::ImuTruth truth = plans::paper_truth(calibration::site_gravity_mps2(stand.site),
-                                               plans::plan_reference_rate_radps(plan, chain, stand.site));
+    plans::ImuTruth truth =
+        plans::paper_truth(calibration::site_gravity_mps2(stand.site),
+                           plans::plan_reference_rate_radps(plan, chain, stand.site));
     if (!args->truth.empty()) truth = read_truth(args->truth, truth);
 
     const auto points = plans::run_sensitivity(plan, chain, truth, options);
@@ -206,10 +215,12 @@ void add_sensitivity_command(CLI::App& app, int& exit_code) {
       std::string left_out;
       for (const auto& p : points)
         if (p.delta_arcsec == 0.0 && p.triad == triad && !p.estimated)
-          left_out += std::string(left_out.empty() ? "" : ", ") + calibration::kParameterNames[p.parameter];
+          left_out +=
+              std::string(left_out.empty() ? "" : ", ") + calibration::kParameterNames[p.parameter];
       if (!left_out.empty())
         std::cerr << "standcal sensitivity: " << triad_name(triad)
-                  << ": not estimated by this plan (or zero in the truth), left out: " << left_out << "\n";
+                  << ": not estimated by this plan (or zero in the truth), left out: " << left_out
+                  << "\n";
     }
     if (args->csv.empty()) {
       write_csv(std::cout, points);
@@ -219,8 +230,9 @@ void add_sensitivity_command(CLI::App& app, int& exit_code) {
       write_csv(out, points);
     }
     if (!args->svg.empty())
-      write_svg(args->svg, points,
-                "plan " + plan.name + ", Δ on " + (args->axis == "all" ? "every axis" : args->axis));
+      write_svg(
+          args->svg, points,
+          "plan " + plan.name + ", Δ on " + (args->axis == "all" ? "every axis" : args->axis));
     exit_code = 0;
   });
 }

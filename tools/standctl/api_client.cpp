@@ -23,21 +23,25 @@ beast::error_code run(net::io_context& io, Start&& start) {
   return result;
 }
 
-std::string describe(std::string_view what, const std::string& address, const beast::error_code& ec) {
+std::string describe(std::string_view what, const std::string& address,
+                     const beast::error_code& ec) {
   if (ec == beast::error::timeout) return std::string(what) + " " + address + ": timed out";
   return std::string(what) + " " + address + ": " + ec.message();
 }
 
 template <class Protocol>
-Result<void> connect(net::io_context& io, beast::basic_stream<Protocol>& stream, const http::ListenAddress& a,
-                     const std::string& text, std::chrono::milliseconds timeout) {
+Result<void> connect(net::io_context& io, beast::basic_stream<Protocol>& stream,
+                     const http::ListenAddress& a, const std::string& text,
+                     std::chrono::milliseconds timeout) {
   stream.expires_after(timeout);
   beast::error_code ec;
   if constexpr (std::is_same_v<Protocol, net::ip::tcp>) {
     net::ip::tcp::resolver resolver(io);
     const auto endpoints = resolver.resolve(a.host, std::to_string(a.port), ec);
     if (ec) return Error{describe("cannot resolve", text, ec)};
-    ec = run(io, [&](auto h) { stream.async_connect(endpoints, [h](beast::error_code e, auto) mutable { h(e); }); });
+    ec = run(io, [&](auto h) {
+      stream.async_connect(endpoints, [h](beast::error_code e, auto) mutable { h(e); });
+    });
   } else {
     ec = run(io, [&](auto h) { stream.async_connect(typename Protocol::endpoint(a.path), h); });
   }
@@ -77,9 +81,9 @@ bhttp::request<bhttp::string_body> make_request(std::string_view method, std::st
 
 template <class Protocol>
 Result<ApiResponse> do_request(const http::ListenAddress& a, const std::string& text,
-                               const std::optional<std::string>& token, std::chrono::milliseconds timeout,
-                               std::string_view method, std::string_view target,
-                               const std::optional<std::string>& body) {
+                               const std::optional<std::string>& token,
+                               std::chrono::milliseconds timeout, std::string_view method,
+                               std::string_view target, const std::optional<std::string>& body) {
   net::io_context io;
   beast::basic_stream<Protocol> stream(io);
   if (auto r = connect(io, stream, a, text, timeout); !r) return r.error();
@@ -102,8 +106,9 @@ Result<ApiResponse> do_request(const http::ListenAddress& a, const std::string& 
 
 template <class Protocol>
 Result<ApiResponse> do_stream(const http::ListenAddress& a, const std::string& text,
-                              const std::optional<std::string>& token, std::chrono::milliseconds timeout,
-                              std::string_view target, const std::function<bool(const http::SseEvent&)>& on_event,
+                              const std::optional<std::string>& token,
+                              std::chrono::milliseconds timeout, std::string_view target,
+                              const std::function<bool(const http::SseEvent&)>& on_event,
                               std::chrono::milliseconds idle_timeout) {
   net::io_context io;
   beast::basic_stream<Protocol> stream(io);
@@ -158,14 +163,16 @@ Result<ApiResponse> ApiClient::request(std::string_view method, std::string_view
   if (address_.kind == http::ListenAddress::Kind::tcp) {
     return do_request<net::ip::tcp>(address_, text_, token_, timeout_, method, target, body);
   }
-  return do_request<net::local::stream_protocol>(address_, text_, token_, timeout_, method, target, body);
+  return do_request<net::local::stream_protocol>(address_, text_, token_, timeout_, method, target,
+                                                 body);
 }
 
-Result<ApiResponse> ApiClient::stream_events(std::string_view target,
-                                             const std::function<bool(const http::SseEvent&)>& on_event,
-                                             std::chrono::milliseconds idle_timeout) const {
+Result<ApiResponse> ApiClient::stream_events(
+    std::string_view target, const std::function<bool(const http::SseEvent&)>& on_event,
+    std::chrono::milliseconds idle_timeout) const {
   if (address_.kind == http::ListenAddress::Kind::tcp) {
-    return do_stream<net::ip::tcp>(address_, text_, token_, timeout_, target, on_event, idle_timeout);
+    return do_stream<net::ip::tcp>(address_, text_, token_, timeout_, target, on_event,
+                                   idle_timeout);
   }
   return do_stream<net::local::stream_protocol>(address_, text_, token_, timeout_, target, on_event,
                                                 idle_timeout);

@@ -12,9 +12,9 @@
 #include <string>
 #include <string_view>
 
-#include "common/result.hpp"
 #include "api/listen_address.hpp"
 #include "api/sse.hpp"
+#include "common/result.hpp"
 
 namespace calstand::standctl {
 
@@ -39,16 +39,19 @@ class ApiClient {
   // (the server closes after "end") or on_event returns false. A non-200 reply is returned as
   // the response; idle_timeout bounds the silence between two reads (the server sends a
   // keepalive comment every 15 s).
-  Result<ApiResponse> stream_events(std::string_view target,
-                                    const std::function<bool(const http::SseEvent&)>& on_event,
-                                    std::chrono::milliseconds idle_timeout = std::chrono::seconds(60)) const;
+  Result<ApiResponse> stream_events(
+      std::string_view target, const std::function<bool(const http::SseEvent&)>& on_event,
+      std::chrono::milliseconds idle_timeout = std::chrono::seconds(60)) const;
 
   const std::string& address() const { return text_; }
 
  private:
   ApiClient(http::ListenAddress a, std::string text, std::optional<std::string> token,
             std::chrono::milliseconds timeout)
-      : address_(std::move(a)), text_(std::move(text)), token_(std::move(token)), timeout_(timeout) {}
+      : address_(std::move(a)),
+        text_(std::move(text)),
+        token_(std::move(token)),
+        timeout_(timeout) {}
   http::ListenAddress address_;
   std::string text_;
   std::optional<std::string> token_;

@@ -1,7 +1,6 @@
-#include "tools/standctl/subcommands.hpp"
-
 #include "common/safe_text.hpp"
 #include "tools/standctl/sanitize.hpp"
+#include "tools/standctl/subcommands.hpp"
 #include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
@@ -16,8 +15,10 @@ int cmd_action(Ctx& c, const std::string& action) {
   if (c.o.json) {
     c.out << terminal_safe_dump(s, 2) << "\n";
   } else {
-    c.out << action << " " << c.o.id << ": " << (s.is_object() ? cell(s, "state") : terminal_safe(r->body));
-    if (s.is_object() && s.contains("steps")) c.out << " (step " << cell(s, "step") << "/" << cell(s, "steps") << ")";
+    c.out << action << " " << c.o.id << ": "
+          << (s.is_object() ? cell(s, "state") : terminal_safe(r->body));
+    if (s.is_object() && s.contains("steps"))
+      c.out << " (step " << cell(s, "step") << "/" << cell(s, "steps") << ")";
     c.out << "\n";
   }
   return 0;

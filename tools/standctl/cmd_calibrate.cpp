@@ -1,5 +1,3 @@
-#include "tools/standctl/subcommands.hpp"
-
 #include <toml++/toml.h>
 
 #include <sstream>
@@ -9,6 +7,7 @@
 #include "config/toml_prescan.hpp"
 #include "tools/standctl/progress.hpp"
 #include "tools/standctl/sanitize.hpp"
+#include "tools/standctl/subcommands.hpp"
 
 namespace calstand::standctl {
 
@@ -38,8 +37,8 @@ std::optional<json> plan_field(Ctx& c, int& code) {
     return json::parse(os.str());
   } catch (const toml::parse_error& e) {
     const auto& where = e.source().begin;
-    code = fail(c, p + ":" + std::to_string(where.line) + ":" + std::to_string(where.column) + ": " +
-                       std::string(e.description()));
+    code = fail(c, p + ":" + std::to_string(where.line) + ":" + std::to_string(where.column) +
+                       ": " + std::string(e.description()));
   } catch (const json::exception& e) {
     code = fail(c, p + ": cannot convert the plan to JSON: " + e.what());
   }
@@ -51,7 +50,8 @@ int wait_for_end(Ctx& c, const std::string& id) {
   std::string last_prompt;
   bool drew = false;
   json last;
-  const auto r = c.client->stream_events("/v1/sessions/" + id + "/events", [&](const http::SseEvent& e) {
+  const auto r = c.client->stream_events("/v1/sessions/" + id + "/events", [&](const http::SseEvent&
+                                                                                   e) {
     const json data = safe_for(c, json::parse(e.data, nullptr, false));
     if (c.o.json) {
       c.out << terminal_safe_dump(json{{"event", e.event}, {"data", data}}) << "\n" << std::flush;
@@ -61,19 +61,24 @@ int wait_for_end(Ctx& c, const std::string& id) {
       if (e.event == "step" && data.is_object() && data.contains("live")) {
         // One line per finished step on the live estimate, above the bar on a terminal.
         if (const std::string l = live_summary(data["live"]); !l.empty()) {
-          if (c.tty) c.out << "\r\x1b[K" << l << "\n";
-          else c.out << "session " << id << ": " << l << "\n";
+          if (c.tty)
+            c.out << "\r\x1b[K" << l << "\n";
+          else
+            c.out << "session " << id << ": " << l << "\n";
           last_line.clear();
         }
       }
       if (line != last_line) {
-        if (c.tty) c.out << "\r\x1b[K" << line << std::flush;
-        else c.out << line << "\n" << std::flush;
+        if (c.tty)
+          c.out << "\r\x1b[K" << line << std::flush;
+        else
+          c.out << line << "\n" << std::flush;
         drew = true;
         last_line = line;
       }
       if (p.state == "waiting" && !p.prompt.empty() && p.prompt != last_prompt) {
-        c.out << (c.tty ? "\n" : "") << "operator: " << p.prompt << "  (then: standctl confirm " << id << ")\n"
+        c.out << (c.tty ? "\n" : "") << "operator: " << p.prompt << "  (then: standctl confirm "
+              << id << ")\n"
               << std::flush;
         last_prompt = p.prompt;
         last_line.clear();
@@ -94,11 +99,19 @@ int wait_for_end(Ctx& c, const std::string& id) {
     return code;
   }
   const std::string state = last.value("state", "");
-  const std::string outcome = last.contains("outcome") && last["outcome"].is_string() ? last["outcome"].get<std::string>() : "";
-  if (c.o.json) c.out << terminal_safe_dump(last) << "\n";
-  else c.out << "session " << id << " " << state << (outcome.empty() ? "" : " (" + outcome + ")") << "\n";
-  if (state != "done") return fail(c, "session " + id + " ended " + state + (last.value("error", "").empty() ? "" : ": " + last.value("error", "")));
-  if (!outcome.empty() && outcome != "pass") return fail(c, "session " + id + " outcome " + outcome);
+  const std::string outcome = last.contains("outcome") && last["outcome"].is_string()
+                                  ? last["outcome"].get<std::string>()
+                                  : "";
+  if (c.o.json)
+    c.out << terminal_safe_dump(last) << "\n";
+  else
+    c.out << "session " << id << " " << state << (outcome.empty() ? "" : " (" + outcome + ")")
+          << "\n";
+  if (state != "done")
+    return fail(c, "session " + id + " ended " + state +
+                       (last.value("error", "").empty() ? "" : ": " + last.value("error", "")));
+  if (!outcome.empty() && outcome != "pass")
+    return fail(c, "session " + id + " outcome " + outcome);
   return 0;
 }
 
@@ -114,11 +127,14 @@ int cmd_calibrate(Ctx& c) {
   const auto r = call(c, "POST", "/v1/sessions", code, body.dump());
   if (!r) return code;
   const json j = parse_body(c, *r);
-  const std::string id = j.is_object() && j.contains("id") && j["id"].is_string() ? j["id"].get<std::string>() : "";
+  const std::string id =
+      j.is_object() && j.contains("id") && j["id"].is_string() ? j["id"].get<std::string>() : "";
   if (id.empty()) return fail(c, "the daemon's reply has no session id: " + r->body.substr(0, 200));
-  if (c.o.json) c.out << terminal_safe_dump(j) << "\n";
-  else c.out << "session " << id << " " << cell(j, "state") << ", plan " << cell(j, "plan") << ", " << cell(j, "steps")
-             << " steps\n";
+  if (c.o.json)
+    c.out << terminal_safe_dump(j) << "\n";
+  else
+    c.out << "session " << id << " " << cell(j, "state") << ", plan " << cell(j, "plan") << ", "
+          << cell(j, "steps") << " steps\n";
   if (!c.o.wait) return 0;
   return wait_for_end(c, id);
 }

@@ -1,11 +1,10 @@
-#include "tools/standctl/subcommands.hpp"
-
 #include <cstdio>
 
 #include "common/safe_text.hpp"
-#include "tools/standctl/sanitize.hpp"
-#include "tools/standctl/text_table.hpp"
 #include "drivers/serial_port_list/serial_port_list.hpp"
+#include "tools/standctl/sanitize.hpp"
+#include "tools/standctl/subcommands.hpp"
+#include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
 
@@ -21,7 +20,9 @@ int cmd_ports(Ctx& c) {
       if (p.usb_vid) {
         char buf[16];
         std::snprintf(buf, sizeof buf, "%04x:%04x", *p.usb_vid, p.usb_pid.value_or(0));
-        j["usb"] = {{"vid_pid", buf}, {"serial", p.usb_serial}, {"manufacturer", p.usb_manufacturer},
+        j["usb"] = {{"vid_pid", buf},
+                    {"serial", p.usb_serial},
+                    {"manufacturer", p.usb_manufacturer},
                     {"product", p.usb_product}};
       }
       a.push_back(std::move(j));
@@ -37,10 +38,13 @@ int cmd_ports(Ctx& c) {
       std::snprintf(buf, sizeof buf, "%04x:%04x", *p.usb_vid, p.usb_pid.value_or(0));
       vp = buf;
     }
-    t.add({p.path, vp, p.usb_serial.empty() ? "-" : p.usb_serial, p.description.empty() ? "-" : p.description});
+    t.add({p.path, vp, p.usb_serial.empty() ? "-" : p.usb_serial,
+           p.description.empty() ? "-" : p.description});
   }
-  if (t.empty()) c.out << "no serial ports\n";
-  else c.out << t.str();
+  if (t.empty())
+    c.out << "no serial ports\n";
+  else
+    c.out << t.str();
   return 0;
 }
 

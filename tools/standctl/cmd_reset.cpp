@@ -1,7 +1,6 @@
-#include "tools/standctl/subcommands.hpp"
-
 #include "common/safe_text.hpp"
 #include "tools/standctl/sanitize.hpp"
+#include "tools/standctl/subcommands.hpp"
 #include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
@@ -14,11 +13,14 @@ int cmd_reset(Ctx& c) {
   if (!r) return fail(c, r.error().message);
   const json j = parse_body(c, *r);
   if (c.o.json) c.out << terminal_safe_dump(j, 2) << "\n";
-  if (!j.is_object() || !j.contains("cleared")) return fail(c, "POST /v1/stand/reset: " + error_text(*r));
+  if (!j.is_object() || !j.contains("cleared"))
+    return fail(c, "POST /v1/stand/reset: " + error_text(*r));
   if (!c.o.json) {
     std::string cleared;
-    for (const auto& a : j["cleared"]) cleared += (cleared.empty() ? "" : ", ") + a.get<std::string>();
-    c.out << "reset: cleared " << (cleared.empty() ? "nothing (no axis held a fault)" : cleared) << "\n";
+    for (const auto& a : j["cleared"])
+      cleared += (cleared.empty() ? "" : ", ") + a.get<std::string>();
+    c.out << "reset: cleared " << (cleared.empty() ? "nothing (no axis held a fault)" : cleared)
+          << "\n";
     for (const auto& a : j.value("still_faulted", json::array()))
       c.out << "still faulted: " << cell(a, "axis") << ": " << cell(a, "reason") << "\n";
   }

@@ -1,10 +1,9 @@
-#include "tools/standctl/subcommands.hpp"
-
 #include "common/durable_file.hpp"
 #include "common/safe_text.hpp"
-#include "tools/standctl/sanitize.hpp"
-#include "tools/standctl/text_table.hpp"
 #include "tools/standctl/junit.hpp"
+#include "tools/standctl/sanitize.hpp"
+#include "tools/standctl/subcommands.hpp"
+#include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
 
@@ -32,7 +31,9 @@ void triad_rows(TextTable& t, const std::string& triad, const json& r, const jso
   };
   auto add = [&](const std::string& name, const json& value, const json& sigma) {
     const json* j = judged_for(name);
-    const auto num = [](const json& v) { return v.is_number() ? format_number(v.get<double>()) : std::string("-"); };
+    const auto num = [](const json& v) {
+      return v.is_number() ? format_number(v.get<double>()) : std::string("-");
+    };
     t.add({triad + "." + name, num(value), num(sigma), j ? num(j->value("limit", json())) : "",
            j ? (j->value("pass", false) ? "pass" : "FAIL") : ""});
   };
@@ -42,7 +43,8 @@ void triad_rows(TextTable& t, const std::string& triad, const json& r, const jso
     const json s = sig.value(group, json::array());
     const char* axes[] = {"x", "y", "z"};
     for (std::size_t i = 0; i < 3; ++i) {
-      add(std::string(group) + "." + axes[i], i < v.size() ? v[i] : json(), i < s.size() ? s[i] : json());
+      add(std::string(group) + "." + axes[i], i < v.size() ? v[i] : json(),
+          i < s.size() ? s[i] : json());
     }
   }
   const json n = tri.value("nonorthogonality", json::object());
@@ -62,7 +64,8 @@ int cmd_result(Ctx& c) {
     if (!c.o.junit.empty()) {
       // CI still gets a report saying why there is no result.
       json session = json::object();
-      if (auto s = c.client->request("GET", "/v1/sessions/" + c.o.id); s && s->status == 200) session = json::parse(s->body, nullptr, false);
+      if (auto s = c.client->request("GET", "/v1/sessions/" + c.o.id); s && s->status == 200)
+        session = json::parse(s->body, nullptr, false);
       if (!write_file(c.o.junit, junit_from_session_error(c.o.id, session, message))) {
         return fail(c, "cannot write " + c.o.junit);
       }
@@ -81,7 +84,8 @@ int cmd_result(Ctx& c) {
   const json doc = terminal_safe_json(raw);
   const json record = doc.value("record", json::object());
   const json judged = record.value("parameters", json::array());
-  c.out << "session " << c.o.id << ": method " << cell(doc, "method") << ", angles " << cell(doc, "angles");
+  c.out << "session " << c.o.id << ": method " << cell(doc, "method") << ", angles "
+        << cell(doc, "angles");
   if (record.contains("outcome")) c.out << ", outcome " << cell(record, "outcome");
   if (const auto reason = cell(record, "reason"); reason != "-") c.out << " (" << reason << ")";
   c.out << "\n";
@@ -92,9 +96,10 @@ int cmd_result(Ctx& c) {
   for (const char* triad : {"accelerometer", "gyroscope"}) {
     const json tri = doc.value(triad, json::object());
     if (tri.contains("rank")) {
-      c.out << triad << ": rank " << cell(tri, "rank") << ", condition " << cell(tri, "condition_number")
-            << ", residual rms " << cell(tri, "residual_rms");
-      if (tri.contains("unobservable") && tri["unobservable"].is_array() && !tri["unobservable"].empty()) {
+      c.out << triad << ": rank " << cell(tri, "rank") << ", condition "
+            << cell(tri, "condition_number") << ", residual rms " << cell(tri, "residual_rms");
+      if (tri.contains("unobservable") && tri["unobservable"].is_array() &&
+          !tri["unobservable"].empty()) {
         c.out << ", unobservable " << tri["unobservable"].dump();
       }
       c.out << "\n";

@@ -1,9 +1,8 @@
-#include "tools/standctl/subcommands.hpp"
-
 #include "common/safe_text.hpp"
-#include "tools/standctl/sanitize.hpp"
-#include "tools/standctl/text_table.hpp"
 #include "tools/standctl/progress.hpp"
+#include "tools/standctl/sanitize.hpp"
+#include "tools/standctl/subcommands.hpp"
+#include "tools/standctl/text_table.hpp"
 
 namespace calstand::standctl {
 
@@ -13,12 +12,13 @@ namespace {
 
 void print_session(Ctx& c, const json& s) {
   TextTable t({"FIELD", "VALUE"});
-  for (const char* key : {"id", "state", "plan", "dut", "label", "created", "started", "ended", "outcome", "error",
-                          "prompt", "damaged"}) {
+  for (const char* key : {"id", "state", "plan", "dut", "label", "created", "started", "ended",
+                          "outcome", "error", "prompt", "damaged"}) {
     if (s.contains(key)) t.add({key, cell(s, key)});
     if (std::string(key) == "state") {
       t.add({"step", cell(s, "step") + "/" + cell(s, "steps")});
-      if (s.contains("eta_s") && s["eta_s"].is_number()) t.add({"eta", format_duration(s["eta_s"].get<double>())});
+      if (s.contains("eta_s") && s["eta_s"].is_number())
+        t.add({"eta", format_duration(s["eta_s"].get<double>())});
     }
   }
   if (s.contains("stopped_early") && s["stopped_early"].is_object())
@@ -40,8 +40,10 @@ int cmd_show(Ctx& c) {
   const auto r = call(c, "GET", "/v1/sessions/" + c.o.id, code);
   if (!r) return code;
   const json s = parse_body(c, *r);
-  if (c.o.json) c.out << terminal_safe_dump(s, 2) << "\n";
-  else print_session(c, s);
+  if (c.o.json)
+    c.out << terminal_safe_dump(s, 2) << "\n";
+  else
+    print_session(c, s);
   return 0;
 }
 

@@ -16,7 +16,9 @@ int fail(Ctx& c, const std::string& message) {
 
 std::string error_text(const ApiResponse& r) {
   const auto j = json::parse(r.body, nullptr, false);
-  std::string m = j.is_object() && j.contains("error") && j["error"].is_string() ? j["error"].get<std::string>() : r.body;
+  std::string m = j.is_object() && j.contains("error") && j["error"].is_string()
+                      ? j["error"].get<std::string>()
+                      : r.body;
   if (m.empty()) m = "(no message)";
   return "HTTP " + std::to_string(r.status) + ": " + m;
 }
@@ -36,7 +38,9 @@ std::optional<ApiResponse> call(Ctx& c, std::string_view method, std::string_vie
 }
 
 json safe_for(const Ctx& c, const json& j) { return c.o.json ? j : terminal_safe_json(j); }
-json parse_body(const Ctx& c, const ApiResponse& r) { return safe_for(c, json::parse(r.body, nullptr, false)); }
+json parse_body(const Ctx& c, const ApiResponse& r) {
+  return safe_for(c, json::parse(r.body, nullptr, false));
+}
 
 std::string cell(const json& j, const char* key) {
   const auto it = j.find(key);

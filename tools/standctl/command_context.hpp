@@ -3,7 +3,6 @@
 // client, and the few helpers that turn the daemon's replies into output and exit codes.
 
 #include <nlohmann/json.hpp>
-
 #include <optional>
 #include <ostream>
 #include <string>

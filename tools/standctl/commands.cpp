@@ -1,8 +1,8 @@
 #include "tools/standctl/commands.hpp"
 
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdlib>
 
 #include "common/token_file.hpp"
@@ -19,34 +19,45 @@ constexpr const char* kDefaultTokenFile = "/etc/standd/token";
 
 int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, bool tty) {
   Options o;
-  if (const char* env = std::getenv("STANDD_API"); env && *env) o.api = env;
-  else o.api = kDefaultApi;
+  if (const char* env = std::getenv("STANDD_API"); env && *env)
+    o.api = env;
+  else
+    o.api = kDefaultApi;
 
   CLI::App app{"standctl: operate standd, the IMU calibration stand daemon"};
   app.fallthrough();
   app.require_subcommand(1, 1);
-  app.add_option("--api", o.api, "standd API address, unix:PATH or tcp:HOST:PORT (default $STANDD_API, else " +
-                                     std::string(kDefaultApi) + ")");
-  app.add_option("--token-file", o.token_file,
-                 "file holding the bearer token (default $STANDD_TOKEN_FILE, else /etc/standd/token for tcp)");
+  app.add_option("--api", o.api,
+                 "standd API address, unix:PATH or tcp:HOST:PORT (default $STANDD_API, else " +
+                     std::string(kDefaultApi) + ")");
+  app.add_option(
+      "--token-file", o.token_file,
+      "file holding the bearer token (default $STANDD_TOKEN_FILE, else /etc/standd/token for tcp)");
   app.add_flag("--json", o.json, "print the daemon's JSON instead of tables");
 
   auto* status = app.add_subcommand("status", "daemon, table and IMU state");
   auto* calibrate = app.add_subcommand("calibrate", "start a calibration session");
-  calibrate->add_option("--plan", o.plan, "plan name (in the daemon's plans_dirs) or a plan FILE.toml")->required();
+  calibrate
+      ->add_option("--plan", o.plan, "plan name (in the daemon's plans_dirs) or a plan FILE.toml")
+      ->required();
   calibrate->add_option("--dut", o.dut, "serial number of the device under test");
   calibrate->add_option("--label", o.label, "free text stored with the session");
-  calibrate->add_flag("--wait", o.wait, "follow the session with a live progress bar until it ends");
+  calibrate->add_flag("--wait", o.wait,
+                      "follow the session with a live progress bar until it ends");
   auto* sessions = app.add_subcommand("sessions", "list sessions");
   auto* show = app.add_subcommand("show", "one session's state");
   auto* abort = app.add_subcommand("abort", "abort a session (the table stops)");
   auto* resume = app.add_subcommand("resume", "resume an interrupted session at its next step");
   auto* confirm = app.add_subcommand("confirm", "confirm a prompt step (the operator has done it)");
   auto* result = app.add_subcommand("result", "a finished session's calibration");
-  result->add_option("--junit", o.junit, "also write a JUnit XML report, one test case a parameter");
-  for (auto* sub : {show, abort, resume, confirm, result}) sub->add_option("ID", o.id, "session id")->required();
-  auto* ports = app.add_subcommand("ports", "serial ports of this machine (USB VID:PID, serial number)");
-  auto* reset = app.add_subcommand("reset", "clear the drives' latched faults (command.reset, audit-logged)");
+  result->add_option("--junit", o.junit,
+                     "also write a JUnit XML report, one test case a parameter");
+  for (auto* sub : {show, abort, resume, confirm, result})
+    sub->add_option("ID", o.id, "session id")->required();
+  auto* ports =
+      app.add_subcommand("ports", "serial ports of this machine (USB VID:PID, serial number)");
+  auto* reset =
+      app.add_subcommand("reset", "clear the drives' latched faults (command.reset, audit-logged)");
 
   try {
     app.parse(argc, argv);
@@ -64,7 +75,8 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
     if (const char* env = std::getenv("STANDD_TOKEN_FILE"); env && *env) token_path = env;
   }
   const bool tcp = o.api.starts_with("tcp:");
-  if (token_path.empty() && tcp && ::access(kDefaultTokenFile, R_OK) == 0) token_path = kDefaultTokenFile;
+  if (token_path.empty() && tcp && ::access(kDefaultTokenFile, R_OK) == 0)
+    token_path = kDefaultTokenFile;
   if (!token_path.empty()) {
     // The same reader as standd's: what one accepts, the other does (common/token_file.hpp).
     auto file = read_token_file(token_path, /*strict=*/false);

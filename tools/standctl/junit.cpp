@@ -11,11 +11,21 @@ std::string xml_escape(std::string_view text) {
   for (const char c : text) {
     const auto u = static_cast<unsigned char>(c);
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
       default:
         // XML 1.0 forbids most control characters even as references; drop them.
         if (u < 0x20 && c != '\t' && c != '\n' && c != '\r') break;
@@ -46,29 +56,34 @@ struct Case {
   bool error = false;
 };
 
-std::string render(std::string_view suite, const nlohmann::json& record, const std::vector<Case>& cases) {
+std::string render(std::string_view suite, const nlohmann::json& record,
+                   const std::vector<Case>& cases) {
   int failures = 0;
   int errors = 0;
   for (const auto& c : cases) {
     if (c.failure_type.empty()) continue;
     (c.error ? errors : failures) += 1;
   }
-  const std::string counts = "tests=\"" + std::to_string(cases.size()) + "\" failures=\"" + std::to_string(failures) +
-                             "\" errors=\"" + std::to_string(errors) + "\"";
+  const std::string counts = "tests=\"" + std::to_string(cases.size()) + "\" failures=\"" +
+                             std::to_string(failures) + "\" errors=\"" + std::to_string(errors) +
+                             "\"";
   std::string x = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x += "<testsuites name=\"calstand\" " + counts + ">\n";
   x += "  <testsuite name=\"" + xml_escape(suite) + "\" " + counts;
   if (const auto t = str(record, "ended"); !t.empty()) x += " timestamp=\"" + xml_escape(t) + "\"";
   if (const auto h = str(record, "station"); !h.empty()) x += " hostname=\"" + xml_escape(h) + "\"";
   x += ">\n    <properties>\n";
-  for (const char* key : {"id", "dut", "label", "station", "plan", "software_version", "config_sha256", "started",
-                          "ended", "outcome", "reason", "state", "error"}) {
+  for (const char* key :
+       {"id", "dut", "label", "station", "plan", "software_version", "config_sha256", "started",
+        "ended", "outcome", "reason", "state", "error"}) {
     const auto v = str(record, key);
-    if (!v.empty()) x += "      <property name=\"" + std::string(key) + "\" value=\"" + xml_escape(v) + "\"/>\n";
+    if (!v.empty())
+      x += "      <property name=\"" + std::string(key) + "\" value=\"" + xml_escape(v) + "\"/>\n";
   }
   x += "    </properties>\n";
   for (const auto& c : cases) {
-    x += "    <testcase classname=\"" + xml_escape(c.classname) + "\" name=\"" + xml_escape(c.name) + "\" time=\"0\"";
+    x += "    <testcase classname=\"" + xml_escape(c.classname) + "\" name=\"" +
+         xml_escape(c.name) + "\" time=\"0\"";
     if (c.failure_type.empty() && c.out.empty()) {
       x += "/>\n";
       continue;
@@ -76,8 +91,8 @@ std::string render(std::string_view suite, const nlohmann::json& record, const s
     x += ">\n";
     if (!c.failure_type.empty()) {
       const char* tag = c.error ? "error" : "failure";
-      x += "      <" + std::string(tag) + " type=\"" + xml_escape(c.failure_type) + "\" message=\"" +
-           xml_escape(c.failure_message) + "\"/>\n";
+      x += "      <" + std::string(tag) + " type=\"" + xml_escape(c.failure_type) +
+           "\" message=\"" + xml_escape(c.failure_message) + "\"/>\n";
     }
     if (!c.out.empty()) x += "      <system-out>" + xml_escape(c.out) + "</system-out>\n";
     x += "    </testcase>\n";
@@ -89,9 +104,10 @@ std::string render(std::string_view suite, const nlohmann::json& record, const s
 }  // namespace
 
 std::string junit_from_result(std::string_view session_id, const nlohmann::json& result) {
-  const nlohmann::json record = result.is_object() && result.contains("record") && result["record"].is_object()
-                                    ? result["record"]
-                                    : nlohmann::json{{"id", std::string(session_id)}};
+  const nlohmann::json record =
+      result.is_object() && result.contains("record") && result["record"].is_object()
+          ? result["record"]
+          : nlohmann::json{{"id", std::string(session_id)}};
   std::vector<Case> cases;
   const auto params = record.find("parameters");
   if (params != record.end() && params->is_array() && !params->empty()) {
@@ -101,7 +117,8 @@ std::string junit_from_result(std::string_view session_id, const nlohmann::json&
       c.name = str(p, "parameter");
       const auto value = p.value("value", nlohmann::json());
       const auto limit = p.value("limit", nlohmann::json());
-      c.out = "value=" + num(value) + " sigma=" + num(p.value("sigma", nlohmann::json())) + " limit=±" + num(limit);
+      c.out = "value=" + num(value) + " sigma=" + num(p.value("sigma", nlohmann::json())) +
+              " limit=±" + num(limit);
       if (!p.value("pass", false)) {
         if (value.is_number()) {
           c.failure_type = "limit";
@@ -122,7 +139,8 @@ std::string junit_from_result(std::string_view session_id, const nlohmann::json&
     c.out = "outcome=" + (outcome.empty() ? std::string("unknown") : outcome);
     if (outcome != "pass") {
       c.failure_type = "outcome";
-      c.failure_message = "session outcome " + (outcome.empty() ? std::string("unknown") : outcome) +
+      c.failure_message = "session outcome " +
+                          (outcome.empty() ? std::string("unknown") : outcome) +
                           (str(record, "reason").empty() ? "" : ": " + str(record, "reason"));
     }
     cases.push_back(std::move(c));

@@ -6,5 +6,6 @@
 #include "tools/standctl/commands.hpp"
 
 int main(int argc, char** argv) {
-  return calstand::standctl::standctl_main(argc, argv, std::cout, std::cerr, ::isatty(STDOUT_FILENO) == 1);
+  return calstand::standctl::standctl_main(argc, argv, std::cout, std::cerr,
+                                           ::isatty(STDOUT_FILENO) == 1);
 }

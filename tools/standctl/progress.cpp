@@ -36,17 +36,21 @@ std::string eta_text(const Progress& p) {
 }  // namespace
 
 std::string progress_bar(const Progress& p, int width) {
-  const double frac = p.steps > 0 ? std::clamp(static_cast<double>(p.step) / static_cast<double>(p.steps), 0.0, 1.0) : 0.0;
+  const double frac =
+      p.steps > 0 ? std::clamp(static_cast<double>(p.step) / static_cast<double>(p.steps), 0.0, 1.0)
+                  : 0.0;
   const int filled = static_cast<int>(std::lround(frac * width));
   std::string bar = "[" + std::string(static_cast<std::size_t>(filled), '#') +
                     std::string(static_cast<std::size_t>(width - filled), '-') + "]";
-  std::string line = bar + "  " + std::to_string(p.step) + "/" + std::to_string(p.steps) + "  " + p.state;
+  std::string line =
+      bar + "  " + std::to_string(p.step) + "/" + std::to_string(p.steps) + "  " + p.state;
   if (const auto eta = eta_text(p); !eta.empty() && p.state != "done") line += "  " + eta;
   return line;
 }
 
 std::string progress_line(const std::string& id, const Progress& p) {
-  std::string line = "session " + id + ": step " + std::to_string(p.step) + "/" + std::to_string(p.steps) + " " + p.state;
+  std::string line = "session " + id + ": step " + std::to_string(p.step) + "/" +
+                     std::to_string(p.steps) + " " + p.state;
   if (const auto eta = eta_text(p); !eta.empty() && p.state != "done") line += ", " + eta;
   if (!p.error.empty()) line += " (" + p.error + ")";
   return line;
@@ -111,14 +115,13 @@ std::string live_summary(const nlohmann::json& live) {
 
 std::vector<std::vector<std::string>> live_rows(const nlohmann::json& live) {
   std::vector<std::vector<std::string>> rows;
-  const nlohmann::json targets = live.is_object() ? live.value("targets", nlohmann::json::object())
-                                                  : nlohmann::json::object();
+  const nlohmann::json targets =
+      live.is_object() ? live.value("targets", nlohmann::json::object()) : nlohmann::json::object();
   for (const auto& p : live_params(live)) {
-    const std::string target =
-        targets.contains(p.group) && targets[p.group].is_number()
-            ? format_number(targets[p.group].get<double>()) +
-                  (p.sigma < targets[p.group].get<double>() ? " ok" : "")
-            : "";
+    const std::string target = targets.contains(p.group) && targets[p.group].is_number()
+                                   ? format_number(targets[p.group].get<double>()) +
+                                         (p.sigma < targets[p.group].get<double>() ? " ok" : "")
+                                   : "";
     rows.push_back({p.name, format_number(p.value), format_number(p.sigma), target});
   }
   return rows;
