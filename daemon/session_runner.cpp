@@ -632,11 +632,9 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
   return std::nullopt;
 }
 
-SessionState SessionRunner::finish(const Halt& halt) {
-  if (halt.state != SessionState::done) stop_table(halt.reason);
-  std::optional<std::string> unwritten;
-  if (halt.state == SessionState::failed || halt.state == SessionState::aborted) {
-    RecordInfo info{job_.id,
+// record.json's header: the session's identity, now as its end, and how far it got.
+RecordInfo SessionRunner::record_info(std::string outcome, std::string reason) const {
+  return RecordInfo{job_.id,
                     job_.dut,
                     job_.label,
                     job_.station,
@@ -644,11 +642,19 @@ SessionState SessionRunner::finish(const Halt& halt) {
                     job_.program.name,
                     job_.started_utc,
                     utc_now_iso(),
-                    halt.state == SessionState::aborted ? "aborted" : "error",
-                    halt.reason,
+                    std::move(outcome),
+                    std::move(reason),
                     static_cast<int>(job_.finished.size()),
                     static_cast<int>(job_.program.steps.size())};
-    const auto record = make_record(info, nullptr);
+}
+
+SessionState SessionRunner::finish(const Halt& halt) {
+  if (halt.state != SessionState::done) stop_table(halt.reason);
+  std::optional<std::string> unwritten;
+  if (halt.state == SessionState::failed || halt.state == SessionState::aborted) {
+    const auto record = make_record(
+        record_info(halt.state == SessionState::aborted ? "aborted" : "error", halt.reason),
+        nullptr);
     if (auto ok = job_.dir.write_json("record.json", record); !ok) {
       spdlog::error("session {}: {} (kept, written when the disk allows)", job_.id,
                     ok.error().message);
@@ -700,18 +706,7 @@ SessionRunner::MaybeHalt SessionRunner::solve_and_record(const nlohmann::json& e
   } catch (const std::exception& e) {
     return Halt{SessionState::failed, std::string("solve: ") + e.what()};
   }
-  RecordInfo info{job_.id,
-                  job_.dut,
-                  job_.label,
-                  job_.station,
-                  job_.config_sha256,
-                  job_.program.name,
-                  job_.started_utc,
-                  utc_now_iso(),
-                  solved.pass ? "pass" : "fail",
-                  solved.reason,
-                  static_cast<int>(job_.finished.size()),
-                  static_cast<int>(job_.program.steps.size())};
+  const RecordInfo info = record_info(solved.pass ? "pass" : "fail", solved.reason);
   if (!live_json_.is_null()) solved.result["live"] = live_json_;
   if (!early.is_null()) solved.result["stopped_early"] = early;
   if (auto ok = job_.dir.write_json("result.json", solved.result); !ok)

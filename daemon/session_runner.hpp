@@ -39,6 +39,7 @@
 #include "daemon/session_control.hpp"
 #include "drivers/table_driver.hpp"
 #include "session/live_estimate.hpp"
+#include "session/session_result.hpp"
 #include "session/step_program.hpp"
 #include "storage/session_dir.hpp"
 
@@ -91,6 +92,7 @@ class SessionRunner {
   MaybeHalt run_steps(bool& stopped_early);
   // What record.json and result.json say about an early stop.
   nlohmann::json early_stop_json() const;
+  RecordInfo record_info(std::string outcome, std::string reason) const;
   // Solves, writes result.json and record.json, and publishes done (`early`: null or the stop).
   MaybeHalt solve_and_record(const nlohmann::json& early);
   MaybeHalt run_step(int index, const ProgramStep& step, calibration::Position& p,
