@@ -58,7 +58,7 @@ class SampleAssembler {
   struct FrameSignals {
     uint32_t id;
     bool extended;
-    const std::vector<CanSignalSpec>& signals;
+    std::vector<CanSignalSpec> signals;
     int bytes_needed;
   };
   std::vector<FrameSignals> frames_;
