@@ -64,9 +64,9 @@ Result<int> open_can_socket(const std::string& interface) {
 }  // namespace
 
 struct SocketCanImu::Impl : std::enable_shared_from_this<SocketCanImu::Impl> {
-  Impl(boost::asio::io_context& io, int fd, std::vector<protocol::CanSignalSpec> signals,
+  Impl(boost::asio::io_context& io, int fd, const std::vector<protocol::CanSignalSpec>& signals,
        uint32_t sample_frame)
-      : sd(io, fd), assembler(std::move(signals), sample_frame) {}
+      : sd(io, fd), assembler(signals, sample_frame) {}
 
   void wait() {
     sd.async_wait(boost::asio::posix::stream_descriptor::wait_read,

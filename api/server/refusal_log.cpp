@@ -68,8 +68,9 @@ struct RefusalLog::State : std::enable_shared_from_this<RefusalLog::State> {
   bool armed = false;
 };
 
-RefusalLog::RefusalLog(boost::asio::any_io_executor executor, std::chrono::milliseconds window)
-    : state_(std::make_shared<State>(std::move(executor), window)) {}
+RefusalLog::RefusalLog(const boost::asio::any_io_executor& executor,
+                       std::chrono::milliseconds window)
+    : state_(std::make_shared<State>(executor, window)) {}
 
 RefusalLog::~RefusalLog() { flush(); }
 

@@ -47,7 +47,7 @@ class RefusalCounter {
 
 class RefusalLog {
  public:
-  RefusalLog(boost::asio::any_io_executor executor,
+  RefusalLog(const boost::asio::any_io_executor& executor,
              std::chrono::milliseconds window = std::chrono::seconds(5));
   ~RefusalLog();
   RefusalLog(const RefusalLog&) = delete;

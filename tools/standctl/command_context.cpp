@@ -24,8 +24,8 @@ std::string error_text(const ApiResponse& r) {
 }
 
 std::optional<ApiResponse> call(Ctx& c, std::string_view method, std::string_view target, int& code,
-                                std::optional<std::string> body) {
-  auto r = c.client->request(method, target, std::move(body));
+                                const std::optional<std::string>& body) {
+  auto r = c.client->request(method, target, body);
   if (!r) {
     code = fail(c, r.error().message);
     return std::nullopt;

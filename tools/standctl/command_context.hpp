@@ -42,7 +42,7 @@ std::string error_text(const ApiResponse& r);
 // A call whose error status ends the command: the response on success (status < 400), else
 // nothing with `code` set to the exit code (the message printed).
 std::optional<ApiResponse> call(Ctx& c, std::string_view method, std::string_view target, int& code,
-                                std::optional<std::string> body = std::nullopt);
+                                const std::optional<std::string>& body = std::nullopt);
 
 // The daemon's JSON as standctl works with it: exact for --json (printed with
 // terminal_safe_dump), every string terminal-safe for tables and messages.

@@ -15,6 +15,25 @@ namespace {
 constexpr const char* kDefaultApi = "unix:/run/standd/api.sock";
 constexpr const char* kDefaultTokenFile = "/etc/standd/token";
 
+// The bearer token: --token-file, else $STANDD_TOKEN_FILE, else /etc/standd/token for a tcp
+// address when it is readable; none for a unix socket without either. 0, or the exit code.
+int read_token(Ctx& c, std::optional<std::string>& token) {
+  std::string token_path = c.o.token_file;
+  if (token_path.empty()) {
+    if (const char* env = std::getenv("STANDD_TOKEN_FILE"); env && *env) token_path = env;
+  }
+  const bool tcp = c.o.api.starts_with("tcp:");
+  if (token_path.empty() && tcp && ::access(kDefaultTokenFile, R_OK) == 0)
+    token_path = kDefaultTokenFile;
+  if (token_path.empty()) return 0;
+  // The same reader as standd's: what one accepts, the other does (common/token_file.hpp).
+  auto file = read_token_file(token_path, /*strict=*/false);
+  if (!file) return fail(c, file.error().message);
+  if (file->warning) c.err << "standctl: warning: " << *file->warning << "\n";
+  token = std::move(file->token);
+  return 0;
+}
+
 }  // namespace
 
 int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, bool tty) {
@@ -70,20 +89,7 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   if (ports->parsed()) return cmd_ports(c);
 
   std::optional<std::string> token;
-  std::string token_path = o.token_file;
-  if (token_path.empty()) {
-    if (const char* env = std::getenv("STANDD_TOKEN_FILE"); env && *env) token_path = env;
-  }
-  const bool tcp = o.api.starts_with("tcp:");
-  if (token_path.empty() && tcp && ::access(kDefaultTokenFile, R_OK) == 0)
-    token_path = kDefaultTokenFile;
-  if (!token_path.empty()) {
-    // The same reader as standd's: what one accepts, the other does (common/token_file.hpp).
-    auto file = read_token_file(token_path, /*strict=*/false);
-    if (!file) return fail(c, file.error().message);
-    if (file->warning) err << "standctl: warning: " << *file->warning << "\n";
-    token = std::move(file->token);
-  }
+  if (const int code = read_token(c, token); code != 0) return code;
   auto client = ApiClient::create(o.api, token);
   if (!client) {
     err << "standctl: " << client.error().message << "\n";
