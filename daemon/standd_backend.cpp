@@ -324,6 +324,13 @@ TravelStart StanddBackend::travel_start(int first_step) const {
   return t;
 }
 
+SessionJob StanddBackend::job_for(const View& v, StepProgram program,
+                                  calibration::Positions finished, SessionDir dir) const {
+  return SessionJob{v.row.id,       v.row.dut,         v.row.label,        config_.daemon.station,
+                    config_sha256_, v.row.started_utc, std::move(program), std::move(finished),
+                    std::move(dir)};
+}
+
 ApiReply StanddBackend::start(View& v, SessionJob job) {
   v.control = std::make_shared<SessionControl>();
   if (!worker_ || !worker_->submit(std::move(job), v.control))
@@ -371,15 +378,7 @@ ApiReply StanddBackend::create_session(const nlohmann::json& body) {
   }
   v.eta_s = estimate_remaining_s(a.plan->program, 0, {}, config_.table);
 
-  SessionJob job{v.row.id,
-                 v.row.dut,
-                 v.row.label,
-                 config_.daemon.station,
-                 config_sha256_,
-                 v.row.started_utc,
-                 std::move(a.plan->program),
-                 {},
-                 std::move(*dir)};
+  SessionJob job = job_for(v, std::move(a.plan->program), {}, std::move(*dir));
   const std::string id = v.row.id;
   View& stored = sessions_[id] = std::move(v);
   ++sessions_created_;
@@ -460,15 +459,7 @@ ApiReply StanddBackend::session_action(const std::string& id, std::string_view a
     v.row.step = static_cast<int>(positions->size());
     v.row.error.clear();
     (void)save(v);
-    SessionJob job{id,
-                   v.row.dut,
-                   v.row.label,
-                   config_.daemon.station,
-                   config_sha256_,
-                   v.row.started_utc,
-                   std::move(a.plan->program),
-                   std::move(*positions),
-                   std::move(dir)};
+    SessionJob job = job_for(v, std::move(a.plan->program), std::move(*positions), std::move(dir));
     emit(id, "state", view_json(v));
     ApiReply reply = start(v, std::move(job));
     if (reply.status >= 400) {

@@ -104,6 +104,9 @@ class StanddBackend final : public ApiBackend {
   };
   nlohmann::json view_json(const View& v) const;
   ApiReply start(View& v, SessionJob job);
+  // The job for session `v`: its identity, this station and config, the steps to run.
+  SessionJob job_for(const View& v, StepProgram program, calibration::Positions finished,
+                     SessionDir dir) const;
   // The first latched fault, as a 409 message; nullopt when no axis holds one.
   std::optional<std::string> held_fault() const;
   std::vector<std::string> stand_problems() const;
