@@ -48,6 +48,14 @@ class ApiBackend {
     (void)index;
     return ApiReply::error(404, "no samples route");
   }
+  // GET /v1/plans: every plan in plans_dirs, with what it can resolve on this stand; GET
+  // /v1/plans/{name}: one of them with its planned angles (404 unknown). Not pure, so that
+  // test backends need not implement them.
+  virtual ApiReply list_plans() { return ApiReply::error(404, "no plans route"); }
+  virtual ApiReply get_plan(const std::string& name) {
+    (void)name;
+    return ApiReply::error(404, "no plans route");
+  }
   virtual ApiReply metrics() = 0;  // GET /metrics (text/plain; version=0.0.4)
 
   // POST /v1/stand/reset: clears latched drive faults. The table is on another thread, so

@@ -66,127 +66,197 @@ ApiReply guarded(std::string_view what, F&& call) {
   }
 }
 
+// One path segment against one template segment: a literal, "{name}" (any segment) or
+// "{name}.ext" (1..6 decimal digits, then the extension). Captures go to `params`.
+bool match_segment(std::string_view pattern, std::string_view segment, RouteParams& params) {
+  if (!pattern.starts_with('{')) return pattern == segment;
+  const auto close = pattern.find('}');
+  const std::string_view suffix = pattern.substr(close + 1);
+  if (suffix.empty()) {
+    params.push_back(segment);
+    return true;
+  }
+  if (!segment.ends_with(suffix)) return false;
+  const std::string_view digits = segment.substr(0, segment.size() - suffix.size());
+  if (digits.empty() || digits.size() > 6) return false;
+  for (const char c : digits) {
+    if (c < '0' || c > '9') return false;
+  }
+  params.push_back(digits);
+  return true;
+}
+
+bool match_path(std::string_view pattern, const std::vector<std::string_view>& parts,
+                RouteParams& params) {
+  const auto want = split_path(pattern);
+  if (want.size() != parts.size()) return false;
+  params.clear();
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    if (!match_segment(want[i], parts[i], params)) return false;
+  }
+  return true;
+}
+
+int decimal(std::string_view digits) {
+  int n = 0;
+  for (const char c : digits) n = n * 10 + (c - '0');
+  return n;
+}
+
 }  // namespace
 
-// /v1/health, /v1/health/live, /v1/stand and /v1/stand/reset; nullopt: no such route.
-std::optional<RouteResult> Router::route_stand(const std::vector<std::string_view>& parts,
-                                               const RouteRequest& request, std::string_view path) {
-  const std::string_view m = request.method;
-  const bool get = m == "GET";
-  if (parts.size() == 2 && parts[1] == "health") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("health", [&] { return backend_.health(); }));
-  }
-  // Liveness: the event loop answers. Readiness (is the stand fit to run) is /v1/health.
-  if (parts.size() == 3 && parts[1] == "health" && parts[2] == "live") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(ApiReply::json(200, {{"status", "alive"}}));
-  }
-  if (parts.size() == 2 && parts[1] == "stand") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("stand", [&] { return backend_.stand(); }));
-  }
-  if (parts.size() == 3 && parts[1] == "stand" && parts[2] == "reset") {
-    if (m != "POST") return method_not_allowed(m, path, "POST");
-    RouteResult r;
-    auto& backend = backend_;
-    r.deferred = [&backend,
-                  who = std::string(request.peer)](daemon::ApiBackend::ReplyHandler done) {
-      // The handler is called once, whether the backend answers or throws.
-      auto pending = std::make_shared<daemon::ApiBackend::ReplyHandler>(std::move(done));
-      auto answer = [pending](ApiReply reply) {
-        if (!*pending) return;
-        auto handler = std::move(*pending);
-        *pending = nullptr;
-        handler(std::move(reply));
-      };
-      try {
-        backend.stand_reset(who, answer);
-      } catch (const std::exception& e) {
-        spdlog::error("http: backend stand_reset threw: {}", e.what());
-        answer(ApiReply::error(500, std::string("internal error in stand_reset: ") + e.what()));
-      }
-    };
-    return r;
-  }
-  return std::nullopt;
+// The route table: every route standd serves, with its path in OpenAPI template form (the
+// OpenAPI test walks this table). Order matters only where two templates could both match.
+const std::vector<Router::Route>& Router::table() {
+  static const std::vector<Route> routes{
+      {"GET", "/metrics", &Router::get_metrics},
+      {"GET", "/v1/health", &Router::get_health},
+      {"GET", "/v1/health/live", &Router::get_live},
+      {"GET", "/v1/stand", &Router::get_stand},
+      {"POST", "/v1/stand/reset", &Router::post_stand_reset},
+      {"GET", "/v1/plans", &Router::get_plans},
+      {"GET", "/v1/plans/{name}", &Router::get_plan},
+      {"GET", "/v1/sessions", &Router::get_sessions},
+      {"POST", "/v1/sessions", &Router::post_sessions},
+      {"GET", "/v1/sessions/{id}", &Router::get_session},
+      {"POST", "/v1/sessions/{id}/abort", &Router::post_action},
+      {"POST", "/v1/sessions/{id}/resume", &Router::post_action},
+      {"POST", "/v1/sessions/{id}/confirm", &Router::post_action},
+      {"GET", "/v1/sessions/{id}/events", &Router::get_events},
+      {"GET", "/v1/sessions/{id}/result", &Router::get_result},
+      {"GET", "/v1/sessions/{id}/positions.csv", &Router::get_positions_csv},
+      {"GET", "/v1/sessions/{id}/samples/{n}.npy", &Router::get_samples_npy},
+  };
+  return routes;
+}
+
+std::vector<RouteSpec> Router::routes() {
+  std::vector<RouteSpec> out;
+  for (const auto& r : table()) out.push_back({r.method, r.path});
+  return out;
 }
 
 RouteResult Router::route(const RouteRequest& request) {
-  std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
+  const std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
   if (!path.starts_with("/"))
     return reply(ApiReply::error(400, "request target must be an absolute path"));
   const auto parts = split_path(path);
-  const std::string_view m = request.method;
-  const bool get = m == "GET";
-  const bool post = m == "POST";
-
-  if (parts.size() == 1 && parts[0] == "metrics") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("metrics", [&] { return backend_.metrics(); }));
-  }
-  if (parts.size() < 2 || parts[0] != "v1") return not_found(path);
-
-  if (parts[1] == "health" || parts[1] == "stand") {
-    if (auto r = route_stand(parts, request, path)) return std::move(*r);
-    return not_found(path);
-  }
-  if (parts[1] != "sessions") return not_found(path);
-
-  if (parts.size() == 2) {
-    if (get) return reply(guarded("list_sessions", [&] { return backend_.list_sessions(); }));
-    if (!post) return method_not_allowed(m, path, "GET, POST");
-    auto parsed = parse_json_object(request.body);
-    if (auto* err = std::get_if<JsonBodyError>(&parsed))
-      return reply(ApiReply::json(400, err->to_json()));
-    const auto& body = std::get<nlohmann::json>(parsed);
-    if (auto err = check_session_request(body)) return reply(ApiReply::json(400, err->to_json()));
-    return reply(guarded("create_session", [&] { return backend_.create_session(body); }));
-  }
-  if (parts.size() > 5 || (parts.size() == 5 && parts[3] != "samples")) return not_found(path);
-  if (!valid_session_id(parts[2])) {
+  // A malformed id is named as such whatever follows it (and never reaches a file name).
+  if (parts.size() >= 3 && parts[0] == "v1" && parts[1] == "sessions" &&
+      !valid_session_id(parts[2])) {
     return reply(ApiReply::error(
         400, "invalid session id '" + printable(parts[2], 64) + "' (1..128 of A-Z a-z 0-9 . _ -)"));
   }
-  const std::string id(parts[2]);
-
-  if (parts.size() == 3) {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("get_session", [&] { return backend_.get_session(id); }));
+  std::string allow;
+  RouteParams params;
+  for (const auto& r : table()) {
+    if (!match_path(r.path, parts, params)) continue;
+    if (r.method == request.method) return (this->*r.handle)(request, params);
+    if (allow.find(r.method) != std::string::npos) continue;
+    if (!allow.empty()) allow += ", ";
+    allow += r.method;
   }
-  if (parts.size() == 5) {  // …/samples/{n}.npy, n decimal (3 or 003)
-    if (!get) return method_not_allowed(m, path, "GET");
-    const std::string_view f = parts[4];
-    if (f.size() < 5 || f.size() > 10 || !f.ends_with(".npy")) return not_found(path);
-    int n = 0;
-    for (const char ch : f.substr(0, f.size() - 4)) {
-      if (ch < '0' || ch > '9') return not_found(path);
-      n = n * 10 + (ch - '0');
-    }
-    return reply(guarded("samples_npy", [&] { return backend_.samples_npy(id, n); }));
-  }
-  const std::string_view leaf = parts[3];
-  static constexpr std::array<std::string_view, 3> kActions{"abort", "resume", "confirm"};
-  for (const auto action : kActions) {
-    if (leaf != action) continue;
-    if (!post) return method_not_allowed(m, path, "POST");
-    return reply(guarded(action, [&] { return backend_.session_action(id, action); }));
-  }
-  if (leaf == "events") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    RouteResult r;
-    r.events_for = id;
-    return r;
-  }
-  if (leaf == "result") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("result", [&] { return backend_.result(id); }));
-  }
-  if (leaf == "positions.csv") {
-    if (!get) return method_not_allowed(m, path, "GET");
-    return reply(guarded("positions_csv", [&] { return backend_.positions_csv(id); }));
-  }
+  if (!allow.empty()) return method_not_allowed(request.method, path, std::move(allow));
   return not_found(path);
+}
+
+RouteResult Router::get_metrics(const RouteRequest&, const RouteParams&) {
+  return reply(guarded("metrics", [&] { return backend_.metrics(); }));
+}
+
+RouteResult Router::get_health(const RouteRequest&, const RouteParams&) {
+  return reply(guarded("health", [&] { return backend_.health(); }));
+}
+
+// Liveness: the event loop answers. Readiness (is the stand fit to run) is /v1/health.
+RouteResult Router::get_live(const RouteRequest&, const RouteParams&) {
+  return reply(ApiReply::json(200, {{"status", "alive"}}));
+}
+
+RouteResult Router::get_stand(const RouteRequest&, const RouteParams&) {
+  return reply(guarded("stand", [&] { return backend_.stand(); }));
+}
+
+RouteResult Router::post_stand_reset(const RouteRequest& request, const RouteParams&) {
+  RouteResult r;
+  auto& backend = backend_;
+  r.deferred = [&backend, who = std::string(request.peer)](daemon::ApiBackend::ReplyHandler done) {
+    // The handler is called once, whether the backend answers or throws.
+    auto pending = std::make_shared<daemon::ApiBackend::ReplyHandler>(std::move(done));
+    auto answer = [pending](ApiReply reply) {
+      if (!*pending) return;
+      auto handler = std::move(*pending);
+      *pending = nullptr;
+      handler(std::move(reply));
+    };
+    try {
+      backend.stand_reset(who, answer);
+    } catch (const std::exception& e) {
+      spdlog::error("http: backend stand_reset threw: {}", e.what());
+      answer(ApiReply::error(500, std::string("internal error in stand_reset: ") + e.what()));
+    }
+  };
+  return r;
+}
+
+RouteResult Router::get_plans(const RouteRequest&, const RouteParams&) {
+  return reply(guarded("list_plans", [&] { return backend_.list_plans(); }));
+}
+
+RouteResult Router::get_plan(const RouteRequest&, const RouteParams& params) {
+  // Plan names are file stems in plans_dirs: the session id's alphabet keeps paths out.
+  if (!valid_session_id(params[0])) {
+    return reply(ApiReply::error(
+        400, "invalid plan name '" + printable(params[0], 64) + "' (1..128 of A-Z a-z 0-9 . _ -)"));
+  }
+  return reply(guarded("get_plan", [&] { return backend_.get_plan(std::string(params[0])); }));
+}
+
+RouteResult Router::get_sessions(const RouteRequest&, const RouteParams&) {
+  return reply(guarded("list_sessions", [&] { return backend_.list_sessions(); }));
+}
+
+RouteResult Router::post_sessions(const RouteRequest& request, const RouteParams&) {
+  auto parsed = parse_json_object(request.body);
+  if (auto* err = std::get_if<JsonBodyError>(&parsed))
+    return reply(ApiReply::json(400, err->to_json()));
+  const auto& body = std::get<nlohmann::json>(parsed);
+  if (auto err = check_session_request(body)) return reply(ApiReply::json(400, err->to_json()));
+  return reply(guarded("create_session", [&] { return backend_.create_session(body); }));
+}
+
+RouteResult Router::get_session(const RouteRequest&, const RouteParams& params) {
+  return reply(
+      guarded("get_session", [&] { return backend_.get_session(std::string(params[0])); }));
+}
+
+RouteResult Router::post_action(const RouteRequest& request, const RouteParams& params) {
+  const std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
+  const std::string_view action = path.substr(path.rfind('/') + 1);
+  return reply(
+      guarded(action, [&] { return backend_.session_action(std::string(params[0]), action); }));
+}
+
+RouteResult Router::get_events(const RouteRequest&, const RouteParams& params) {
+  RouteResult r;
+  r.events_for = std::string(params[0]);
+  return r;
+}
+
+RouteResult Router::get_result(const RouteRequest&, const RouteParams& params) {
+  return reply(guarded("result", [&] { return backend_.result(std::string(params[0])); }));
+}
+
+RouteResult Router::get_positions_csv(const RouteRequest&, const RouteParams& params) {
+  return reply(
+      guarded("positions_csv", [&] { return backend_.positions_csv(std::string(params[0])); }));
+}
+
+// …/samples/{n}.npy, n decimal (3 or 003).
+RouteResult Router::get_samples_npy(const RouteRequest&, const RouteParams& params) {
+  return reply(guarded("samples_npy", [&] {
+    return backend_.samples_npy(std::string(params[0]), decimal(params[1]));
+  }));
 }
 
 std::shared_ptr<void> Router::subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,

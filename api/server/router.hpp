@@ -1,5 +1,6 @@
 #pragma once
-// Router: maps one HTTP request (method, target, body) of SPEC §7 to one ApiBackend call.
+// Router: maps one HTTP request (method, target, body) to one ApiBackend call through a table
+// of routes (docs/api.md lists them; docs/openapi.yaml describes each).
 // It owns no socket and no clock, so every route and every error can be tested by calling
 // route() directly. Unknown paths get 404, a known path with another method 405 with `Allow`,
 // a malformed body 400 located by byte or field; the backend is not called in those cases.
@@ -35,6 +36,15 @@ struct RouteResult {
   std::function<void(daemon::ApiBackend::ReplyHandler)> deferred;
 };
 
+// A route as the API documents it: "GET" and "/v1/sessions/{id}/events".
+struct RouteSpec {
+  std::string_view method;
+  std::string_view path;
+};
+
+// What a route's "{…}" segments matched, in order.
+using RouteParams = std::vector<std::string_view>;
+
 // A session id as it may appear in a path: 1..128 of [A-Za-z0-9._-], not "." or "..".
 bool valid_session_id(std::string_view id);
 
@@ -44,13 +54,36 @@ class Router {
 
   RouteResult route(const RouteRequest& request);
 
+  // Every route served, in OpenAPI path-template form.
+  static std::vector<RouteSpec> routes();
+
   // ApiBackend::subscribe_events behind the same exception boundary as route().
   std::shared_ptr<void> subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,
                                   daemon::ApiReply& error);
 
  private:
-  std::optional<RouteResult> route_stand(const std::vector<std::string_view>& parts,
-                                         const RouteRequest& request, std::string_view path);
+  struct Route {
+    std::string_view method;
+    std::string_view path;
+    RouteResult (Router::*handle)(const RouteRequest&, const RouteParams&);
+  };
+  static const std::vector<Route>& table();
+
+  RouteResult get_metrics(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_health(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_live(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_stand(const RouteRequest& request, const RouteParams& params);
+  RouteResult post_stand_reset(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_plans(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_plan(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_sessions(const RouteRequest& request, const RouteParams& params);
+  RouteResult post_sessions(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_session(const RouteRequest& request, const RouteParams& params);
+  RouteResult post_action(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_events(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_result(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_positions_csv(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_samples_npy(const RouteRequest& request, const RouteParams& params);
   daemon::ApiBackend& backend_;
 };
 

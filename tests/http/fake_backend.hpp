@@ -65,6 +65,13 @@ class FakeBackend : public daemon::ApiBackend {
       r = ApiReply{200, "text/csv", "index,kind\n0,static\n"};
     return r;
   }
+  ApiReply list_plans() override { return answer("list_plans", nlohmann::json::array()); }
+  ApiReply get_plan(const std::string& name) override {
+    return answer("get_plan " + name, {{"name", name}});
+  }
+  ApiReply samples_npy(const std::string& id, int index) override {
+    return answer("samples_npy " + id + " " + std::to_string(index), {{"id", id}});
+  }
   ApiReply metrics() override {
     auto r = answer("metrics", {});
     if (r.status == 200 && r.body == "null")
