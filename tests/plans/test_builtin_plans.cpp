@@ -115,6 +115,17 @@ TEST(BuiltinPlans, DemoIdentifiesBothTriadsOnTheExampleStand) {
   EXPECT_EQ(check("demo", perpendicular_stand()).gyroscope.report.rank, 7);
 }
 
+// The docs' examples run this plan: it must stay complete for the accelerometer, and its
+// settle/dwell short (the examples' test runs it twice).
+TEST(BuiltinPlans, QuickIdentifiesTheAccelerometerOnTheExampleStand) {
+  const auto c = check("quick", example_stand());
+  EXPECT_EQ(c.accelerometer.rows, 12);
+  EXPECT_EQ(c.accelerometer.report.rank, 9);
+  EXPECT_LT(c.accelerometer.report.condition_number, 10.0);
+  EXPECT_FALSE(c.calibrate_gyroscope);
+  EXPECT_TRUE(c.ok());
+}
+
 TEST(BuiltinPlans, RatePlanShowsThePerpendicularAxesTrapAndItsRemedies) {
   const auto skewed = check("rate-two-axis", example_stand());
   EXPECT_EQ(skewed.gyroscope.report.rank, 9);
