@@ -6,6 +6,10 @@ calstand_test(test_noise
   DEPS calstand_noise calstand_formats)
 add_dependencies(test_noise standcal)
 # The convergence study behind docs/ekf-convergence.svg (a program, not a test):
-#   build-*/tests/noise/ekf_convergence out.csv && tests/noise/plot_ekf_convergence.sh out.csv docs/ekf-convergence.svg
+#   build-*/tests/noise/ekf_convergence out.csv && build-*/tests/noise/plot_ekf_convergence out.csv docs/ekf-convergence.svg
 add_executable(ekf_convergence ekf_convergence.cpp)
 target_link_libraries(ekf_convergence PRIVATE calstand_noise)
+# Its figure, drawn with standcal's SVG writer (the same code as `standcal allan --svg`).
+add_executable(plot_ekf_convergence plot_ekf_convergence.cpp
+  ${CMAKE_SOURCE_DIR}/tools/standcal/svg_plot.cpp)
+target_include_directories(plot_ekf_convergence PRIVATE ${CMAKE_SOURCE_DIR})

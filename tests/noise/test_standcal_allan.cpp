@@ -146,6 +146,95 @@ json.dump(ref, open(')PY" +
   EXPECT_NEAR(field("gyroscope_random_walk"), max_of("gyro_x", "gyro_y", "gyro_z", "random_walk"),
               1e-9);
   EXPECT_NEAR(field("update_rate"), 100.0, 1e-6);
+  // 10⁴ s with the walk crossing the white noise at τ = 3 s: resolved, nothing to warn about.
+  EXPECT_EQ(log.find("not resolved"), std::string::npos) << log;
+  EXPECT_EQ(text.find("NOT RESOLVED"), std::string::npos) << text;
+  for (const char* name : {"acc_x", "acc_y", "acc_z", "gyro_x", "gyro_y", "gyro_z"}) {
+    EXPECT_TRUE(doc["channels"][name]["random_walk_resolved"].get<bool>()) << name;
+    EXPECT_TRUE(doc["channels"][name]["random_walk_upper_bound"].is_null()) << name;
+  }
+}
+
+// Issue 12's acceptance: a 100 s recording cannot resolve a random walk that crosses the white
+// noise at τ = √3·N/K ≈ 35 s (the τ grid stops at 20 s). The Kalibr file must not say 0 without
+// a word: each random walk gets a comment naming it, the τ and the recording it needs, and an
+// upper bound that the true K does not exceed; stderr warns with the same τ.
+TEST(StandcalAllan, ShortRecordingSaysTheRandomWalkIsNotResolved) {
+  const fs::path dir = temp_dir();
+  const fs::path npy = dir / "short.npy", yaml = dir / "short.yaml", out = dir / "short.json";
+  const double K = 5e-5;  // m/s³/√Hz (rad/s²/√Hz), as in the script
+  ASSERT_EQ(run_python("import numpy as np\n"
+                       "rng = np.random.default_rng(20261220)\n"
+                       "n, fs, N, K = 10000, 100.0, 1e-3, 5e-5\n"
+                       "a = np.empty((n, 7)); a[:, 0] = np.arange(n) / fs\n"
+                       "for c in range(6):\n"
+                       "    a[:, 1 + c] = rng.normal(0, N * np.sqrt(fs), n) + np.concatenate(\n"
+                       "        [[0.0], np.cumsum(rng.normal(0, K / np.sqrt(fs), n - 1))])\n"
+                       "a[:, 3] += 9.81\n"
+                       "np.save('" +
+                       npy.string() + "', a)\n"),
+            0);
+  const fs::path err = dir / "short.stderr";
+  std::string log;
+  ASSERT_EQ(run("(" + kStandcal + " allan " + npy.string() + " --kalibr " + yaml.string() +
+                    " --json " + out.string() + " 2>" + err.string() + ")",
+                log),
+            0)
+      << log;
+  std::ostringstream es;
+  es << std::ifstream(err).rdbuf();
+  const std::string warning = es.str();
+  std::ostringstream ys;
+  ys << std::ifstream(yaml).rdbuf();
+  const std::string text = ys.str();
+  const nlohmann::json doc = read_json(out);
+
+  for (const std::string sensor : {"accelerometer", "gyroscope"}) {
+    const auto at = warning.find("warning: " + sensor + " random walk not resolved");
+    ASSERT_NE(at, std::string::npos) << warning;
+    // "… reaches tau = 20.48 s, and measuring it needs tau >= X s …": X beyond what was reached.
+    const auto reached = warning.find("reaches tau = ", at);
+    const auto needs = warning.find("needs tau >= ", at);
+    ASSERT_NE(reached, std::string::npos) << warning;
+    ASSERT_NE(needs, std::string::npos) << warning;
+    const double tau_reached = std::stod(warning.substr(reached + 14));
+    const double tau_needed = std::stod(warning.substr(needs + 13));
+    EXPECT_NEAR(tau_reached, 20.48, 1e-9);
+    EXPECT_GE(tau_needed, 4 * tau_reached);
+
+    // The yaml: a comment naming the term before its line, with the τ and recording needed.
+    const std::string key = sensor + "_random_walk";
+    const auto comment = text.find("# " + key + " NOT RESOLVED (");
+    ASSERT_NE(comment, std::string::npos) << text;
+    const auto line = text.find("\n" + key + ":");
+    ASSERT_NE(line, std::string::npos) << text;
+    EXPECT_LT(comment, line);
+    const auto reach = text.find("tau must reach ", comment);
+    ASSERT_NE(reach, std::string::npos) << text;
+    EXPECT_NEAR(std::stod(text.substr(reach + 15)), tau_needed, 1e-3 * tau_needed);
+    EXPECT_NE(text.find("record at least", comment), std::string::npos) << text;
+    EXPECT_NE(text.find("UPPER BOUND", comment), std::string::npos) << text;
+    // Its value: the largest axis' upper bound (the JSON's), not 0, and above the true K.
+    const double value = std::stod(text.substr(line + key.size() + 2));
+    double bound = 0.0;
+    for (const char* axis : {"_x", "_y", "_z"}) {
+      const nlohmann::json& ch =
+          doc["channels"][(sensor == "gyroscope" ? "gyro" : "acc") + std::string(axis)];
+      EXPECT_FALSE(ch["random_walk_resolved"].get<bool>());
+      bound = std::max(bound, ch["random_walk_upper_bound"].get<double>());
+    }
+    EXPECT_NEAR(value, bound, 1e-6 * bound);
+    EXPECT_GT(value, K);
+    // Still far from meaningless: within the factor the χ² bound at 2 edf allows.
+    EXPECT_LT(value, 20 * K);
+  }
+  // Every line is a comment or "key: value" (the comments keep the file valid YAML).
+  std::istringstream lines(text);
+  for (std::string l; std::getline(lines, l);)
+    EXPECT_TRUE(l.rfind("#", 0) == 0 || l.find(": ") != std::string::npos) << l;
+  // The table marks the bound.
+  ASSERT_EQ(run(kStandcal + " allan " + npy.string() + " 2>/dev/null", log), 0);
+  EXPECT_NE(log.find("K <x: not resolved"), std::string::npos) << log;
 }
 
 TEST(StandcalAllan, CsvGivesTheSameCurveAsNpy) {

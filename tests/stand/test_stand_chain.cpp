@@ -2,12 +2,14 @@
 // A = A_mount · A_n(θ_n) · … · A_1(θ_1) · A_base, round trips, the spin axis against a finite
 // difference of A, and `standcal attitude` against the same independent computation.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 
@@ -162,6 +164,21 @@ TEST(StandChain, RejectsBadChains) {
   EXPECT_THROW(ok.spin_axis_body({1.0}, 1), std::invalid_argument);
 }
 
+namespace {
+
+// Runs a shell command; its stdout in `out`, the exit status returned (-1 if it did not exit).
+int run_capture(const std::string& cmd, std::string& out) {
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return -1;
+  out.clear();
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int rc = pclose(p);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+}  // namespace
+
 TEST(StandcalAttitude, AgreesWithIndependentChainForTiltedAxisBaseAndMount) {
   // SPEC acceptance: a two-axis stand with a tilted inner axis and non-zero base and mount.
   std::ifstream in(std::string(CALSTAND_SOURCE_DIR) + "/config/standd.example.toml");
@@ -182,23 +199,52 @@ TEST(StandcalAttitude, AgreesWithIndependentChainForTiltedAxisBaseAndMount) {
 
   const std::string cmd = std::string(CALSTAND_BINARY_DIR) + "/tools/standcal attitude --config " +
                           path + " inner=-47.25 outer=123.5";
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::array<double, 13> v{};
-  int got = 0;
-  for (double& x : v) got += std::fscanf(p, "%lf", &x);
-  const int rc = pclose(p);
-  ASSERT_EQ(rc, 0);
-  ASSERT_EQ(got, 13);
-
+  std::string out;
+  ASSERT_EQ(run_capture(cmd, out), 0) << out;
   const auto stand = calstand::config::load_stand_config(path);
   const Matrix3d B =
       independent_dcm({stand.table.axes[0].axis, stand.table.axes[1].axis}, {123.5, -47.25},
                       Vector3d(12.5, -1.25, 0.75), Vector3d(-33.0, 4.0, 91.0));
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(v[4 + 3 * r + c], B(r, c), 1e-12);
-  // The quaternion line: the paper's (a, b, c, d) of the same A, a ≥ 0.
-  const calstand::calibration::Quaternion q{v[0], v[1], v[2], v[3]};
+
+  // The labelled text: the angles in the chain's order with their unit, each quaternion
+  // component by name, A's rows by body axis under East/North/Up.
+  EXPECT_NE(out.find("stand angles (deg): outer = 123.5, inner = -47.25\n"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("quaternion (ENU to body"), std::string::npos) << out;
+  EXPECT_NE(out.find("direction cosine matrix A (ENU to body"), std::string::npos) << out;
+  auto after = [&](const std::string& label) {
+    const auto at = out.find(label);
+    EXPECT_NE(at, std::string::npos) << label << " in\n" << out;
+    return at == std::string::npos ? std::string() : out.substr(at + label.size());
+  };
+  const calstand::calibration::Quaternion q{std::stod(after("qw = ")), std::stod(after("qx = ")),
+                                            std::stod(after("qy = ")), std::stod(after("qz = "))};
+  EXPECT_NE(out.find("East"), std::string::npos);
+  for (int r = 0; r < 3; ++r) {
+    std::istringstream row(after(std::string(1, static_cast<char>('x' + r)) + "_body "));
+    for (int c = 0; c < 3; ++c) {
+      double v = NAN;
+      row >> v;
+      EXPECT_NEAR(v, B(r, c), 1e-12) << r << c;
+    }
+  }
+  // The paper's (a, b, c, d) of the same A, a ≥ 0.
   EXPECT_GE(q.a, 0.0);
   EXPECT_LT((calstand::calibration::dcm_from_quaternion(q) - B).cwiseAbs().maxCoeff(), 1e-12);
+
+  // --json: the same numbers, by name.
+  std::string json_text;
+  ASSERT_EQ(run_capture(cmd + " --json", json_text), 0) << json_text;
+  const nlohmann::json j = nlohmann::json::parse(json_text);
+  EXPECT_EQ(j["angles_deg"]["outer"].get<double>(), 123.5);
+  EXPECT_EQ(j["angles_deg"]["inner"].get<double>(), -47.25);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(j["dcm_enu_to_body"][r][c].get<double>(), B(r, c), 1e-12) << r << c;
+  const calstand::calibration::Quaternion qj{
+      j["quaternion"]["qw"].get<double>(), j["quaternion"]["qx"].get<double>(),
+      j["quaternion"]["qy"].get<double>(), j["quaternion"]["qz"].get<double>()};
+  EXPECT_GE(qj.a, 0.0);
+  EXPECT_LT((calstand::calibration::dcm_from_quaternion(qj) - B).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_TRUE(j["convention"].is_string());
 }

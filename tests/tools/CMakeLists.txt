@@ -5,3 +5,10 @@ foreach(_case paper_noise_free mems_noisy six_positions euler_form errors gravit
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_solve.py $<TARGET_FILE:standcal> ${_case})
   set_tests_properties(standcal_solve_${_case} PROPERTIES TIMEOUT 60 LABELS tools)
 endforeach()
+# The SVG figures (standcal allan/sensitivity --svg, the EKF convergence figure) parsed as XML.
+foreach(_case allan sensitivity convergence)
+  add_test(NAME svg_plot_${_case}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_svg_plots.py $<TARGET_FILE:standcal>
+            $<TARGET_FILE:plot_ekf_convergence> ${CMAKE_SOURCE_DIR} ${_case})
+  set_tests_properties(svg_plot_${_case} PROPERTIES TIMEOUT 60 LABELS tools)
+endforeach()

@@ -2,13 +2,10 @@
 //   [--max-arcsec N] [--step-arcsec N] [--axis NAME|all] [--csv OUT] [--svg OUT]
 // The paper's Fig. 1–2 study (planning/sensitivity_study.hpp): relative error of each linear
 // scalar estimate against the stand-angle error Δ, with commanded and with encoder angles.
-// CSV (SPEC §4) on --csv or stdout; --svg renders the 9 lines per triad with gnuplot.
-#include <sys/wait.h>
-#include <unistd.h>
-
+// CSV (docs/plans.md) on --csv or stdout; --svg draws the 9 parameters per triad
+// (tools/standcal/svg_plot.hpp).
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -18,7 +15,9 @@
 #include "config/read_text_file.hpp"
 #include "planning/sensitivity_study.hpp"
 #include "tools/standcal/commands.hpp"
+#include "tools/standcal/output_file.hpp"
 #include "tools/standcal/plan_for_stand.hpp"
+#include "tools/standcal/svg_plot.hpp"
 
 namespace calstand::standcal {
 
@@ -94,65 +93,41 @@ void write_csv(std::ostream& out, const std::vector<plans::SensitivityPoint>& po
   }
 }
 
-// gnuplot reads a temporary data file (blocks per triad and parameter) and writes the SVG.
+// Two panels (accelerometer, gyroscope), |relative error| on a log axis against Δ: one colour
+// per parameter, solid with commanded angles and dashed with encoder angles, so that every
+// (colour, dash) pair names one series (tools/standcal/svg_plot.hpp).
 void write_svg(const std::string& svg_path, const std::vector<plans::SensitivityPoint>& points,
                const std::string& title) {
-  char data_path[] = "/tmp/standcal-sensitivity-XXXXXX";
-  const int fd = mkstemp(data_path);
-  if (fd < 0) throw std::runtime_error("cannot create a temporary file for gnuplot");
-  close(fd);
-  {
-    std::ofstream data(data_path);
-    // index = triad*9 + parameter; columns: Δ, |rel commanded|, |rel encoder|
-    for (int triad = 0; triad < 2; ++triad) {
-      for (int k = 0; k < 9; ++k) {
-        data << "# " << (triad ? "gyroscope " : "accelerometer ") << calibration::kParameterNames[k]
-             << "\n";
-        for (const auto& p : points)
-          if (static_cast<int>(p.triad) == triad && p.parameter == k && p.estimated)
-            data << p.delta_arcsec << " " << std::abs(p.relative_error_commanded) << " "
-                 << std::abs(p.relative_error_encoder) << "\n";
-        data << "\n\n";
-      }
-    }
-  }
-  std::string script =
-      "set terminal svg size 1200,520 dynamic enhanced font 'sans,11'\n"
-      "set output '" +
-      svg_path +
-      "'\n"
-      "set datafile missing 'nan'\n"
-      "set multiplot layout 1,2 title '" +
-      title +
-      "' noenhanced\n"
-      "set logscale y\nset format y '10^{%T}'\nset grid\n"
-      "set xlabel 'stand angle error Δ, arcsec'\nset ylabel '|relative error|'\n"
-      "set key outside right top font ',9'\n";
-  for (int triad = 0; triad < 2; ++triad) {
-    script += std::string("set title '") + (triad ? "gyroscope" : "accelerometer") +
-              " (solid: commanded angles, dashed: encoder angles)' noenhanced\nplot ";
+  svg::Figure fig;
+  fig.title = title;
+  for (const auto triad : {calibration::Triad::accelerometer, calibration::Triad::gyroscope}) {
+    svg::Panel panel;
+    panel.title = triad_name(triad);
+    panel.x_label = "stand angle error Δ (arcsec)";
+    panel.y_label = "|relative error|";
     for (int k = 0; k < 9; ++k) {
-      const int index = triad * 9 + k;
-      script += "'" + std::string(data_path) + "' index " + std::to_string(index) +
-                " using 1:2 with linespoints lc " + std::to_string(k + 1) + " pt 7 ps 0.4 title '" +
-                std::to_string(k + 1) + " " + calibration::kParameterNames[k] + "' noenhanced, ";
-      script += "'" + std::string(data_path) + "' index " + std::to_string(index) +
-                " using 1:3 with lines dt 2 lc " + std::to_string(k + 1) + " notitle";
-      script += k < 8 ? ", " : "\n";
+      const std::string colour = svg::kPalette[k];
+      svg::Series commanded{std::string(calibration::kParameterNames[k]) + ", commanded",
+                            {colour, "", 1.6, true, svg::Marker::circle}};
+      svg::Series encoder{std::string(calibration::kParameterNames[k]) + ", encoder",
+                          {colour, "6,4", 1.4, true, svg::Marker::none}};
+      for (const auto& p : points) {
+        if (p.triad != triad || p.parameter != k || !p.estimated) continue;
+        commanded.x.push_back(p.delta_arcsec);
+        commanded.y.push_back(std::abs(p.relative_error_commanded));
+        encoder.x.push_back(p.delta_arcsec);
+        encoder.y.push_back(std::abs(p.relative_error_encoder));
+      }
+      if (commanded.x.empty()) continue;
+      panel.legend.push_back({calibration::kParameterNames[k], {colour, "", 1.6}, false});
+      panel.series.push_back(std::move(commanded));
+      panel.series.push_back(std::move(encoder));
     }
+    panel.legend.push_back({"commanded angles (solid)", {"#444444", "", 1.6}, false});
+    panel.legend.push_back({"encoder angles (dashed)", {"#444444", "6,4", 1.4}, false});
+    fig.panels.push_back(std::move(panel));
   }
-  script += "unset multiplot\n";
-  FILE* gp = popen("gnuplot 2>&1", "w");
-  int status = -1;
-  if (gp) {
-    std::fputs(script.c_str(), gp);
-    status = pclose(gp);
-  }
-  std::remove(data_path);
-  if (!gp || !WIFEXITED(status) || WEXITSTATUS(status) == 127)
-    throw std::runtime_error(
-        "--svg needs gnuplot on the PATH (Debian: apt-get install gnuplot-nox)");
-  if (WEXITSTATUS(status) != 0) throw std::runtime_error("gnuplot failed to write " + svg_path);
+  write_file_replacing(svg_path, svg::render(fig));
 }
 
 }  // namespace
@@ -174,7 +149,7 @@ void add_sensitivity_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--axis", args->axis,
                   "the axis whose angle is off, or all (default, the paper's)");
   cmd->add_option("--csv", args->csv, "CSV output file (default: stdout)");
-  cmd->add_option("--svg", args->svg, "plot of the 9 lines per triad (needs gnuplot)");
+  cmd->add_option("--svg", args->svg, "SVG plot of |relative error| of the 9 parameters per triad");
   cmd->callback([args, &exit_code] {
     if (!(args->step_arcsec > 0) || !(args->max_arcsec >= 0) ||
         args->max_arcsec / args->step_arcsec > 100000) {
