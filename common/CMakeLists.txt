@@ -3,3 +3,5 @@
 # number form of error messages, CSV line splitting, the token file reader and terminal-safe
 # text. No third-party dependencies, so that standcal, standctl and sim_stand link it freely.
 calstand_library(calstand_common)
+include(${PROJECT_SOURCE_DIR}/cmake/calstand_version.cmake)
+target_link_libraries(calstand_common PUBLIC calstand_version)

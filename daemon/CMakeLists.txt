@@ -9,7 +9,6 @@ target_link_libraries(calstand_daemon PUBLIC calstand_session calstand_storage c
   calstand_common calstand_drivers calstand_calibration calstand_noise calstand_planning
   calstand_formats calstand_config spdlog::spdlog nlohmann_json::nlohmann_json Boost::boost
   PkgConfig::SYSTEMD Threads::Threads)
-target_compile_definitions(calstand_daemon PRIVATE CALSTAND_VERSION="${PROJECT_VERSION}")
 
 add_executable(standd ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(standd PRIVATE calstand_daemon calstand_http CLI11::CLI11)

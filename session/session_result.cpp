@@ -3,18 +3,19 @@
 #include <cmath>
 
 #include "calibration/calibrate.hpp"
+#include "common/version.hpp"
 #include "formats/result_json.hpp"
-
-#ifndef CALSTAND_VERSION
-#define CALSTAND_VERSION "0.0.0"
-#endif
 
 namespace calstand::daemon {
 
 using calibration::AttitudeSource;
 using calibration::Method;
 
-const char* software_version() { return CALSTAND_VERSION; }
+// With the git describe: a record names the exact build that made it.
+const char* software_version() {
+  static const std::string text = version_text();
+  return text.c_str();
+}
 
 namespace {
 

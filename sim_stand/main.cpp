@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/located_error.hpp"
+#include "common/version.hpp"
 #include "config/load_config.hpp"
 #include "sim_stand/sim_config.hpp"
 #include "sim_stand/simulator.hpp"
@@ -16,6 +17,7 @@
 int main(int argc, char** argv) {
   using namespace calstand;
   CLI::App app{"sim_stand: a simulated rotary table and IMU with a known truth"};
+  app.set_version_flag("--version", version_line("sim_stand"));
   std::string config_path;
   bool print_truth = false;
   bool no_links = false;

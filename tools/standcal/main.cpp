@@ -3,11 +3,13 @@
 #include <iostream>
 
 #include "common/located_error.hpp"
+#include "common/version.hpp"
 #include "tools/standcal/commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"standcal: offline IMU calibration on a rotary stand"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", calstand::version_line("standcal"));
   int exit_code = 0;
   calstand::standcal::add_solve_command(app, exit_code);
   calstand::standcal::add_plan_check_command(app, exit_code);

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "common/token_file.hpp"
+#include "common/version.hpp"
 #include "tools/standctl/subcommands.hpp"
 
 namespace calstand::standctl {
@@ -45,6 +46,7 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
 
   CLI::App app{"standctl: operate standd, the IMU calibration stand daemon"};
   app.fallthrough();
+  app.set_version_flag("--version", version_line("standctl"));
   app.require_subcommand(1, 1);
   app.add_option("--api", o.api,
                  "standd API address, unix:PATH or tcp:HOST:PORT (default $STANDD_API, else " +
