@@ -27,6 +27,7 @@
 #include "common/durable_file.hpp"
 #include "common/located_error.hpp"
 #include "common/token_file.hpp"
+#include "common/version.hpp"
 #include "config/load_config.hpp"
 #include "config/make_stand_chain.hpp"
 #include "config/read_text_file.hpp"
@@ -242,6 +243,7 @@ int main(int argc, char** argv) {
   // Whatever umask standd inherits, its state (sessions, standd.db and its WAL) is 0750/0640.
   ::umask(0027);
   CLI::App app{"standd: calibration stand daemon"};
+  app.set_version_flag("--version", version_line("standd"));
   std::string config_path;
   bool probe = false;
   // Long enough that old bytes a USB adapter delivers in a burst after the open are a small
