@@ -210,6 +210,8 @@ void read_daemon(TomlTable& root, DaemonConfig& d) {
   }
   if (auto v = t->strings("plans_dirs")) d.plans_dirs = *v;
   if (auto mb = t->integer_in("min_free_mb", 0, int64_t{1} << 30)) d.min_free_mb = *mb;
+  d.log_format = pick(*t, "log_format", {{"text", LogFormat::text}, {"json", LogFormat::json}},
+                      std::optional(LogFormat::text));
   if (d.api.rfind("tcp:", 0) == 0 && d.token_file.empty())
     t->fail("token_file", "is required when api is tcp (every route but /v1/health needs a token)");
   t->finish();

@@ -19,6 +19,9 @@ struct EulerKrylovDeg {
   double alpha_deg = 0.0, beta_deg = 0.0, gamma_deg = 0.0;
 };
 
+// How standd writes its log: text lines, or one JSON object a line (journald, log shippers).
+enum class LogFormat { text, json };
+
 struct DaemonConfig {
   std::string api = "unix:/run/standd/api.sock";  // "unix:PATH" or "tcp:HOST:PORT"
   std::string station = "stand-1";
@@ -26,6 +29,7 @@ struct DaemonConfig {
   std::string state_dir = "/var/lib/standd";
   int64_t min_free_mb = 100;  // POST /v1/sessions answers 507 below this much free in state_dir
   std::vector<std::string> plans_dirs = {"/etc/standd/plans", "/usr/share/standd/plans"};
+  LogFormat log_format = LogFormat::text;
 };
 
 struct StandGeometry {

@@ -34,6 +34,7 @@
 #include "daemon/clock.hpp"
 #include "daemon/imu_supervisor.hpp"
 #include "daemon/instance_lock.hpp"
+#include "daemon/log_format.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/standd_backend.hpp"
 #include "daemon/systemd_notify.hpp"
@@ -136,24 +137,24 @@ bool start_up(const config::StandConfig& cfg, const std::string& config_bytes, S
     s.table = drivers::make_table_driver(cfg.table);
     s.imu_source = drivers::make_imu_source(cfg.imu);
   } catch (const std::exception& e) {
-    std::cerr << e.what() << "\n";
+    daemon::log_startup_error(e.what());
     return false;
   }
   s.config_sha256 = daemon::sha256_hex(config_bytes);
   const std::string& state_dir = cfg.daemon.state_dir;
   if (auto ok = make_directory_durably(state_dir + "/sessions"); !ok) {
-    std::cerr << cfg.source_path << ": daemon.state_dir: " << ok.error().message << "\n";
+    daemon::log_startup_error(cfg.source_path + ": daemon.state_dir: " + ok.error().message);
     return false;
   }
   auto lock = daemon::InstanceLock::acquire(state_dir, "standd");
   if (!lock) {
-    std::cerr << "standd: " << lock.error().message << "\n";
+    daemon::log_startup_error("standd: " + lock.error().message);
     return false;
   }
   s.lock.emplace(std::move(*lock));
   auto store = daemon::SessionStore::open(state_dir + "/standd.db");
   if (!store) {
-    std::cerr << store.error().message << "\n";
+    daemon::log_startup_error(store.error().message);
     return false;
   }
   s.store.emplace(std::move(*store));
@@ -192,7 +193,7 @@ int run_daemon(const config::StandConfig& cfg, const std::string& config_bytes) 
 
   http::HttpServer server(io, backend, cfg.daemon.api, up.token);
   if (auto ok = server.start(); !ok) {
-    std::cerr << cfg.source_path << ": daemon.api: " << ok.error().message << "\n";
+    daemon::log_startup_error(cfg.source_path + ": daemon.api: " + ok.error().message);
     return 1;
   }
   worker.start();
@@ -234,6 +235,9 @@ int run(const std::string& config_path, bool probe, double probe_s) {
     std::cerr << e.what() << "\n";
     return 1;
   }
+  // Config errors above come before the format is known: they are text lines in either.
+  if (!probe)
+    daemon::set_log_format(cfg.daemon.log_format, std::getenv("INVOCATION_ID") != nullptr);
   return probe ? run_probe(cfg, probe_s) : run_daemon(cfg, config_bytes);
 }
 
@@ -261,8 +265,8 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   spdlog::set_level(spdlog::level::from_str(log_level));
-  // Under systemd, journald adds the time; keep the pattern short.
-  spdlog::set_pattern(std::getenv("INVOCATION_ID") ? "%l: %v" : "%Y-%m-%dT%H:%M:%S.%e %l: %v");
+  // Text until the config says otherwise ([daemon] log_format).
+  daemon::set_log_format(config::LogFormat::text, std::getenv("INVOCATION_ID") != nullptr);
   try {
     return run(config_path, probe, probe_s);
   } catch (const std::exception& e) {

@@ -423,3 +423,31 @@ TEST(LoadConfig, HeartbeatMustFitTheDrivesWatchdog) {
       replace(hb, "transport = \"modbus-tcp\"", "transport = \"modbus-tcp\"\ntimeout_ms = 500"),
       "t.toml"));
 }
+
+// [daemon] log_format: "text" unless set; "json" turns on JSON lines; anything else is refused
+// at its line, naming both choices.
+TEST(LoadConfig, LogFormatIsTextOrJson) {
+  using calstand::config::LogFormat;
+  EXPECT_EQ(parse_stand_config(kMinimal, "t.toml").daemon.log_format, LogFormat::text);
+  EXPECT_EQ(parse_stand_config(example_text(), "standd.example.toml").daemon.log_format,
+            LogFormat::text);
+  const auto with = [](const std::string& line) {
+    return replace(kMinimal, "[site]", "[daemon]\n" + line + "\n\n[site]");
+  };
+  EXPECT_EQ(parse_stand_config(with("log_format = \"json\""), "t.toml").daemon.log_format,
+            LogFormat::json);
+  EXPECT_EQ(parse_stand_config(with("log_format = \"text\""), "t.toml").daemon.log_format,
+            LogFormat::text);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"log_format = \"JSON\"", "\"JSON\" is not one of \"json\", \"text\""},
+      {"log_format = \"\"", "is not one of"},
+      {"log_format = 1", "string"},
+  };
+  for (const auto& [line, what] : bad) {
+    SCOPED_TRACE(line);
+    const LocatedError e = error_of(with(line));
+    EXPECT_EQ(e.line(), 2) << e.what();
+    EXPECT_EQ(e.key(), "daemon.log_format") << e.what();
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}

@@ -75,3 +75,15 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
       LABELS "daemon;e2e")
   endforeach()
 endif()
+
+# [daemon] log_format = "json" (issue 12): every line of standd's output is a JSON object,
+# through a session against sim_stand, and at a startup failure; the default stays text.
+if(TARGET standd AND TARGET sim_stand)
+  foreach(_case session startup_error text)
+    add_test(NAME standd_json_log_${_case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_json_log.py
+              --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+              --source ${PROJECT_SOURCE_DIR} ${_case})
+    set_tests_properties(standd_json_log_${_case} PROPERTIES TIMEOUT 120 LABELS "daemon;e2e")
+  endforeach()
+endif()
