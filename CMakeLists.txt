@@ -122,6 +122,8 @@ add_subdirectory(api)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(packaging)
+include(cmake/calstand_cpack.cmake)
 
 if(CALSTAND_TESTS)
   enable_testing()

@@ -4,3 +4,5 @@ foreach(dir common calibration noise protocol formats config plans stand drivers
     add_subdirectory(${dir})
   endif()
 endforeach()
+# The Debian package and the install layout (issue 12): tests/packaging/.
+add_subdirectory(packaging)

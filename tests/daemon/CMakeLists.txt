@@ -56,7 +56,7 @@ find_program(SYSTEMD_ANALYZE systemd-analyze)
 if(SYSTEMD_ANALYZE AND TARGET standd)
   add_test(NAME systemd_unit_verify
     COMMAND ${PROJECT_SOURCE_DIR}/systemd/verify_unit.sh ${SYSTEMD_ANALYZE}
-            ${PROJECT_SOURCE_DIR}/systemd/standd.service $<TARGET_FILE:standd>)
+            ${PROJECT_SOURCE_DIR}/systemd/standd.service.in $<TARGET_FILE:standd>)
   set_tests_properties(systemd_unit_verify PROPERTIES LABELS "daemon")
 endif()
 
