@@ -539,18 +539,23 @@ paths:
         | `step` | after every finished step | `Session` plus `row`, that step's measurement (schema `EventStepData`) |
         | `end` | after a terminal state (`done`, `failed`, `aborted`, or `interrupted` at shutdown), also at once after `state` when subscribing to a finished session; the last event | `Session` (schema `EventEndData`) |
 
-        `id:` is an opaque string that names the event within its session. A client that
-        reconnects sends the last id it received in `Last-Event-ID` and gets the events after
-        it, replayed from the session's record, then the live ones. A comment line
-        `: keepalive` comes every 15 s of silence. An unknown session is a plain 404 JSON reply,
-        not a stream.
+        `id:` is the event's sequence number within its session (decimal, 1 for the first
+        event the session emitted, one more for each after it), so it names the event whatever
+        connection carried it. A client that reconnects sends the last id it received in
+        `Last-Event-ID` and gets the events after it, then the live ones. A comment line (one
+        that starts with `:`, e.g. `: keepalive`) comes every 15 s so that proxies and clients
+        see the connection alive; clients ignore it. An unknown session is a plain 404 JSON
+        reply, not a stream.
       parameters:
         - name: Last-Event-ID
           in: header
           required: false
-          description: The `id:` of the last event received before a reconnect; the stream resumes after it.
+          description: >-
+            The `id:` of the last event received before a reconnect (the session's sequence
+            number of that event); the stream resumes with the event after it.
           schema:
             type: string
+            pattern: '^[0-9]{1,20}$'
       responses:
         '200':
           description: The event stream.
@@ -1274,12 +1279,12 @@ components:
         steps: {type: integer, minimum: 0}
         duration_s: {type: number, minimum: 0, description: Planned duration, s.}
         triads:
-          description: The triads the plan calibrates.
+          description: The triads the plan calibrates (`accelerometer`, `gyroscope`).
           type: array
-          items: {enum: [accelerometer, gyroscope]}
+          items: {type: string}
         observability:
+          description: By triad name (each of `triads`), what the plan's positions resolve.
           type: object
-          propertyNames: {enum: [accelerometer, gyroscope]}
           additionalProperties: {$ref: '#/components/schemas/Observability'}
 
     PlanParseError:
@@ -1298,5 +1303,7 @@ components:
       required: [positions]
       properties:
         positions:
+          description: >-
+            The planned angles of every step, in step order (degrees, by axis; the exact shape
+            of an entry may grow, so any JSON value is accepted).
           type: array
-          items: {type: object}

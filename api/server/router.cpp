@@ -6,6 +6,7 @@
 #include <exception>
 #include <memory>
 
+#include "api/openapi_document.hpp"
 #include "api/server/json_body.hpp"
 #include "api/server/printable.hpp"
 
@@ -126,6 +127,7 @@ const std::vector<Router::Route>& Router::table() {
       {"GET", "/v1/sessions/{id}/result", &Router::get_result},
       {"GET", "/v1/sessions/{id}/positions.csv", &Router::get_positions_csv},
       {"GET", "/v1/sessions/{id}/samples/{n}.npy", &Router::get_samples_npy},
+      {"GET", "/v1/openapi.json", &Router::get_openapi},
   };
   return routes;
 }
@@ -257,6 +259,12 @@ RouteResult Router::get_samples_npy(const RouteRequest&, const RouteParams& para
   return reply(guarded("samples_npy", [&] {
     return backend_.samples_npy(std::string(params[0]), decimal(params[1]));
   }));
+}
+
+// The API description built from docs/openapi.yaml. On TCP it needs the token like every route
+// but the health probes (auth.cpp): without it a client learns nothing of the route table.
+RouteResult Router::get_openapi(const RouteRequest&, const RouteParams&) {
+  return reply(ApiReply{200, "application/json", std::string(api::openapi_json())});
 }
 
 std::shared_ptr<void> Router::subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,

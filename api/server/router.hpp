@@ -84,6 +84,7 @@ class Router {
   RouteResult get_result(const RouteRequest& request, const RouteParams& params);
   RouteResult get_positions_csv(const RouteRequest& request, const RouteParams& params);
   RouteResult get_samples_npy(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_openapi(const RouteRequest& request, const RouteParams& params);
   daemon::ApiBackend& backend_;
 };
 
