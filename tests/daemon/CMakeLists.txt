@@ -75,3 +75,13 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
       LABELS "daemon;e2e")
   endforeach()
 endif()
+
+# Issue 12: docs/openapi.yaml against the replies of a real session (standd on TCP with a
+# token, sim_stand): every reply validated against the schema of its route and status.
+if(TARGET standd AND TARGET sim_stand)
+  add_test(NAME standd_e2e_openapi
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_openapi.py
+            --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+            --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties(standd_e2e_openapi PROPERTIES TIMEOUT 300 LABELS "daemon;e2e")
+endif()
