@@ -209,6 +209,7 @@ void read_daemon(TomlTable& root, DaemonConfig& d) {
     d.state_dir = *s;
   }
   if (auto v = t->strings("plans_dirs")) d.plans_dirs = *v;
+  if (auto s = t->string("www_dir")) d.www_dir = *s;
   if (auto mb = t->integer_in("min_free_mb", 0, int64_t{1} << 30)) d.min_free_mb = *mb;
   if (d.api.rfind("tcp:", 0) == 0 && d.token_file.empty())
     t->fail("token_file", "is required when api is tcp (every route but /v1/health needs a token)");

@@ -26,6 +26,8 @@ struct DaemonConfig {
   std::string state_dir = "/var/lib/standd";
   int64_t min_free_mb = 100;  // POST /v1/sessions answers 507 below this much free in state_dir
   std::vector<std::string> plans_dirs = {"/etc/standd/plans", "/usr/share/standd/plans"};
+  // The dashboard's files (docs/dashboard.md), served at `/`; "" turns the dashboard off.
+  std::string www_dir = "/usr/share/standd/www";
 };
 
 struct StandGeometry {

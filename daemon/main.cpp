@@ -190,6 +190,10 @@ int run_daemon(const config::StandConfig& cfg, const std::string& config_bytes) 
   imu.start();
 
   http::HttpServer server(io, backend, cfg.daemon.api, up.token);
+  server.serve_static(std::make_shared<http::StaticFiles>(cfg.daemon.www_dir));
+  if (!cfg.daemon.www_dir.empty() && !std::filesystem::is_directory(cfg.daemon.www_dir))
+    spdlog::warn("dashboard: daemon.www_dir {} is not a directory; / answers 404",
+                 cfg.daemon.www_dir);
   if (auto ok = server.start(); !ok) {
     std::cerr << cfg.source_path << ": daemon.api: " << ok.error().message << "\n";
     return 1;
@@ -222,13 +226,16 @@ int run_daemon(const config::StandConfig& cfg, const std::string& config_bytes) 
   return 0;
 }
 
-int run(const std::string& config_path, bool probe, double probe_s) {
+// `www_dir`: --www, which replaces daemon.www_dir when given (development).
+int run(const std::string& config_path, bool probe, double probe_s,
+        const std::optional<std::string>& www_dir) {
   config::StandConfig cfg;
   std::string config_bytes;
   try {
     // Read once: the hash in every record is of exactly the bytes that were parsed.
     config_bytes = config::read_text_file(config_path);
     cfg = config::load_stand_config_text(config_bytes, config_path);
+    if (www_dir) cfg.daemon.www_dir = *www_dir;
   } catch (const LocatedError& e) {
     std::cerr << e.what() << "\n";
     return 1;
@@ -248,11 +255,14 @@ int main(int argc, char** argv) {
   // part of what the rate is measured on (drivers/imu_common.hpp RateMeter).
   double probe_s = 4.0;
   std::string log_level = "info";
+  std::optional<std::string> www_dir;
   app.add_option("--config", config_path, "standd.toml")->required();
   app.add_flag("--probe", probe, "connect to the table and the IMU, print one JSON document, exit");
   app.add_option("--probe-seconds", probe_s, "how long --probe listens to the IMU (default 4)")
       ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error");
+  app.add_option("--www", www_dir,
+                 "serve the dashboard from DIR instead of daemon.www_dir (development)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -262,7 +272,7 @@ int main(int argc, char** argv) {
   // Under systemd, journald adds the time; keep the pattern short.
   spdlog::set_pattern(std::getenv("INVOCATION_ID") ? "%l: %v" : "%Y-%m-%dT%H:%M:%S.%e %l: %v");
   try {
-    return run(config_path, probe, probe_s);
+    return run(config_path, probe, probe_s, www_dir);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
     return 1;

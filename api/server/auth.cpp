@@ -2,6 +2,8 @@
 
 #include <cstddef>
 
+#include "api/server/static_files.hpp"
+
 namespace calstand::http {
 
 bool constant_time_equal(std::string_view a, std::string_view b) {
@@ -36,6 +38,8 @@ bool BearerAuth::allows(std::string_view path, std::string_view authorization) c
   if (!token_) return true;
   // Health and liveness probes carry no secret (SPEC §7).
   if (path == "/v1/health" || path == "/v1/health/live") return true;
+  // The dashboard's files hold no data; the page asks for the token and sends it itself.
+  if (StaticFiles::is_static_path(path)) return true;
   const auto presented = bearer_token(authorization);
   return presented && constant_time_equal(*presented, *token_);
 }

@@ -18,7 +18,8 @@ bool constant_time_equal(std::string_view a, std::string_view b);
 std::optional<std::string_view> bearer_token(std::string_view value);
 
 // Whether the request may proceed: true when no token is configured, when the path needs no
-// token, or when the Authorization value carries the configured token.
+// token (the health probes and the dashboard's static files), or when the Authorization value
+// carries the configured token.
 class BearerAuth {
  public:
   explicit BearerAuth(std::optional<std::string> token) : token_(std::move(token)) {}

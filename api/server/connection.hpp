@@ -221,7 +221,8 @@ class Connection final : public ConnectionBase,
     // keeps any other exception (a bad_alloc, a bug) from unwinding out of io_context::run.
     RouteResult r;
     try {
-      r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body(), peer_});
+      r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body(), peer_,
+                                          req[bhttp::field::if_none_match]});
     } catch (const std::exception& e) {
       spdlog::error("http: {} {} {}: {}", peer_, method_, target_, e.what());
       r = RouteResult{daemon::ApiReply::error(500, "internal error"), {}, std::nullopt, {}};

@@ -265,6 +265,10 @@ Result<void> HttpServer::start() {
   return success();
 }
 
+void HttpServer::serve_static(std::shared_ptr<const StaticFiles> files) {
+  impl_->ctx->router.serve_static(std::move(files));
+}
+
 void HttpServer::stop() {
   if (impl_) impl_->stop();
 }

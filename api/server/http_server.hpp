@@ -18,6 +18,7 @@
 
 #include "api/server/api_backend.hpp"
 #include "api/server/limits.hpp"
+#include "api/server/static_files.hpp"
 #include "common/result.hpp"
 
 namespace calstand::http {
@@ -33,6 +34,8 @@ class HttpServer {
   // Binds and starts accepting. Errors (bad address, address in use, no token for tcp,
   // a non-socket file in the way) come back as values; nothing is thrown.
   Result<void> start();
+  // Serves the dashboard's files (api/server/static_files.hpp) at `/` and the static paths.
+  void serve_static(std::shared_ptr<const StaticFiles> files);
   // Closes the acceptor and all connections (their pending operations end with
   // operation_aborted) and removes the Unix socket file. Idempotent.
   void stop();

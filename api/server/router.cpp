@@ -126,6 +126,8 @@ const std::vector<Router::Route>& Router::table() {
       {"GET", "/v1/sessions/{id}/result", &Router::get_result},
       {"GET", "/v1/sessions/{id}/positions.csv", &Router::get_positions_csv},
       {"GET", "/v1/sessions/{id}/samples/{n}.npy", &Router::get_samples_npy},
+      // The dashboard (docs/dashboard.md); its other files are the fallback in route().
+      {"GET", "/", &Router::get_static},
   };
   return routes;
 }
@@ -157,6 +159,10 @@ RouteResult Router::route(const RouteRequest& request) {
     allow += r.method;
   }
   if (!allow.empty()) return method_not_allowed(request.method, path, std::move(allow));
+  if (StaticFiles::is_static_path(path)) {
+    if (request.method == "GET") return get_static(request, params);
+    return method_not_allowed(request.method, path, "GET");
+  }
   return not_found(path);
 }
 
@@ -257,6 +263,13 @@ RouteResult Router::get_samples_npy(const RouteRequest&, const RouteParams& para
   return reply(guarded("samples_npy", [&] {
     return backend_.samples_npy(std::string(params[0]), decimal(params[1]));
   }));
+}
+
+RouteResult Router::get_static(const RouteRequest& request, const RouteParams&) {
+  const std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
+  if (!static_) return reply(ApiReply::error(404, "no dashboard on this server"));
+  StaticReply r = static_->serve(path, request.if_none_match);
+  return RouteResult{std::move(r.reply), std::move(r.headers), std::nullopt, {}};
 }
 
 std::shared_ptr<void> Router::subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "api/server/api_backend.hpp"
+#include "api/server/static_files.hpp"
 
 namespace calstand::http {
 
@@ -21,7 +22,8 @@ struct RouteRequest {
   std::string_view method;  // as sent, e.g. "GET"
   std::string_view target;  // origin form, "/v1/sessions?x=1"; the query is ignored
   std::string_view body;
-  std::string_view peer = {};  // who is asking ("unix:pid=…,uid=…"), for audit lines
+  std::string_view peer = {};           // who is asking ("unix:pid=…,uid=…"), for audit lines
+  std::string_view if_none_match = {};  // the field's value, for the dashboard's files
 };
 
 struct RouteResult {
@@ -57,6 +59,10 @@ class Router {
   // Every route served, in OpenAPI path-template form.
   static std::vector<RouteSpec> routes();
 
+  // The dashboard's files for `GET /` and the static paths (StaticFiles::is_static_path);
+  // without them those paths are 404.
+  void serve_static(std::shared_ptr<const StaticFiles> files) { static_ = std::move(files); }
+
   // ApiBackend::subscribe_events behind the same exception boundary as route().
   std::shared_ptr<void> subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,
                                   daemon::ApiReply& error);
@@ -84,7 +90,9 @@ class Router {
   RouteResult get_result(const RouteRequest& request, const RouteParams& params);
   RouteResult get_positions_csv(const RouteRequest& request, const RouteParams& params);
   RouteResult get_samples_npy(const RouteRequest& request, const RouteParams& params);
+  RouteResult get_static(const RouteRequest& request, const RouteParams& params);
   daemon::ApiBackend& backend_;
+  std::shared_ptr<const StaticFiles> static_;
 };
 
 }  // namespace calstand::http

@@ -135,6 +135,18 @@ TEST(DaemonKeys, MinFreeMb) {
   EXPECT_EQ(e.line(), line_of(bad, "min_free_mb"));
 }
 
+TEST(DaemonKeys, WwwDir) {
+  // The dashboard's directory (docs/dashboard.md): the installed one by default, "" turns it off.
+  const std::string text = example_text();
+  EXPECT_EQ(parse_stand_config(text, "t.toml").daemon.www_dir, "/usr/share/standd/www");
+  const std::string dev = replace(text, "[daemon]\n", "[daemon]\nwww_dir = \"/src/www\"\n");
+  EXPECT_EQ(parse_stand_config(dev, "t.toml").daemon.www_dir, "/src/www");
+  const std::string off = replace(text, "[daemon]\n", "[daemon]\nwww_dir = \"\"\n");
+  EXPECT_EQ(parse_stand_config(off, "t.toml").daemon.www_dir, "");
+  const std::string bad = replace(text, "[daemon]\n", "[daemon]\nwww_dir = 5\n");
+  EXPECT_EQ(error_of(bad).key(), "daemon.www_dir");
+}
+
 TEST(LoadConfigText, TheTextGivenIsTheTextParsed) {
   // standd parses the bytes it read (and hashes), with the path only naming the source.
   const auto c = load_stand_config_text(example_text(), "/nonexistent/dir/standd.toml");
