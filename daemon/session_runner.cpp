@@ -95,9 +95,14 @@ Eigen::Matrix3d attitude_from_measurement(const Eigen::Matrix3d& A_stand,
 nlohmann::json step_summary(const calibration::Position& p) {
   nlohmann::json enc = nlohmann::json::object();
   for (const auto& [k, v] : p.enc_deg) enc[k] = v;
+  // The commanded angles beside the encoder's: /v1/stand has no commanded angle, and the
+  // dashboard's stand view shows the latest step's from here.
+  nlohmann::json cmd = nlohmann::json::object();
+  for (const auto& [k, v] : p.cmd_deg) cmd[k] = v;
   return {{"index", p.index},
           {"kind", p.kind == calibration::StepKind::rate_step ? "rate" : "static"},
           {"samples", p.samples},
+          {"cmd_deg", cmd},
           {"enc_deg", enc},
           {"acc", {p.acc_mean_mps2.x(), p.acc_mean_mps2.y(), p.acc_mean_mps2.z()}},
           {"gyro", {p.gyro_mean_radps.x(), p.gyro_mean_radps.y(), p.gyro_mean_radps.z()}}};
