@@ -122,6 +122,7 @@ add_subdirectory(api)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(www)
 
 if(CALSTAND_TESTS)
   enable_testing()
