@@ -5,3 +5,16 @@ calstand_test(test_api
           test_static_files.cpp
   DEPS calstand_http calstand_standctl)
 add_dependencies(test_api standctl)
+
+# Issue 13 acceptance: the dashboard in headless Chromium (chromium, chromium-driver,
+# python3-selenium) against the real standd on TCP with a token and sim_stand: sign-in, a plan
+# with a prompt to `done`, the page's values against the API's, no SEVERE console message, the
+# page at phone width; screenshots under build/test-artifacts/.
+find_program(CHROMEDRIVER chromedriver PATHS /usr/bin)
+if(TARGET standd AND TARGET sim_stand AND CHROMEDRIVER)
+  add_test(NAME dashboard_browser
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_dashboard.py
+            --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+            --source ${PROJECT_SOURCE_DIR} --artifacts ${PROJECT_BINARY_DIR}/test-artifacts)
+  set_tests_properties(dashboard_browser PROPERTIES TIMEOUT 300 LABELS "e2e;browser")
+endif()
