@@ -17,6 +17,7 @@
 #include "common/durable_file.hpp"
 #include "daemon/clock.hpp"
 #include "session/plan_admission.hpp"
+#include "session/plan_summary.hpp"
 #include "session/session_result.hpp"
 #include "storage/free_space.hpp"
 #include "storage/plan_files.hpp"
@@ -343,6 +344,28 @@ Admission StanddBackend::admit(const nlohmann::json& plan) const {
   PlanFile file = read_named_plan(plan.get<std::string>(), config_.daemon.plans_dirs);
   if (file.refusal) return {std::nullopt, *file.refusal};
   return admit_plan_text(file.text, file.path, config_, chain_, travel_start(0));
+}
+
+// Read at every call, so that a plan dropped into a plans_dir is listed at once; a few small
+// files parsed on the io_context thread, nothing that waits on the table.
+ApiReply StanddBackend::list_plans() {
+  nlohmann::json plans = nlohmann::json::array();
+  for (const std::string& name : list_plan_names(config_.daemon.plans_dirs)) {
+    const PlanFile file = read_named_plan(name, config_.daemon.plans_dirs);
+    if (file.refusal)
+      plans.push_back(plan_error_json(name, file.path, file.refusal->message));
+    else
+      plans.push_back(describe_plan(name, file.text, file.path, config_, chain_, false).json);
+  }
+  return ApiReply::json(200, {{"plans", plans}});
+}
+
+ApiReply StanddBackend::get_plan(const std::string& name) {
+  const PlanFile file = read_named_plan(name, config_.daemon.plans_dirs);
+  if (file.refusal) return ApiReply::error(file.refusal->status, file.refusal->message);
+  const PlanDescription d = describe_plan(name, file.text, file.path, config_, chain_, true);
+  if (d.status != 200) return ApiReply::error(d.status, d.json.value("error", ""));
+  return ApiReply::json(200, d.json);
 }
 
 // The body's shape has one rule, http::check_session_request: the router applies it before

@@ -84,6 +84,8 @@ class StanddBackend final : public ApiBackend {
   ApiReply positions_csv(const std::string& id) override;
   ApiReply samples_npy(const std::string& id, int index) override;
   ApiReply metrics() override;
+  ApiReply list_plans() override;
+  ApiReply get_plan(const std::string& name) override;
   void stand_reset(const std::string& who, ReplyHandler done) override;
   std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
                                          ApiReply& error) override;

@@ -72,6 +72,21 @@ std::string json_to_toml_text(const nlohmann::json& doc) {
   return out.str();
 }
 
+plans::PlanCheck check_solved_steps(const plans::Plan& plan,
+                                    const std::vector<plans::NominalStep>& nominal,
+                                    const config::StandConfig& config) {
+  plans::Plan solved_plan = plan;
+  std::vector<plans::NominalStep> solved_nominal;
+  solved_plan.steps.clear();
+  for (size_t i = 0; i < plan.steps.size(); ++i)
+    if (!plan.steps[i].allan_record) {
+      solved_plan.steps.push_back(plan.steps[i]);
+      solved_nominal.push_back(nominal[i]);
+    }
+  return plans::check_plan(solved_plan, solved_nominal, config.site,
+                           plans::noise_densities(config));
+}
+
 namespace {
 
 // The plan resolved against the stand: axis names to indices, settle/dwell per step, limits.
@@ -112,16 +127,7 @@ StepProgram program_of(const plans::Plan& plan, const std::vector<plans::Nominal
 std::optional<std::string> observability_refusal(const plans::Plan& plan,
                                                  const std::vector<plans::NominalStep>& nominal,
                                                  const config::StandConfig& config) {
-  plans::Plan solved_plan = plan;
-  std::vector<plans::NominalStep> solved_nominal;
-  solved_plan.steps.clear();
-  for (size_t i = 0; i < plan.steps.size(); ++i)
-    if (!plan.steps[i].allan_record) {
-      solved_plan.steps.push_back(plan.steps[i]);
-      solved_nominal.push_back(nominal[i]);
-    }
-  const plans::PlanCheck check =
-      plans::check_plan(solved_plan, solved_nominal, config.site, plans::noise_densities(config));
+  const plans::PlanCheck check = check_solved_steps(plan, nominal, config);
   if (check.ok()) return std::nullopt;
   std::string msg;
   if (plan.calibrate_accelerometer && !check.accelerometer.fully_observable())

@@ -20,6 +20,8 @@
 
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
+#include "planning/nominal_steps.hpp"
+#include "planning/plan_observability.hpp"
 #include "session/step_program.hpp"
 
 namespace calstand::daemon {
@@ -55,6 +57,12 @@ Admission admit_inline_plan(const nlohmann::json& plan, const config::StandConfi
 Admission admit_plan_text(const std::string& toml_text, const std::string& source_name,
                           const config::StandConfig& config, const calibration::StandChain& chain,
                           const TravelStart& start = {});
+
+// Observability as admission judges it: the plan's steps on the stand with [imu.noise], noise
+// recordings (record = "allan") left out as the solve leaves them out.
+plans::PlanCheck check_solved_steps(const plans::Plan& plan,
+                                    const std::vector<plans::NominalStep>& nominal,
+                                    const config::StandConfig& config);
 
 // JSON value → TOML document text (objects → tables, arrays of objects → arrays of tables).
 // Throws LocatedError for null or a non-object top level.

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <regex>
+#include <set>
 
 #include "common/read_file.hpp"
 #include "planning/plan_limits.hpp"
@@ -44,6 +45,18 @@ PlanFile read_named_plan(const std::string& name, const std::vector<std::string>
   f.path.clear();
   f.refusal = Refusal{404, "plan: no plan named " + name + " in plans_dirs"};
   return f;
+}
+
+std::vector<std::string> list_plan_names(const std::vector<std::string>& plans_dirs) {
+  std::set<std::string> names;
+  for (const auto& dir : plans_dirs) {
+    std::error_code ec;
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::filesystem::path& p = it->path();
+      if (p.extension() == ".toml" && !p.stem().empty()) names.insert(p.stem().string());
+    }
+  }
+  return {names.begin(), names.end()};
 }
 
 }  // namespace calstand::daemon

@@ -20,4 +20,9 @@ struct PlanFile {
 
 PlanFile read_named_plan(const std::string& name, const std::vector<std::string>& plans_dirs);
 
+// The names (file names without .toml) of every *.toml in plans_dirs, as read now (a plan
+// dropped in after start is listed), sorted, each once: read_named_plan takes the first
+// folder's. A folder that is missing or unreadable lists nothing.
+std::vector<std::string> list_plan_names(const std::vector<std::string>& plans_dirs);
+
 }  // namespace calstand::daemon

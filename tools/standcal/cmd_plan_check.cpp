@@ -10,6 +10,7 @@
 
 #include "config/make_stand_chain.hpp"
 #include "planning/noise_from_config.hpp"
+#include "planning/plan_json.hpp"
 #include "planning/plan_observability.hpp"
 #include "planning/travel_plan.hpp"
 #include "tools/standcal/commands.hpp"
@@ -18,29 +19,6 @@
 namespace calstand::standcal {
 
 namespace {
-
-nlohmann::json sigma_json(const plans::TriadCheck& c) {
-  auto v = [&](int k) -> nlohmann::json {
-    return c.report.estimable[k] ? nlohmann::json(c.sigma(k)) : nlohmann::json(nullptr);
-  };
-  return {{"bias", {v(0), v(1), v(2)}},
-          {"scale_error", {v(3), v(4), v(5)}},
-          {"nonorthogonality", {{"xy", v(6)}, {"xz", v(7)}, {"yz", v(8)}}}};
-}
-
-nlohmann::json triad_json(const plans::TriadCheck& c, bool calibrated) {
-  nlohmann::json j = {
-      {"rank", c.report.rank},
-      {"condition_number",
-       c.report.rank > 0 ? nlohmann::json(c.report.condition_number) : nlohmann::json(nullptr)},
-      {"sigma", sigma_json(c)},
-      {"unobservable", c.report.unobservable},
-      {"rows", c.rows},
-      {"calibrate", calibrated},
-      {"fully_observable", c.fully_observable()}};
-  if (!c.note.empty()) j["note"] = c.note;
-  return j;
-}
 
 void print_triad(const char* title, const plans::TriadCheck& c, bool calibrated,
                  const char* bias_unit) {
@@ -65,37 +43,6 @@ std::string axis_list(const std::vector<plans::TravelAxis>& axes) {
   std::string out;
   for (const auto& a : axes) out += (out.empty() ? "" : ", ") + a.name;
   return out;
-}
-
-nlohmann::json travel_json(const plans::TravelPlan& t, const std::vector<plans::TravelAxis>& axes) {
-  nlohmann::json j = {{"ok", t.ok()}, {"start_deg", nlohmann::json::object()}};
-  for (const auto& a : axes) j["start_deg"][a.name] = 0.0;
-  if (t.refusal) {
-    j["refusal"] = {{"step", t.refusal->step + 1},
-                    {"axis", axes[static_cast<size_t>(t.refusal->axis)].name},
-                    {"angle_deg", t.refusal->angle_deg},
-                    {"message", t.refusal->error.what()}};
-    return j;
-  }
-  j["duration_s"] = t.duration_s;
-  nlohmann::json steps = nlohmann::json::array();
-  for (size_t i = 0; i < t.steps.size(); ++i) {
-    const plans::StepTravel& s = t.steps[i];
-    nlohmann::json st = {{"step", i + 1}, {"duration_s", s.duration_s}};
-    for (size_t k = 0; k < axes.size(); ++k) {
-      const std::string& n = axes[k].name;
-      st["target_deg"][n] =
-          s.target_deg[k] ? nlohmann::json(*s.target_deg[k]) : nlohmann::json(nullptr);
-      st["low_deg"][n] = s.low_deg[k];
-      st["high_deg"][n] = s.high_deg[k];
-      st["end_deg"][n] = s.end_deg[k];
-    }
-    if (s.spin_axis >= 0)
-      st["spin"] = {{"axis", axes[static_cast<size_t>(s.spin_axis)].name}, {"deg", s.spin_deg}};
-    steps.push_back(st);
-  }
-  j["steps"] = steps;
-  return j;
 }
 
 void print_travel(const plans::TravelPlan& t, const std::vector<plans::TravelAxis>& axes) {
@@ -165,17 +112,17 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
                                  {}};
     const plans::TravelPlan travel = plans::plan_travel(request);
     const bool ok = check.ok() && travel.ok();
-    double duration_s = 0.0;  // at the table, without moves and operators
-    for (const auto& step : plan.steps) duration_s += plans::step_duration_s(plan, step);
+    const double duration_s = plans::plan_duration_s(plan);  // without moves and operators
     if (args->json) {
       nlohmann::json j = {
           {"plan", plan.name},
-          {"accelerometer", triad_json(check.accelerometer, check.calibrate_accelerometer)},
-          {"gyroscope", triad_json(check.gyroscope, check.calibrate_gyroscope)},
+          {"accelerometer",
+           plans::triad_check_json(check.accelerometer, check.calibrate_accelerometer)},
+          {"gyroscope", plans::triad_check_json(check.gyroscope, check.calibrate_gyroscope)},
           {"noise",
            {{"acc_density", noise.acc_mps2_per_rthz}, {"gyro_density", noise.gyro_radps_per_rthz}}},
           {"duration_s", duration_s},
-          {"travel", travel_json(travel, axes)},
+          {"travel", plans::travel_json(travel, axes)},
           {"ok", ok}};
       std::cout << j.dump(2) << "\n";
     } else {

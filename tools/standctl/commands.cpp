@@ -77,6 +77,9 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
       app.add_subcommand("ports", "serial ports of this machine (USB VID:PID, serial number)");
   auto* reset =
       app.add_subcommand("reset", "clear the drives' latched faults (command.reset, audit-logged)");
+  auto* plans = app.add_subcommand(
+      "plans", "the daemon's plans with what they resolve on this stand, or one plan's steps");
+  plans->add_option("NAME", o.plan, "a plan's name: its planned steps and angles");
 
   try {
     app.parse(argc, argv);
@@ -106,6 +109,7 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   if (confirm->parsed()) return cmd_action(c, "confirm");
   if (result->parsed()) return cmd_result(c);
   if (reset->parsed()) return cmd_reset(c);
+  if (plans->parsed()) return cmd_plans(c);
   return 2;
 }
 
