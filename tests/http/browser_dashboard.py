@@ -429,6 +429,12 @@ def check_result(driver, stand, session_id):
             "return document.querySelector('[data-testid=\"commanded-%s\"]').textContent" % axis)
         assert abs(float(got) - want) <= 1e-6 * max(1.0, abs(want)), (axis, got, want)
     print("stand: commanded angles of the last step shown")
+    # The Allan deviation of step 0's samples, fetched and computed in the page.
+    by_testid(driver, "adev-go").click()
+    wait_for(driver, "the Allan deviation plot", lambda d: canvas_drawn(d, "adev-plot") > 500, 20)
+    note = driver.execute_script("return document.getElementById('adev-msg').textContent")
+    assert re.fullmatch(r"\d+ samples", note), note
+    print("adev: step 0 plotted (%s)" % note)
 
 
 def check_phone(driver):
