@@ -124,6 +124,7 @@ add_subdirectory(tools)
 add_subdirectory(systemd)
 add_subdirectory(packaging)
 include(cmake/calstand_cpack.cmake)
+add_subdirectory(www)
 
 if(CALSTAND_TESTS)
   enable_testing()

@@ -209,6 +209,7 @@ void read_daemon(TomlTable& root, DaemonConfig& d) {
     d.state_dir = *s;
   }
   if (auto v = t->strings("plans_dirs")) d.plans_dirs = *v;
+  if (auto s = t->string("www_dir")) d.www_dir = *s;
   if (auto mb = t->integer_in("min_free_mb", 0, int64_t{1} << 30)) d.min_free_mb = *mb;
   d.log_format = pick(*t, "log_format", {{"text", LogFormat::text}, {"json", LogFormat::json}},
                       std::optional(LogFormat::text));

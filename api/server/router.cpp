@@ -128,6 +128,8 @@ const std::vector<Router::Route>& Router::table() {
       {"GET", "/v1/sessions/{id}/positions.csv", &Router::get_positions_csv},
       {"GET", "/v1/sessions/{id}/samples/{n}.npy", &Router::get_samples_npy},
       {"GET", "/v1/openapi.json", &Router::get_openapi},
+      // The dashboard (docs/dashboard.md); its other files are the fallback in route().
+      {"GET", "/", &Router::get_static},
   };
   return routes;
 }
@@ -159,6 +161,10 @@ RouteResult Router::route(const RouteRequest& request) {
     allow += r.method;
   }
   if (!allow.empty()) return method_not_allowed(request.method, path, std::move(allow));
+  if (StaticFiles::is_static_path(path)) {
+    if (request.method == "GET") return get_static(request, params);
+    return method_not_allowed(request.method, path, "GET");
+  }
   return not_found(path);
 }
 
@@ -265,6 +271,13 @@ RouteResult Router::get_samples_npy(const RouteRequest&, const RouteParams& para
 // but the health probes (auth.cpp): without it a client learns nothing of the route table.
 RouteResult Router::get_openapi(const RouteRequest&, const RouteParams&) {
   return reply(ApiReply{200, "application/json", std::string(api::openapi_json())});
+}
+
+RouteResult Router::get_static(const RouteRequest& request, const RouteParams&) {
+  const std::string_view path = request.target.substr(0, request.target.find_first_of("?#"));
+  if (!static_) return reply(ApiReply::error(404, "no dashboard on this server"));
+  StaticReply r = static_->serve(path, request.if_none_match);
+  return RouteResult{std::move(r.reply), std::move(r.headers), std::nullopt, {}};
 }
 
 std::shared_ptr<void> Router::subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,
