@@ -59,6 +59,43 @@ tags:
   - name: meta
 
 paths:
+  /:
+    get:
+      operationId: getDashboard
+      tags: [meta]
+      summary: The web dashboard (docs/dashboard.md)
+      description: >-
+        index.html of the dashboard, from `[daemon] www_dir` (or standd's `--www DIR`). The page's
+        other files are served the same way at `/NAME.EXT` (a file directly in that directory)
+        and Debian's Chart.js at `/js/chart.js`; none of them is part of the API. No token: the
+        page holds no data and asks for the token itself, sending it as a bearer header on the
+        API calls. Every reply carries a strict `Content-Security-Policy`,
+        `X-Content-Type-Options: nosniff`, `Referrer-Policy: no-referrer` and an `ETag`.
+      security: []
+      parameters:
+        - name: If-None-Match
+          in: header
+          required: false
+          schema: {type: string}
+      responses:
+        '200':
+          description: The page.
+          headers:
+            ETag: {schema: {type: string}}
+            Content-Security-Policy: {schema: {type: string}}
+          content:
+            text/html:
+              schema: {type: string}
+        '304':
+          description: Not modified (the `If-None-Match` matched the ETag); no body.
+        '400': {$ref: '#/components/responses/BadRequest'}
+        '404': {$ref: '#/components/responses/NotFound'}
+        '408': {$ref: '#/components/responses/RequestTimeout'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '431': {$ref: '#/components/responses/HeaderTooLarge'}
+        '500': {$ref: '#/components/responses/InternalError'}
+        '503': {$ref: '#/components/responses/ServiceUnavailable'}
+
   /metrics:
     get:
       operationId: getMetrics

@@ -125,6 +125,7 @@ TEST(OpenApi, EveryResponseOfEveryOperationHasASchema) {
         success = success || status.starts_with('2');
         const json& r = deref(response);
         ASSERT_TRUE(r.contains("description")) << where << " " << status;
+        if (status == "304") continue;  // Not Modified has no body by definition (RFC 9110)
         ASSERT_TRUE(r.contains("content") && r["content"].is_object() && !r["content"].empty())
             << where << " " << status << " has no content";
         for (const auto& [media, content] : r["content"].items()) {
@@ -146,14 +147,15 @@ TEST(OpenApi, EveryResponseOfEveryOperationHasASchema) {
   }
 }
 
-// The health probes are the routes without a token (api/server/auth.cpp), and only they.
-TEST(OpenApi, OnlyTheHealthProbesAreOpen) {
+// The health probes and the dashboard's page are the routes without a token
+// (api/server/auth.cpp), and only they: the page holds no data and asks for the token itself.
+TEST(OpenApi, OnlyTheHealthProbesAndThePageAreOpen) {
   std::set<std::string> open;
   for (const auto& [path, item] : document().at("paths").items())
     for (const auto& [method, op] : item.items())
       if (kHttpMethods.count(method) && op.contains("security") && op["security"].empty())
         open.insert(path);
-  EXPECT_EQ(open, (std::set<std::string>{"/v1/health", "/v1/health/live"}));
+  EXPECT_EQ(open, (std::set<std::string>{"/", "/v1/health", "/v1/health/live"}));
   ASSERT_TRUE(document().contains("security"));
   EXPECT_TRUE(document()["components"]["securitySchemes"].contains("bearerToken"));
 }
