@@ -29,6 +29,20 @@ calibration::CalibrationResult solve(const calibration::Positions& positions, Me
   return calibration::calibrate(positions, opt);
 }
 
+// A triad the plan leaves out of `calibrate` is not solved: its steps were not designed for it
+// (a static plan sees the gyroscopes only through Earth rate, and a solve of that returns
+// numbers with sigmas that mean nothing), so result.json says so instead.
+void leave_out_uncalibrated(calibration::CalibrationResult& r, const StepProgram& program) {
+  const auto left_out = [] {
+    calibration::TriadEstimate t;
+    t.identifiable = false;
+    t.reason = "not calibrated: the plan's calibrate list leaves this triad out";
+    return t;
+  };
+  if (!program.calibrate_accelerometer) r.accelerometer = left_out();
+  if (!program.calibrate_gyroscope) r.gyroscope = left_out();
+}
+
 void judge(const calibration::TriadEstimate& t, const std::string& triad,
            const plans::TriadLimits& limits, SolvedSession& out) {
   for (const LimitGroup& group : limit_groups(limits)) {
@@ -69,12 +83,14 @@ SolvedSession solve_session(const calibration::Positions& all_positions, const S
   }
   SolvedSession out;
   out.parameters = nlohmann::json::array();
-  const auto main = solve(positions, Method::nonlinear, AttitudeSource::encoder, site);
+  auto main = solve(positions, Method::nonlinear, AttitudeSource::encoder, site);
+  leave_out_uncalibrated(main, program);
   out.result = formats::to_json(main);
   nlohmann::json variants = nlohmann::json::array();
   for (Method m : {Method::linear, Method::vector}) {
     for (AttitudeSource a : {AttitudeSource::encoder, AttitudeSource::commanded}) {
-      const auto r = solve(positions, m, a, site);
+      auto r = solve(positions, m, a, site);
+      leave_out_uncalibrated(r, program);
       nlohmann::json v = {{"method", formats::method_name(m)},
                           {"angles", formats::angles_name(a)},
                           {"accelerometer", formats::triad_to_json(r.accelerometer)},

@@ -122,6 +122,11 @@ TEST(SessionEngine, StaticPlanRunsToDoneAndWritesEveryFile) {
   EXPECT_EQ(result["angles"], "encoder");
   expect_within_4_sigma(result["accelerometer"], default_truth().acc, "accelerometer");
   ASSERT_EQ(result["variants"].size(), 4u);
+  // calibrate = ["accelerometer"]: the gyroscopes, seen here only through Earth rate, are not
+  // solved — in the main result nor in any variant.
+  EXPECT_EQ(result["gyroscope"]["identifiable"], false) << result["gyroscope"].dump();
+  for (const auto& v : result["variants"])
+    EXPECT_EQ(v["gyroscope"]["identifiable"], false) << v.dump();
   const auto record = nlohmann::json::parse(read_text(dir + "/record.json"));
   EXPECT_EQ(record["id"], id);
   EXPECT_EQ(record["dut"], "SN-1");
