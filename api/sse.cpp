@@ -2,13 +2,13 @@
 
 namespace calstand::http {
 
-std::string format_sse_event(std::string_view name, const nlohmann::json& data) {
+std::string format_sse_event(std::uint64_t id, std::string_view name, const nlohmann::json& data) {
   std::string clean(name);
   for (char& c : clean) {
     if (c == '\n' || c == '\r') c = ' ';
   }
   // dump() escapes control characters inside strings, so the JSON is always one line.
-  return "event: " + clean +
+  return "id: " + std::to_string(id) + "\nevent: " + clean +
          "\ndata: " + data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n\n";
 }
 
@@ -32,7 +32,13 @@ std::vector<SseEvent> SseParser::feed(std::string_view bytes) {
 
 void SseParser::line(std::string_view text, std::vector<SseEvent>& out) {
   if (text.empty()) {  // blank line: dispatch
-    if (has_data_) out.push_back(std::move(current_));
+    // The id becomes the stream's last id only now: an event cut off before its blank line
+    // was not received, and a reconnect must ask for it again.
+    last_id_ = id_buffer_;
+    if (has_data_) {
+      current_.id = last_id_;
+      out.push_back(std::move(current_));
+    }
     current_ = SseEvent{};
     has_data_ = false;
     return;
@@ -49,8 +55,11 @@ void SseParser::line(std::string_view text, std::vector<SseEvent>& out) {
     if (has_data_) current_.data += '\n';
     current_.data += value;
     has_data_ = true;
+  } else if (field == "id") {
+    // The standard ignores an id holding NUL; it stays the last id until the next one.
+    if (value.find('\0') == std::string_view::npos) id_buffer_ = std::string(value);
   }
-  // "id" and "retry" are not used by standd; unknown fields are ignored per the standard.
+  // "retry" is not used by standd; unknown fields are ignored per the standard.
 }
 
 }  // namespace calstand::http

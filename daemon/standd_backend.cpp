@@ -18,6 +18,7 @@
 #include "daemon/clock.hpp"
 #include "session/plan_admission.hpp"
 #include "session/session_result.hpp"
+#include "storage/event_log.hpp"
 #include "storage/free_space.hpp"
 #include "storage/plan_files.hpp"
 #include "storage/session_dir.hpp"
@@ -111,13 +112,36 @@ void StanddBackend::recover() {
     v.row = std::move(r.row);
     v.damaged = std::move(r.damaged);
     if (!v.damaged.empty()) spdlog::error("session {}: damaged: {}", row.id, v.damaged);
-    if (r.changed) {
+    // The ids go on from the last one on disk, so that a client's Last-Event-ID still means
+    // the same event after this restart.
+    const std::string log_path = event_log_path(row.id);
+    if (auto log = read_event_log(log_path, UINT64_MAX); log) {
+      v.last_event_id = log->last_id;
+      if (log->torn) {
+        spdlog::warn("session {}: {} ends in a torn line, cut off", row.id, log_path);
+        if (auto ok = truncate_torn_tail(log_path, *log); !ok)
+          spdlog::error("{}", ok.error().message);
+      }
+    } else {
+      spdlog::error("session {}: {}", row.id, log.error().message);
+    }
+    const std::string id = row.id;
+    const bool changed = r.changed;
+    if (changed) {
       spdlog::warn("session {}: found {} at startup, now {} with {} finished steps", row.id,
                    to_string(row.state), to_string(v.row.state), v.row.step);
       (void)save(v);
     }
-    sessions_[row.id] = std::move(v);
+    View& stored = sessions_[id] = std::move(v);
+    if (changed) {  // what a client that reconnects after the restart must hear
+      emit(id, "state", view_json(stored));
+      if (is_terminal(stored.row.state)) emit(id, "end", view_json(stored));
+    }
   }
+}
+
+std::string StanddBackend::event_log_path(const std::string& id) const {
+  return SessionDir::path_for(config_.daemon.state_dir, id) + "/" + kEventLogName;
 }
 
 bool StanddBackend::busy() const {
@@ -151,9 +175,15 @@ nlohmann::json StanddBackend::view_json(const View& v) const {
 
 void StanddBackend::emit(const std::string& id, const std::string& event,
                          const nlohmann::json& data) {
+  const auto v = sessions_.find(id);
+  if (v == sessions_.end()) return;
+  const std::uint64_t event_id = ++v->second.last_event_id;
+  // A log the disk refuses costs only the replay of this event to a reconnecting client.
+  if (auto ok = append_event(event_log_path(id), {event_id, event, data}); !ok)
+    spdlog::error("session {}: event {} not logged: {}", id, event_id, ok.error().message);
   for (auto it = subscribers_.begin(); it != subscribers_.end();) {
     auto& s = **it;
-    if (s.alive && s.id == id && !s.sink(event, data)) s.alive = false;
+    if (s.alive && s.primed && s.id == id && !s.sink(event_id, event, data)) s.alive = false;
     if (!s.alive) {
       it = subscribers_.erase(it);
     } else {
@@ -382,6 +412,7 @@ ApiReply StanddBackend::create_session(const nlohmann::json& body) {
   const std::string id = v.row.id;
   View& stored = sessions_[id] = std::move(v);
   ++sessions_created_;
+  emit(id, "state", view_json(stored));  // the log starts with the session's first state
   ApiReply reply = start(stored, std::move(job));
   if (reply.status >= 400) forget(id);  // never started: nothing of it stays
   return reply;
@@ -640,35 +671,63 @@ void StanddBackend::stand_reset(const std::string& who, ReplyHandler done) {
   if (!queued) answer(ApiReply::error(409, "the table is busy (a session or another reset)"));
 }
 
-std::shared_ptr<void> StanddBackend::subscribe_events(const std::string& id, EventSink sink,
-                                                      ApiReply& error) {
+std::shared_ptr<void> StanddBackend::subscribe_events(const std::string& id,
+                                                      std::optional<std::uint64_t> after_id,
+                                                      EventSink sink, ApiReply& error) {
   auto it = sessions_.find(id);
   if (it == sessions_.end()) {
     error = ApiReply::error(404, "no session " + id);
     return nullptr;
   }
-  auto sub = std::make_shared<Subscriber>(Subscriber{id, std::move(sink), true});
+  auto sub = std::make_shared<Subscriber>(Subscriber{id, std::move(sink), true, false});
   subscribers_.push_back(sub);
   // The first events go out on the next turn of the loop, after the caller holds the handle.
+  // Until then emit() passes this subscriber by: what it emits meanwhile is in the log (for a
+  // replay) or in the state sent (otherwise).
   std::weak_ptr<Subscriber> weak = sub;
   std::weak_ptr<bool> alive = alive_;
-  boost::asio::post(io_, [this, weak, alive, id] {
+  boost::asio::post(io_, [this, weak, alive, id, after_id] {
     auto s = weak.lock();
     if (!s || alive.expired() || !s->alive) return;
     auto v = sessions_.find(id);
     if (v == sessions_.end()) return;
-    const auto data = view_json(v->second);
-    if (!s->sink("state", data)) {
-      s->alive = false;
-      return;
-    }
-    if (is_terminal(v->second.row.state) && !s->sink("end", data)) s->alive = false;
+    s->alive = prime(*s, v->second, after_id);
+    s->primed = true;
   });
   // The handle: dropping it marks the subscriber dead; emit() removes it.
   return std::shared_ptr<void>(new int(0), [weak](int* p) {
     delete p;
     if (auto s = weak.lock()) s->alive = false;
   });
+}
+
+// Last-Event-ID N (not beyond the last id): the logged events after N. An "end" followed by
+// more events (an interrupted session that was resumed) is passed over: the stream would stop
+// there. Without N, or when the log cannot be read: the state now, with the id of the last
+// event (the state as of that event). A finished session whose replay has no "end" gets it.
+bool StanddBackend::prime(Subscriber& s, const View& v, std::optional<std::uint64_t> after_id) {
+  const auto data = view_json(v);
+  const std::uint64_t last = v.last_event_id;
+  bool ended = false;
+  if (after_id && *after_id <= last) {
+    auto log = read_event_log(event_log_path(v.row.id), *after_id);
+    if (!log) spdlog::error("session {}: {}", v.row.id, log.error().message);
+    if (log) {
+      const auto& events = log->events;
+      for (std::size_t i = 0; i < events.size(); ++i) {
+        const auto& e = events[i];
+        if (e.event == "end" && i + 1 < events.size()) continue;
+        if (!s.sink(e.id, e.event, e.data)) return false;
+        ended = ended || e.event == "end";
+      }
+    } else if (!s.sink(last, "state", data)) {
+      return false;
+    }
+  } else if (!s.sink(last, "state", data)) {
+    return false;
+  }
+  if (is_terminal(v.row.state) && !ended && !s.sink(last, "end", data)) return false;
+  return true;
 }
 
 }  // namespace calstand::daemon

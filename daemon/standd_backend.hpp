@@ -25,6 +25,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <cstdint>
 #include <functional>
 #include <list>
 #include <map>
@@ -85,7 +86,8 @@ class StanddBackend final : public ApiBackend {
   ApiReply samples_npy(const std::string& id, int index) override;
   ApiReply metrics() override;
   void stand_reset(const std::string& who, ReplyHandler done) override;
-  std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
+  std::shared_ptr<void> subscribe_events(const std::string& id,
+                                         std::optional<std::uint64_t> after_id, EventSink sink,
                                          ApiReply& error) override;
 
  private:
@@ -96,11 +98,13 @@ class StanddBackend final : public ApiBackend {
     nlohmann::json live;  // the last live estimate posted by the runner (null: none yet)
     std::string damaged;  // what recovery found wrong with its files (empty: nothing)
     std::shared_ptr<SessionControl> control;
+    std::uint64_t last_event_id = 0;  // the id of its last event (events.jsonl, event_log.hpp)
   };
   struct Subscriber {
     std::string id;
     EventSink sink;
     bool alive = true;
+    bool primed = false;  // has had its first events (state or replay); live ones follow
   };
   nlohmann::json view_json(const View& v) const;
   ApiReply start(View& v, SessionJob job);
@@ -115,7 +119,11 @@ class StanddBackend final : public ApiBackend {
   TravelStart travel_start(int first_step) const;
   // The request's "plan" (a name or an inline object) admitted against the stand.
   Admission admit(const nlohmann::json& plan) const;
+  // Gives the event the session's next id, appends it to its events.jsonl, sends it.
   void emit(const std::string& id, const std::string& event, const nlohmann::json& data);
+  // A new subscriber's first events: the state now, or the logged ones after `after_id`.
+  bool prime(Subscriber& s, const View& v, std::optional<std::uint64_t> after_id);
+  std::string event_log_path(const std::string& id) const;
   Result<void> save(const View& v);
   void keep_file(const std::string& path, std::string bytes);  // written now or retried
   void retry_pending();

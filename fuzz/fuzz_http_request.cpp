@@ -63,7 +63,8 @@ class FuzzBackend : public calstand::daemon::ApiBackend {
     return id_reply(id);
   }
   ApiReply metrics() override { return guarded_ok(); }
-  std::shared_ptr<void> subscribe_events(const std::string&, EventSink, ApiReply& error) override {
+  std::shared_ptr<void> subscribe_events(const std::string&, std::optional<std::uint64_t>,
+                                         EventSink, ApiReply& error) override {
     error = ApiReply::error(404, "no events here");
     return nullptr;
   }

@@ -6,9 +6,11 @@
 //
 // Bodies are JSON (`{"error": "…"}` on every 4xx/5xx) except positions.csv and /metrics.
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -69,12 +71,17 @@ class ApiBackend {
 
   // GET /v1/sessions/{id}/events. On success returns a subscription and calls `sink` on the
   // io_context thread: first with the session's current state, then once per state change and
-  // per finished step, and with event "end" after a terminal state. Destroying the returned
-  // handle unsubscribes; `sink` returning false also unsubscribes (client gone). On failure
-  // returns nullptr and sets `error` (404 unknown session).
-  using EventSink = std::function<bool(const std::string& event, const nlohmann::json& data)>;
-  virtual std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
-                                                 ApiReply& error) = 0;
+  // per finished step, and with event "end" after a terminal state. Each event carries its id
+  // (a per-session sequence number, stable across reconnects and restarts; docs/api.md).
+  // `after_id` (the client's Last-Event-ID) asks instead for the events after that id, replayed
+  // from the session's record, before the live ones. Destroying the returned handle
+  // unsubscribes; `sink` returning false also unsubscribes (client gone). On failure returns
+  // nullptr and sets `error` (404 unknown session).
+  using EventSink =
+      std::function<bool(std::uint64_t id, const std::string& event, const nlohmann::json& data)>;
+  virtual std::shared_ptr<void> subscribe_events(const std::string& id,
+                                                 std::optional<std::uint64_t> after_id,
+                                                 EventSink sink, ApiReply& error) = 0;
 };
 
 }  // namespace calstand::daemon

@@ -221,12 +221,14 @@ class Connection final : public ConnectionBase,
     // keeps any other exception (a bad_alloc, a bug) from unwinding out of io_context::run.
     RouteResult r;
     try {
-      r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body(), peer_});
+      r = ctx_->router.route(
+          RouteRequest{req.method_string(), target, req.body(), peer_, req["Last-Event-ID"]});
     } catch (const std::exception& e) {
       spdlog::error("http: {} {} {}: {}", peer_, method_, target_, e.what());
-      r = RouteResult{daemon::ApiReply::error(500, "internal error"), {}, std::nullopt, {}};
+      r = RouteResult{
+          daemon::ApiReply::error(500, "internal error"), {}, std::nullopt, std::nullopt, {}};
     }
-    if (r.events_for) return start_events(*r.events_for);
+    if (r.events_for) return start_events(*r.events_for, r.events_after);
     if (r.deferred) {
       // The reply comes later (the backend answers within its own deadline); the handler
       // keeps the connection alive until then. No read is pending meanwhile.
@@ -306,7 +308,7 @@ class Connection final : public ConnectionBase,
 
   // ---- Server-Sent Events ----
 
-  void start_events(const std::string& id) {
+  void start_events(const std::string& id, std::optional<std::uint64_t> after_id) {
     bhttp::response<bhttp::empty_body> head{bhttp::status::ok, 11};
     head.set(bhttp::field::server, kServerName);
     head.set(bhttp::field::content_type, "text/event-stream");
@@ -319,12 +321,13 @@ class Connection final : public ConnectionBase,
     enqueue(os.str());
 
     std::weak_ptr<Connection> weak = this->shared_from_this();
-    auto sink = [weak](const std::string& event, const nlohmann::json& data) -> bool {
+    auto sink = [weak](std::uint64_t event_id, const std::string& event,
+                       const nlohmann::json& data) -> bool {
       const auto self = weak.lock();
-      return self && self->on_event(event, data);
+      return self && self->on_event(event_id, event, data);
     };
     daemon::ApiReply error;
-    auto subscription = ctx_->router.subscribe(id, std::move(sink), error);
+    auto subscription = ctx_->router.subscribe(id, after_id, std::move(sink), error);
     if (!subscription) {
       sse_ = false;
       sse_end_ = false;
@@ -344,9 +347,9 @@ class Connection final : public ConnectionBase,
   }
 
   // Called by the backend on this thread. Returns false to unsubscribe.
-  bool on_event(const std::string& event, const nlohmann::json& data) {
+  bool on_event(std::uint64_t event_id, const std::string& event, const nlohmann::json& data) {
     if (closed_ || sse_end_) return false;
-    std::string text = format_sse_event(event, data);
+    std::string text = format_sse_event(event_id, event, data);
     if (queued_bytes_ + text.size() > limits().max_sse_queue_bytes) {
       refused("slow event reader dropped", "http: " + peer_ + " reads events too slowly, dropped");
       defer_close();

@@ -37,7 +37,9 @@ std::vector<std::string_view> split_path(std::string_view path) {
   return parts;
 }
 
-RouteResult reply(ApiReply r) { return RouteResult{std::move(r), {}, std::nullopt, {}}; }
+RouteResult reply(ApiReply r) {
+  return RouteResult{std::move(r), {}, std::nullopt, std::nullopt, {}};
+}
 
 RouteResult not_found(std::string_view path) {
   return reply(ApiReply::error(404, "no route " + printable(path)));
@@ -237,9 +239,29 @@ RouteResult Router::post_action(const RouteRequest& request, const RouteParams& 
       guarded(action, [&] { return backend_.session_action(std::string(params[0]), action); }));
 }
 
-RouteResult Router::get_events(const RouteRequest&, const RouteParams& params) {
+namespace {
+
+// Last-Event-ID: the decimal id of an event this daemon sent (sse.hpp). Anything else (empty,
+// not a number, out of range) is as if absent: the stream starts with the current state, which
+// is what a client that cannot be replayed to needs anyway.
+std::optional<std::uint64_t> event_id(std::string_view text) {
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+  if (text.empty() || text.size() > 19) return std::nullopt;
+  std::uint64_t n = 0;
+  for (const char c : text) {
+    if (c < '0' || c > '9') return std::nullopt;
+    n = n * 10 + static_cast<std::uint64_t>(c - '0');
+  }
+  return n;
+}
+
+}  // namespace
+
+RouteResult Router::get_events(const RouteRequest& request, const RouteParams& params) {
   RouteResult r;
   r.events_for = std::string(params[0]);
+  r.events_after = event_id(request.last_event_id);
   return r;
 }
 
@@ -259,10 +281,11 @@ RouteResult Router::get_samples_npy(const RouteRequest&, const RouteParams& para
   }));
 }
 
-std::shared_ptr<void> Router::subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,
-                                        ApiReply& error) {
+std::shared_ptr<void> Router::subscribe(const std::string& id,
+                                        std::optional<std::uint64_t> after_id,
+                                        daemon::ApiBackend::EventSink sink, ApiReply& error) {
   try {
-    return backend_.subscribe_events(id, std::move(sink), error);
+    return backend_.subscribe_events(id, after_id, std::move(sink), error);
   } catch (const std::exception& e) {
     spdlog::error("http: backend subscribe_events threw: {}", e.what());
     error = ApiReply::error(500, std::string("internal error in subscribe_events: ") + e.what());

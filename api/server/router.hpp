@@ -6,6 +6,7 @@
 // a malformed body 400 located by byte or field; the backend is not called in those cases.
 // A backend that throws gets 500 (logged); the daemon carries on.
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -21,7 +22,8 @@ struct RouteRequest {
   std::string_view method;  // as sent, e.g. "GET"
   std::string_view target;  // origin form, "/v1/sessions?x=1"; the query is ignored
   std::string_view body;
-  std::string_view peer = {};  // who is asking ("unix:pid=…,uid=…"), for audit lines
+  std::string_view peer = {};           // who is asking ("unix:pid=…,uid=…"), for audit lines
+  std::string_view last_event_id = {};  // the Last-Event-ID field of a reconnecting SSE client
 };
 
 struct RouteResult {
@@ -30,6 +32,9 @@ struct RouteResult {
   // Set for GET /v1/sessions/{id}/events: the connection opens an event stream for this id
   // (through Router::subscribe) instead of sending `reply`.
   std::optional<std::string> events_for;
+  // With events_for: the events after this id are wanted (a valid Last-Event-ID), else the
+  // current state first.
+  std::optional<std::uint64_t> events_after;
   // Set for a route whose answer comes later (POST /v1/stand/reset: the table thread does
   // the work): the connection calls it with a handler that sends the reply, instead of
   // sending `reply`. The handler may be called once, on the io_context thread.
@@ -58,8 +63,8 @@ class Router {
   static std::vector<RouteSpec> routes();
 
   // ApiBackend::subscribe_events behind the same exception boundary as route().
-  std::shared_ptr<void> subscribe(const std::string& id, daemon::ApiBackend::EventSink sink,
-                                  daemon::ApiReply& error);
+  std::shared_ptr<void> subscribe(const std::string& id, std::optional<std::uint64_t> after_id,
+                                  daemon::ApiBackend::EventSink sink, daemon::ApiReply& error);
 
  private:
   struct Route {

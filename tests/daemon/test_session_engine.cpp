@@ -366,8 +366,8 @@ TEST(SessionEngine, EventsFollowTheSession) {
   int steps = 0;
   ApiReply err;
   auto handle = rig.backend_->subscribe_events(
-      id,
-      [&](const std::string& e, const nlohmann::json& d) {
+      id, std::nullopt,
+      [&](std::uint64_t, const std::string& e, const nlohmann::json& d) {
         events.push_back(e);
         if (e == "step") {
           ++steps;
@@ -378,7 +378,7 @@ TEST(SessionEngine, EventsFollowTheSession) {
       err);
   ASSERT_TRUE(handle);
   EXPECT_EQ(rig.backend_->subscribe_events(
-                "nope", [](auto&, auto&) { return true; }, err),
+                "nope", std::nullopt, [](std::uint64_t, auto&, auto&) { return true; }, err),
             nullptr);
   EXPECT_EQ(err.status, 404);
   rig.run_to_end(id);
@@ -387,6 +387,79 @@ TEST(SessionEngine, EventsFollowTheSession) {
   EXPECT_EQ(events.front(), "state");
   EXPECT_EQ(events.back(), "end");
   EXPECT_EQ(steps, 12);
+}
+
+
+// The ids of GET …/events (issue 12): one sequence per session, logged in events.jsonl, so that
+// a client's Last-Event-ID means the same event after a daemon restart and gets exactly the
+// events after it, as they were sent.
+TEST(SessionEngine, EventIdsSurviveARestartAndLastEventIdReplaysTheRest) {
+  struct Got {
+    std::uint64_t id;
+    std::string event;
+    nlohmann::json data;
+  };
+  const auto collect = [](std::vector<Got>& into) {
+    return [&into](std::uint64_t id, const std::string& e, const nlohmann::json& d) {
+      into.push_back({id, e, d});
+      return true;
+    };
+  };
+  const std::string dir = Rig::make_temp_dir();
+  std::vector<Got> first;
+  std::string id;
+  {
+    Rig rig({}, {}, default_truth(), dir);
+    rig.write_plan("static12", static_plan("static12", 0.1));
+    id = rig.create({{"plan", "static12"}});
+    ApiReply err;
+    auto handle = rig.backend_->subscribe_events(id, std::nullopt, collect(first), err);
+    ASSERT_TRUE(handle);
+    rig.run_to_end(id);
+    rig.io_.run_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_GE(first.size(), 12u + 2u);
+  EXPECT_EQ(first.front().event, "state");
+  EXPECT_GE(first.front().id, 1u);  // the state now, with the id of the last logged event
+  for (std::size_t i = 1; i < first.size(); ++i) EXPECT_EQ(first[i].id, first[i - 1].id + 1) << i;
+  EXPECT_EQ(first.back().event, "end");
+
+  Rig rig({}, {}, default_truth(), dir);  // a new daemon on the same state_dir
+  const std::size_t k = 5;
+  std::vector<Got> replay;
+  ApiReply err;
+  auto handle = rig.backend_->subscribe_events(id, first[k].id, collect(replay), err);
+  ASSERT_TRUE(handle);
+  rig.io_.run_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(replay.size(), first.size() - k - 1);
+  for (std::size_t i = 0; i < replay.size(); ++i) {
+    EXPECT_EQ(replay[i].id, first[k + 1 + i].id) << i;
+    EXPECT_EQ(replay[i].event, first[k + 1 + i].event) << i;
+    EXPECT_EQ(replay[i].data, first[k + 1 + i].data) << i;
+  }
+  // The log holds the whole history: the first event is the queued state, id 1.
+  std::vector<Got> all;
+  auto whole = rig.backend_->subscribe_events(id, 0, collect(all), err);
+  rig.io_.run_for(std::chrono::milliseconds(50));
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(all.front().id, 1u);
+  EXPECT_EQ(all.front().data["state"], "queued");
+  EXPECT_EQ(all.back().id, first.back().id);
+  // No id, or one beyond the last (not this daemon's): the state now and the end, both with
+  // the last id.
+  for (const std::optional<std::uint64_t> after :
+       {std::optional<std::uint64_t>{}, std::optional<std::uint64_t>{first.back().id + 7}}) {
+    std::vector<Got> fresh;
+    auto h = rig.backend_->subscribe_events(id, after, collect(fresh), err);
+    rig.io_.run_for(std::chrono::milliseconds(50));
+    ASSERT_EQ(fresh.size(), 2u);
+    EXPECT_EQ(fresh[0].event, "state");
+    EXPECT_EQ(fresh[1].event, "end");
+    EXPECT_EQ(fresh[0].id, first.back().id);
+    EXPECT_EQ(fresh[1].id, first.back().id);
+    EXPECT_EQ(fresh[1].data["state"], "done");
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -62,8 +62,8 @@ StepEvents follow(Rig& rig, const std::string& id) {
   ApiReply err;
   auto* out = &ev.live;
   ev.handle = rig.backend_->subscribe_events(
-      id,
-      [out](const std::string& e, const nlohmann::json& d) {
+      id, std::nullopt,
+      [out](std::uint64_t, const std::string& e, const nlohmann::json& d) {
         if (e == "step") out->push_back(d.value("live", nlohmann::json()));
         return true;
       },

@@ -323,8 +323,8 @@ TEST(EngineRaces, APostRightAfterTheEndEventIsNotBusy) {
   bool ended = false;
   ApiReply error;
   auto sub = rig.backend_->subscribe_events(
-      id,
-      [&](const std::string& event, const json&) {
+      id, std::nullopt,
+      [&](std::uint64_t, const std::string& event, const json&) {
         if (event == "end") ended = true;
         return true;
       },

@@ -94,14 +94,29 @@ class FakeBackend : public daemon::ApiBackend {
     return last_reset_by_;
   }
 
-  std::shared_ptr<void> subscribe_events(const std::string& id, EventSink sink,
+  // Like the real backend: without `after_id` the current state first (id: the last event's),
+  // with it the logged events after that id; emit() logs every event with the next id.
+  std::shared_ptr<void> subscribe_events(const std::string& id,
+                                         std::optional<std::uint64_t> after_id, EventSink sink,
                                          ApiReply& error) override {
-    record("subscribe " + id);
+    record("subscribe " + id + (after_id ? " after " + std::to_string(*after_id) : ""));
     if (id == "nope") {
       error = ApiReply::error(404, "no session nope");
       return nullptr;
     }
-    if (!sink("state", {{"state", "moving"}, {"step", 0}})) return nullptr;
+    std::vector<Logged> replay;
+    {
+      std::lock_guard lock(m_);
+      auto& log = logs_[id];
+      if (!after_id) {
+        replay.push_back({log.size(), "state", {{"state", "moving"}, {"step", 0}}});
+      } else {
+        for (const auto& e : log)
+          if (e.id > *after_id) replay.push_back(e);
+      }
+    }
+    for (const auto& e : replay)
+      if (!sink(e.id, e.event, e.data)) return nullptr;
     {
       std::lock_guard lock(m_);
       sinks_[id] = std::move(sink);
@@ -126,13 +141,17 @@ class FakeBackend : public daemon::ApiBackend {
   void emit(const std::string& id, std::string event, nlohmann::json data) {
     boost::asio::post(io_, [this, id, event = std::move(event), data = std::move(data)] {
       EventSink sink;
+      std::uint64_t event_id = 0;
       {
         std::lock_guard lock(m_);
+        auto& log = logs_[id];
+        event_id = log.size() + 1;
+        log.push_back({event_id, event, data});
         const auto it = sinks_.find(id);
         if (it == sinks_.end()) return;
         sink = it->second;
       }
-      if (!sink(event, data)) {
+      if (!sink(event_id, event, data)) {
         std::lock_guard lock(m_);
         sinks_.erase(id);
       }
@@ -160,7 +179,13 @@ class FakeBackend : public daemon::ApiBackend {
   std::vector<std::string> calls_;
   std::map<std::string, ApiReply> replies_;
   std::map<std::string, bool> throwing_;
+  struct Logged {
+    std::uint64_t id;
+    std::string event;
+    nlohmann::json data;
+  };
   std::map<std::string, EventSink> sinks_;
+  std::map<std::string, std::vector<Logged>> logs_;
   nlohmann::json last_body_;
   int subscribers_ = 0;
 };

@@ -337,6 +337,49 @@ TEST_P(OnBothSockets, EventStreamThroughTheBeastClient) {
   EXPECT_EQ(names, (std::vector<std::string>{"state", "step", "end"}));
 }
 
+// Every event has an `id:`; a client that comes back with Last-Event-ID gets the events after
+// that id (the backend's replay), then the live ones; an id that is no number is as if absent.
+TEST_P(OnBothSockets, LastEventIdReachesTheBackendAndTheReplayIsSent) {
+  TestServer s(GetParam());
+  const std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";
+  const std::string get = "GET /v1/sessions/s-8/events HTTP/1.1\r\nHost: x\r\n" + auth;
+  const auto ids_of = [](const std::string& raw) {
+    http::SseParser parser;
+    std::vector<std::string> ids;
+    for (const auto& e : parser.feed(raw.substr(raw.find("\r\n\r\n") + 4)))
+      ids.push_back(e.event + ":" + e.id);
+    return ids;
+  };
+  std::thread feeder([&] {
+    if (!s.backend().wait_subscribers(1)) return;
+    for (int step = 1; step <= 3; ++step) s.backend().emit("s-8", "step", {{"step", step}});
+  });
+  auto raw = raw_exchange(s.endpoint(), get + "\r\n", 800ms);
+  feeder.join();
+  EXPECT_EQ(ids_of(raw), (std::vector<std::string>{"state:0", "step:1", "step:2", "step:3"}))
+      << raw;
+  EXPECT_NE(raw.find("id: 2\nevent: step\ndata: {\"step\":2}\n\n"), std::string::npos) << raw;
+  ASSERT_TRUE(s.backend().wait_subscribers(0));
+
+  std::thread ender([&] {
+    if (!s.backend().wait_subscribers(1)) return;
+    s.backend().emit("s-8", "end", {{"state", "done"}});
+  });
+  raw = raw_exchange(s.endpoint(), get + "Last-Event-ID: 1\r\n\r\n", 5000ms);
+  ender.join();
+  EXPECT_EQ(status_of(raw), 200) << raw;
+  EXPECT_EQ(ids_of(raw), (std::vector<std::string>{"step:2", "step:3", "end:4"})) << raw;
+  ASSERT_TRUE(s.backend().wait_subscribers(0));
+
+  raw = raw_exchange(s.endpoint(), get + "Last-Event-ID: x1\r\n\r\n", 300ms);
+  EXPECT_EQ(ids_of(raw), (std::vector<std::string>{"state:4"})) << raw;
+  const auto calls = s.backend().calls();
+  ASSERT_EQ(calls.size(), 3u);
+  EXPECT_EQ(calls[0], "subscribe s-8");
+  EXPECT_EQ(calls[1], "subscribe s-8 after 1");
+  EXPECT_EQ(calls[2], "subscribe s-8");  // "x1" is no id: the state now
+}
+
 TEST_P(OnBothSockets, EventStreamKeepaliveAndClientLeaving) {
   TestServer s(GetParam());
   std::string auth = s.token() ? "Authorization: Bearer " + *s.token() + "\r\n" : "";

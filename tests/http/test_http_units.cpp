@@ -132,7 +132,8 @@ TEST(Sse, FormatThenParseRoundTripsAcrossArbitrarySplits) {
       {"step", {{"step", 1}, {"note", "line1\nline2"}}},  // a newline inside a JSON string
       {"end", {{"state", "done"}}}};
   std::string wire = http::format_sse_keepalive();
-  for (const auto& [name, data] : sent) wire += http::format_sse_event(name, data);
+  std::uint64_t next_id = 41;
+  for (const auto& [name, data] : sent) wire += http::format_sse_event(next_id++, name, data);
   for (std::size_t split = 1; split < 7; ++split) {  // feed in pieces of every small size
     http::SseParser parser;
     std::vector<http::SseEvent> got;
@@ -144,12 +145,40 @@ TEST(Sse, FormatThenParseRoundTripsAcrossArbitrarySplits) {
     for (std::size_t i = 0; i < sent.size(); ++i) {
       EXPECT_EQ(got[i].event, sent[i].first);
       EXPECT_EQ(nlohmann::json::parse(got[i].data), sent[i].second);
+      EXPECT_EQ(got[i].id, std::to_string(41 + i));
     }
+    EXPECT_EQ(parser.last_event_id(), "43");
   }
 }
 
+TEST(Sse, IdIsKeptAcrossEventsAndTakenOnlyAtDispatch) {
+  http::SseParser parser;
+  auto got = parser.feed("id: 7\nevent: state\ndata: {}\n\n");
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].id, "7");
+  // An event without an id field keeps the last id (the standard's "last event ID").
+  got = parser.feed("event: step\ndata: {}\n\n: keepalive\n\n");
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].id, "7");
+  EXPECT_EQ(parser.last_event_id(), "7");
+  // An event cut off before its blank line was not received: its id is not the last one.
+  got = parser.feed("id: 8\nevent: step\ndata: {}\n");
+  EXPECT_TRUE(got.empty());
+  EXPECT_EQ(parser.last_event_id(), "7");
+  got = parser.feed("\n");
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(parser.last_event_id(), "8");
+  // An id holding NUL is ignored; "id:" alone sets the empty id.
+  got = parser.feed(std::string("id: 9\0x\ndata: {}\n\n", 18));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].id, "8");
+  got = parser.feed("id\ndata: {}\n\n");
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(parser.last_event_id(), "");
+}
+
 TEST(Sse, EventNameCannotInjectFields) {
-  const auto text = http::format_sse_event("step\ndata: forged", {{"x", 1}});
+  const auto text = http::format_sse_event(1, "step\ndata: forged", {{"x", 1}});
   http::SseParser parser;
   const auto got = parser.feed(text);
   ASSERT_EQ(got.size(), 1u);
