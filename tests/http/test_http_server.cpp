@@ -333,7 +333,9 @@ TEST_P(OnBothSockets, EventStreamThroughTheBeastClient) {
       });
   feeder.join();
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->response.status, 200);
+  EXPECT_EQ(r->end, standctl::ApiClient::StreamEnd::closed);
+  EXPECT_EQ(r->last_event_id, "2");
   EXPECT_EQ(names, (std::vector<std::string>{"state", "step", "end"}));
 }
 

@@ -6,9 +6,14 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <atomic>
+#include <functional>
+#include <mutex>
 #include <thread>
 
 #include "test_server.hpp"
+#include "tools/standctl/event_stream_decoder.hpp"
 #include "tools/standctl/junit.hpp"
 #include "tools/standctl/progress.hpp"
 #include "tools/standctl/text_table.hpp"
@@ -215,7 +220,7 @@ TEST_P(StandctlOnBoth, CalibrateWaitDrawsABarOnATerminal) {
   EXPECT_NE(r.out.find("[##############################]  4/4  done"), std::string::npos) << r.out;
 }
 
-TEST_P(StandctlOnBoth, CalibrateWaitExitsOneWhenTheSessionFails) {
+TEST_P(StandctlOnBoth, CalibrateWaitExitsFourWhenTheSessionFails) {
   TestServer s(GetParam());
   s.backend().set_reply("create_session",
                         daemon::ApiReply::json(201, session_view("s-0002", "queued", 0, 3)));
@@ -228,7 +233,7 @@ TEST_P(StandctlOnBoth, CalibrateWaitExitsOneWhenTheSessionFails) {
   });
   const auto r = standctl(s, api(s, {"--json", "calibrate", "--plan", "quick", "--wait"}));
   feeder.join();
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 4);  // failed (docs/operations.md, exit codes)
   EXPECT_NE(r.err.find("ended failed: table fault on axis outer"), std::string::npos) << r.err;
   // --json: the created session, the events as JSON lines, the final view.
   std::vector<json> docs;
@@ -541,6 +546,192 @@ TEST_P(StandctlOnBoth, ADamagedSessionIsListedAsDamaged) {
   EXPECT_NE(r.out.find("damaged"), std::string::npos) << r.out;
   r = standctl(s, api(s, {"show", "s-7"}));
   EXPECT_NE(r.out.find("record.json: reason is a number"), std::string::npos) << r.out;
+}
+
+// The stream reader of calibrate --wait / watch: each event must come out of the very feed()
+// that completes it (never held back for a buffer to fill, which made events arrive in bursts
+// seconds apart), whatever the sizes of the reads; one larger than the reader's 4 KiB chunk too.
+TEST(EventStreamDecoder, EachEventComesOutWhenItsLastByteArrives) {
+  std::string wire =
+      "HTTP/1.1 200 OK\r\nServer: standd\r\nContent-Type: text/event-stream\r\n"
+      "Connection: close\r\n\r\n: keepalive\n\n";
+  std::vector<std::size_t> ends;  // the offset just past each event's blank line
+  const std::vector<json> datas{{{"state", "moving"}, {"step", 0}},
+                                {{"state", "waiting"}, {"prompt", std::string(10000, 'p')}},
+                                {{"state", "done"}}};
+  for (std::size_t i = 0; i < datas.size(); ++i) {
+    wire += http::format_sse_event(7 + i, i + 1 == datas.size() ? "end" : "state", datas[i]);
+    ends.push_back(wire.size());
+    wire += ": keepalive\n\n";
+  }
+  for (const std::size_t split : {1u, 2u, 3u, 7u, 100u, 4096u, 5000u, 100000u}) {
+    standctl::EventStreamDecoder d;
+    std::vector<http::SseEvent> got;
+    for (std::size_t i = 0; i < wire.size(); i += split) {
+      const std::size_t end = std::min(wire.size(), i + split);
+      auto events = d.feed(std::string_view(wire).substr(i, end - i));
+      ASSERT_TRUE(events) << events.error().message;
+      std::size_t expected = 0;
+      for (const std::size_t e : ends) expected += e > i && e <= end ? 1 : 0;
+      ASSERT_EQ(events->size(), expected) << "split " << split << " at " << i;
+      for (auto& e : *events) got.push_back(std::move(e));
+    }
+    EXPECT_TRUE(d.header_done());
+    EXPECT_EQ(d.status(), 200);
+    EXPECT_TRUE(d.finish());
+    ASSERT_EQ(got.size(), datas.size()) << split;
+    for (std::size_t i = 0; i < datas.size(); ++i) {
+      EXPECT_EQ(json::parse(got[i].data), datas[i]) << split;
+      EXPECT_EQ(got[i].id, std::to_string(7 + i));
+    }
+    EXPECT_EQ(got.back().event, "end");
+    EXPECT_EQ(d.last_event_id(), "9");
+  }
+}
+
+TEST(EventStreamDecoder, AnErrorReplyIsKeptWholeAndGarbageIsAnError) {
+  const std::string body = R"({"error":"no session nope"})";
+  const std::string reply =
+      "HTTP/1.1 404 Not Found\r\nContent-Type: application/json\r\n"
+      "Content-Length: " +
+      std::to_string(body.size()) + "\r\n\r\n" + body;
+  standctl::EventStreamDecoder d;
+  for (const char ch : reply) {
+    auto events = d.feed(std::string_view(&ch, 1));
+    ASSERT_TRUE(events) << events.error().message;
+    EXPECT_TRUE(events->empty());
+  }
+  EXPECT_EQ(d.status(), 404);
+  EXPECT_TRUE(d.finished_reply());
+  EXPECT_EQ(d.body(), body);
+  standctl::EventStreamDecoder bad;
+  EXPECT_FALSE(bad.feed("SSH-2.0-OpenSSH_9.6\r\n\r\n"));
+}
+
+// A stand-in for standd on a Unix socket that answers each request by a script (the request's
+// text in, the whole reply out, then close): for the cases the real server never produces on
+// demand, like an event stream that drops.
+class ScriptedServer {
+ public:
+  using Script = std::function<std::string(const std::string& request)>;
+  explicit ScriptedServer(Script script)
+      : dir_(make_temp_dir()),
+        acceptor_(io_, boost::asio::local::stream_protocol::endpoint((dir_ / "api.sock").string())),
+        script_(std::move(script)),
+        thread_([this] { serve(); }) {}
+  ~ScriptedServer() {
+    stop_ = true;
+    boost::system::error_code ec;
+    boost::asio::local::stream_protocol::socket poke(io_);
+    poke.connect(acceptor_.local_endpoint(), ec);  // wakes accept()
+    thread_.join();
+    std::error_code fs_ec;
+    std::filesystem::remove_all(dir_, fs_ec);
+  }
+  std::string endpoint() const { return "unix:" + (dir_ / "api.sock").string(); }
+  std::vector<std::string> requests() {
+    std::lock_guard lock(m_);
+    return requests_;
+  }
+
+ private:
+  void serve() {
+    while (!stop_) {
+      boost::asio::local::stream_protocol::socket sock(io_);
+      boost::system::error_code ec;
+      acceptor_.accept(sock, ec);
+      if (ec || stop_) return;
+      std::string request;
+      char buf[1024];
+      while (request.find("\r\n\r\n") == std::string::npos) {
+        const std::size_t n = sock.read_some(boost::asio::buffer(buf), ec);
+        if (ec) break;
+        request.append(buf, n);
+      }
+      {
+        std::lock_guard lock(m_);
+        requests_.push_back(request);
+      }
+      boost::asio::write(sock, boost::asio::buffer(script_(request)), ec);
+      sock.shutdown(boost::asio::socket_base::shutdown_both, ec);
+    }
+  }
+  std::filesystem::path dir_;
+  boost::asio::io_context io_;
+  boost::asio::local::stream_protocol::acceptor acceptor_;
+  Script script_;
+  std::mutex m_;
+  std::vector<std::string> requests_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+std::string json_reply(const json& j) {
+  const std::string body = j.dump();
+  return "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: " +
+         std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+}
+
+std::string stream_reply(const std::string& events) {
+  return "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nConnection: close\r\n\r\n" + events;
+}
+
+// The stream drops twice mid-session: standctl reconnects on its own, with the id of the last
+// event it got, and follows to the end; nothing is shown twice.
+TEST(Standctl, WatchReconnectsWithLastEventIdWhenTheStreamDrops) {
+  int streams = 0;
+  ScriptedServer server([&](const std::string& req) {
+    if (req.starts_with("GET /v1/sessions/s-r/events")) {
+      switch (++streams) {
+        case 1:
+          return stream_reply(
+              http::format_sse_event(3, "state", session_view("s-r", "moving", 1, 4)) +
+              http::format_sse_event(4, "step", session_view("s-r", "settling", 2, 4)));
+        case 2:
+          return stream_reply("id: 5\nevent: step\ndata: {\"cut\":");  // torn event, then close
+        default:
+          return stream_reply(
+              http::format_sse_event(5, "step", session_view("s-r", "moving", 3, 4)) +
+              http::format_sse_event(6, "end", session_view("s-r", "done", 4, 4, "pass")));
+      }
+    }
+    return json_reply(streams >= 3 ? session_view("s-r", "done", 4, 4, "pass")
+                                   : session_view("s-r", "moving", 1, 4));
+  });
+  TestServer unused("unix");  // only for its temp dir and the runner below
+  const auto r = standctl(unused, {"--api", server.endpoint(), "watch", "s-r"});
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("session s-r done (pass)"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("reconnecting"), std::string::npos) << r.err;
+  const auto requests = server.requests();
+  std::vector<std::string> streams_asked;
+  for (const auto& q : requests) {
+    if (!q.starts_with("GET /v1/sessions/s-r/events")) continue;
+    const auto at = q.find("Last-Event-ID: ");
+    streams_asked.push_back(
+        at == std::string::npos ? "-" : q.substr(at + 15, q.find('\r', at) - at - 15));
+  }
+  // The torn event 5 was not received: the third connection asks again after 4.
+  EXPECT_EQ(streams_asked, (std::vector<std::string>{"-", "4", "4"}));
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 5) << r.out;  // 4 progress lines + end
+}
+
+// watch on a finished session: how it ended, at once, and its exit code (docs/operations.md).
+TEST(Standctl, WatchOfAFinishedSessionExitsWithItsEndCode) {
+  const std::vector<std::pair<json, int>> cases{{session_view("s-f", "done", 4, 4, "pass"), 0},
+                                                {session_view("s-f", "done", 4, 4, "fail"), 3},
+                                                {session_view("s-f", "failed", 2, 4), 4},
+                                                {session_view("s-f", "aborted", 2, 4), 5},
+                                                {session_view("s-f", "interrupted", 2, 4), 6}};
+  for (const auto& [view, code] : cases) {
+    ScriptedServer server([&](const std::string&) { return json_reply(view); });
+    TestServer unused("unix");
+    const auto r = standctl(unused, {"--api", server.endpoint(), "watch", "s-f"});
+    EXPECT_EQ(r.code, code) << view.dump() << r.err;
+    EXPECT_NE(r.out.find("session s-f " + view["state"].get<std::string>()), std::string::npos)
+        << r.out;
+    EXPECT_EQ(server.requests().size(), 1u) << "a finished session needs no event stream";
+  }
 }
 
 TEST(Standctl, UsageErrorsExitTwoAndConnectionFailuresOne) {

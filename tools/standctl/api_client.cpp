@@ -4,6 +4,8 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 
+#include "tools/standctl/event_stream_decoder.hpp"
+
 namespace calstand::standctl {
 
 namespace net = boost::asio;
@@ -104,49 +106,105 @@ Result<ApiResponse> do_request(const http::ListenAddress& a, const std::string& 
   return r;
 }
 
+// Reads one chunk of what the socket has (at least a byte), giving poll() a turn every 200 ms;
+// the stream's own deadline is not used (it would close the socket): idle time is counted here.
+template <class Stream>
+beast::error_code read_some(net::io_context& io, Stream& stream, std::array<char, 4096>& buf,
+                            std::size_t& n, bool& interrupted, const std::function<bool()>& poll,
+                            std::chrono::steady_clock::time_point give_up) {
+  bool done = false;
+  beast::error_code result;
+  stream.async_read_some(net::buffer(buf), [&](beast::error_code ec, std::size_t got) {
+    result = ec;
+    n = got;
+    done = true;
+  });
+  io.restart();
+  while (!done) {
+    io.run_for(std::chrono::milliseconds(200));
+    if (done) break;
+    interrupted = poll && poll();
+    if (interrupted || std::chrono::steady_clock::now() > give_up) {
+      stream.socket().cancel();
+      io.restart();
+      io.run();  // the cancelled read's handler
+      return interrupted ? beast::error_code{} : beast::error_code(beast::error::timeout);
+    }
+  }
+  return result;
+}
+
 template <class Protocol>
-Result<ApiResponse> do_stream(const http::ListenAddress& a, const std::string& text,
-                              const std::optional<std::string>& token,
-                              std::chrono::milliseconds timeout, std::string_view target,
-                              const std::function<bool(const http::SseEvent&)>& on_event,
-                              std::chrono::milliseconds idle_timeout) {
+Result<ApiClient::StreamOutcome> do_stream(
+    const http::ListenAddress& a, const std::string& text, const std::optional<std::string>& token,
+    std::chrono::milliseconds timeout, std::string_view target, const std::string& last_event_id,
+    const std::function<bool(const http::SseEvent&)>& on_event,
+    std::chrono::milliseconds idle_timeout, const std::function<bool()>& poll) {
+  using Clock = std::chrono::steady_clock;
   net::io_context io;
   beast::basic_stream<Protocol> stream(io);
   if (auto r = connect(io, stream, a, text, timeout); !r) return r.error();
   auto req = make_request("GET", target, std::nullopt, token, a);
+  if (!last_event_id.empty()) req.set("Last-Event-ID", last_event_id);
   stream.expires_after(timeout);
   if (auto ec = run(io, [&](auto h) { bhttp::async_write(stream, req, h); })) {
     return Error{describe("sending to", text, ec)};
   }
-  beast::flat_buffer buffer;
-  bhttp::response_parser<bhttp::buffer_body> parser;
-  parser.body_limit(boost::none);  // a stream lasts as long as its session
-  stream.expires_after(timeout);
-  if (auto ec = run(io, [&](auto h) { bhttp::async_read_header(stream, buffer, parser, h); })) {
-    return Error{describe("reading the reply of", text, ec)};
-  }
-  ApiResponse response = to_response(parser.get().base());
-  std::array<char, 8192> chunk{};
-  http::SseParser sse;
-  const bool is_stream = response.status == 200;
-  while (!parser.is_done()) {
-    parser.get().body().data = chunk.data();
-    parser.get().body().size = chunk.size();
-    stream.expires_after(is_stream ? idle_timeout : timeout);
-    auto ec = run(io, [&](auto h) { bhttp::async_read(stream, buffer, parser, h); });
-    if (ec == bhttp::error::need_buffer) ec = {};
-    const std::size_t n = chunk.size() - parser.get().body().size;
-    if (!is_stream) {
-      response.body.append(chunk.data(), n);
-    } else {
-      for (const auto& event : sse.feed(std::string_view(chunk.data(), n))) {
-        if (!on_event(event)) return response;
-      }
+  stream.expires_never();
+  ApiClient::StreamOutcome out;
+  out.last_event_id = last_event_id;
+  EventStreamDecoder decoder;
+  std::array<char, 4096> buf{};
+  auto last_byte = Clock::now();
+  while (true) {
+    std::size_t n = 0;
+    bool interrupted = false;
+    const auto limit = decoder.header_done() && decoder.status() == 200 ? idle_timeout : timeout;
+    const auto ec = read_some(io, stream, buf, n, interrupted, poll, last_byte + limit);
+    if (interrupted) {
+      out.end = ApiClient::StreamEnd::interrupted;
+      return out;
     }
-    if (ec == bhttp::error::end_of_stream || ec == net::error::eof) break;
-    if (ec) return Error{describe("event stream from", text, ec)};
+    // Once the stream has begun, a failure is how it ended (the caller reconnects), not an
+    // error of the request.
+    const bool streaming = decoder.header_done() && decoder.status() == 200;
+    const auto failed = [&](const std::string& why) -> Result<ApiClient::StreamOutcome> {
+      if (!streaming) return Error{why};
+      out.end = ApiClient::StreamEnd::lost;
+      out.error = why;
+      return out;
+    };
+    if (ec == beast::error::timeout) {
+      return failed("event stream from " + text + ": nothing received for " +
+                    std::to_string(limit.count() / 1000) + " s");
+    }
+    if (n > 0) {
+      last_byte = Clock::now();
+      auto events = decoder.feed(std::string_view(buf.data(), n));
+      if (!events) return failed("event stream from " + text + ": " + events.error().message);
+      if (decoder.header_done() && out.response.status == 0) {
+        out.response = to_response(decoder.header());
+      }
+      for (const auto& e : *events) {
+        out.last_event_id = decoder.last_event_id();
+        if (!on_event(e)) {
+          out.end = ApiClient::StreamEnd::stopped;
+          return out;
+        }
+      }
+      if (decoder.header_done() && decoder.status() != 200 && decoder.finished_reply()) break;
+    }
+    if (ec == net::error::eof || ec == net::error::connection_reset) {
+      if (!decoder.header_done()) return Error{"event stream from " + text + ": closed early"};
+      break;
+    }
+    if (ec) return failed(describe("event stream from", text, ec));
   }
-  return response;
+  decoder.finish();
+  out.response.body = decoder.body();
+  out.end =
+      out.response.status == 200 ? ApiClient::StreamEnd::closed : ApiClient::StreamEnd::replied;
+  return out;
 }
 
 }  // namespace
@@ -167,15 +225,16 @@ Result<ApiResponse> ApiClient::request(std::string_view method, std::string_view
                                                  body);
 }
 
-Result<ApiResponse> ApiClient::stream_events(
+Result<ApiClient::StreamOutcome> ApiClient::stream_events(
     std::string_view target, const std::function<bool(const http::SseEvent&)>& on_event,
-    std::chrono::milliseconds idle_timeout) const {
+    std::chrono::milliseconds idle_timeout, const std::string& last_event_id,
+    const std::function<bool()>& poll) const {
   if (address_.kind == http::ListenAddress::Kind::tcp) {
-    return do_stream<net::ip::tcp>(address_, text_, token_, timeout_, target, on_event,
-                                   idle_timeout);
+    return do_stream<net::ip::tcp>(address_, text_, token_, timeout_, target, last_event_id,
+                                   on_event, idle_timeout, poll);
   }
-  return do_stream<net::local::stream_protocol>(address_, text_, token_, timeout_, target, on_event,
-                                                idle_timeout);
+  return do_stream<net::local::stream_protocol>(address_, text_, token_, timeout_, target,
+                                                last_event_id, on_event, idle_timeout, poll);
 }
 
 }  // namespace calstand::standctl

@@ -35,13 +35,32 @@ class ApiClient {
   Result<ApiResponse> request(std::string_view method, std::string_view target,
                               const std::optional<std::string>& body = std::nullopt) const;
 
-  // GET an event stream and call on_event for each event in order until the stream ends
-  // (the server closes after "end") or on_event returns false. A non-200 reply is returned as
-  // the response; idle_timeout bounds the silence between two reads (the server sends a
-  // keepalive comment every 15 s).
-  Result<ApiResponse> stream_events(
+  // How one connection of an event stream ended.
+  enum class StreamEnd {
+    stopped,      // on_event returned false (the caller has what it waited for)
+    closed,       // the server closed the stream (it does after "end"; or it went away)
+    interrupted,  // poll() returned true
+    replied,      // a reply other than 200: `response` holds it
+    lost,         // the stream had begun, then failed or fell silent: `error` says how
+  };
+  struct StreamOutcome {
+    StreamEnd end = StreamEnd::closed;
+    ApiResponse response;       // status and header fields (and the body of a non-200 reply)
+    std::string last_event_id;  // the id of the last event received ("" none)
+    std::string error;          // with `lost`
+  };
+
+  // GET an event stream, `Last-Event-ID: last_event_id` sent when not empty, and call
+  // on_event for each event as soon as its bytes arrive, until the stream ends or on_event
+  // returns false. `poll` (optional) is called at least every 200 ms while waiting (the
+  // caller reads stdin, looks at a signal flag there); its true ends the call. A stream silent
+  // (no byte, not even the 15 s keepalive comment) for longer than idle_timeout, or whose
+  // connection fails, ends `lost`; failures before the stream began (connect, the reply's
+  // header) are an Error.
+  Result<StreamOutcome> stream_events(
       std::string_view target, const std::function<bool(const http::SseEvent&)>& on_event,
-      std::chrono::milliseconds idle_timeout = std::chrono::seconds(60)) const;
+      std::chrono::milliseconds idle_timeout = std::chrono::seconds(50),
+      const std::string& last_event_id = {}, const std::function<bool()>& poll = {}) const;
 
   const std::string& address() const { return text_; }
 

@@ -77,6 +77,9 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
       app.add_subcommand("ports", "serial ports of this machine (USB VID:PID, serial number)");
   auto* reset =
       app.add_subcommand("reset", "clear the drives' latched faults (command.reset, audit-logged)");
+  auto* watch = app.add_subcommand(
+      "watch", "follow a session live as calibrate --wait does (a finished one: how it ended)");
+  watch->add_option("ID", o.id, "session id")->required();
 
   try {
     app.parse(argc, argv);
@@ -106,6 +109,7 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   if (confirm->parsed()) return cmd_action(c, "confirm");
   if (result->parsed()) return cmd_result(c);
   if (reset->parsed()) return cmd_reset(c);
+  if (watch->parsed()) return cmd_watch(c);
   return 2;
 }
 

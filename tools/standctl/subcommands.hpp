@@ -16,5 +16,6 @@ int cmd_action(Ctx& c, const std::string& action);  // abort, resume, confirm
 int cmd_reset(Ctx& c);
 int cmd_result(Ctx& c);
 int cmd_ports(Ctx& c);
+int cmd_watch(Ctx& c);  // follow a session live, as calibrate --wait
 
 }  // namespace calstand::standctl
