@@ -75,3 +75,14 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
       LABELS "daemon;e2e")
   endforeach()
 endif()
+
+# Issue 12, the live terminal: standctl calibrate --wait in a pseudo-terminal through a prompt
+# step confirmed 75 s later, the raw event stream (ids, keepalive, Last-Event-ID replay), and
+# standctl watch (a finished session; SIGINT while running). About two minutes.
+if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
+  add_test(NAME standd_e2e_live_terminal
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_live_terminal.py
+            --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+            --standctl $<TARGET_FILE:standctl> --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties(standd_e2e_live_terminal PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
+endif()
