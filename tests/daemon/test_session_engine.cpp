@@ -389,7 +389,6 @@ TEST(SessionEngine, EventsFollowTheSession) {
   EXPECT_EQ(steps, 12);
 }
 
-
 // The ids of GET …/events (issue 12): one sequence per session, logged in events.jsonl, so that
 // a client's Last-Event-ID means the same event after a daemon restart and gets exactly the
 // events after it, as they were sent.
