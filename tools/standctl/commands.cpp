@@ -82,6 +82,9 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   auto* plans = app.add_subcommand(
       "plans", "the daemon's plans with what they resolve on this stand, or one plan's steps");
   plans->add_option("NAME", o.plan, "a plan's name: its planned steps and angles");
+  auto* watch = app.add_subcommand(
+      "watch", "follow a session live as calibrate --wait does (a finished one: how it ended)");
+  watch->add_option("ID", o.id, "session id")->required();
 
   try {
     app.parse(argc, argv);
@@ -112,6 +115,7 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
   if (result->parsed()) return cmd_result(c);
   if (reset->parsed()) return cmd_reset(c);
   if (plans->parsed()) return cmd_plans(c);
+  if (watch->parsed()) return cmd_watch(c);
   return 2;
 }
 

@@ -17,5 +17,6 @@ int cmd_reset(Ctx& c);
 int cmd_result(Ctx& c);
 int cmd_ports(Ctx& c);
 int cmd_plans(Ctx& c);  // plans [NAME]
+int cmd_watch(Ctx& c);  // follow a session live, as calibrate --wait
 
 }  // namespace calstand::standctl
