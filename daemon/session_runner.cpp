@@ -730,8 +730,9 @@ SessionState SessionRunner::run(SessionJob job) {
   live_json_ = nullptr;
   live_.reset();
   try {
-    if (job_.program.calibrate_accelerometer) {
-      live_.emplace(config_, job_.program.stop_early);
+    if (job_.program.calibrate_accelerometer || job_.program.calibrate_gyroscope) {
+      live_.emplace(config_, job_.program.stop_early, job_.program.calibrate_accelerometer,
+                    job_.program.calibrate_gyroscope);
       for (const auto& p : job_.finished) add_to_live(p);  // a resumed session: the rows on disk
     }
     if (auto h = preflight()) return finish(*h);

@@ -4,13 +4,16 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "calibration/calibrate.hpp"
 #include "calibration/reference.hpp"
 #include "formats/result_json.hpp"
 
 namespace calstand::daemon {
 
 LiveEstimate::LiveEstimate(const config::StandConfig& config,
-                           const std::optional<plans::TriadLimits>& targets) {
+                           const std::optional<plans::TriadLimits>& targets, bool accelerometer,
+                           bool gyroscope)
+    : accelerometer_(accelerometer), gyroscope_(gyroscope), site_(config.site) {
   options_.gravity_mps2 = calibration::site_gravity_mps2(config.site);
   options_.sample_rate_hz = 1.0;  // add_mean only: the rate is not used
   options_.shaping_states = false;
@@ -24,9 +27,43 @@ LiveEstimate::LiveEstimate(const config::StandConfig& config,
 
 bool LiveEstimate::add(const calibration::Position& p, std::string* why_not) {
   if (p.kind == calibration::StepKind::rate_step) {
-    if (why_not) *why_not = "rate step";
-    return false;
+    if (!gyroscope_) {
+      if (why_not) *why_not = "rate step";
+      return false;
+    }
+    rows_.push_back(p);
+    ++rate_steps_;
+    resolve_gyroscope();
+    return true;
   }
+  if (gyroscope_) rows_.push_back(p);  // the re-solve uses static rows by the solver's own rule
+  if (!accelerometer_) {
+    if (!gyroscope_ && why_not) *why_not = "the plan calibrates no triad";
+    return gyroscope_;
+  }
+  return add_static(p, why_not);
+}
+
+// The session's final solve (session_result.cpp) on the rows so far; its gyroscope is shown
+// from rank 9 on. A solve the core refuses keeps the last estimate.
+void LiveEstimate::resolve_gyroscope() {
+  calibration::SolveOptions opt;
+  opt.method = calibration::Method::nonlinear;
+  opt.angles = calibration::AttitudeSource::encoder;
+  opt.site = site_;
+  opt.latitude_known = true;
+  try {
+    const calibration::TriadEstimate g = calibration::calibrate(rows_, opt).gyroscope;
+    if (!g.identifiable || g.rank < 9) return;
+    gyro_json_ = formats::triad_to_json(g);
+    gyro_json_.erase("compensation");
+    gyro_json_.erase("outlier_rows");
+  } catch (const std::exception&) {
+    return;
+  }
+}
+
+bool LiveEstimate::add_static(const calibration::Position& p, std::string* why_not) {
   const double dwell = p.t_end_s - p.t_start_s;
   if (!(dwell > 0.0) || p.samples < 2) {
     if (why_not) *why_not = "no dwell";
@@ -61,13 +98,21 @@ bool LiveEstimate::targets_met() const {
 }
 
 nlohmann::json LiveEstimate::to_json() const {
-  if (!ekf_ || ekf_->steps() == 0) return nullptr;
+  const bool have_acc = ekf_ && ekf_->steps() > 0;
+  if (!have_acc && gyro_json_.is_null()) return nullptr;
+  nlohmann::json j = {{"steps", steps()}, {"method", "ekf"}};
+  if (!gyro_json_.is_null()) {
+    j["gyroscope"] = gyro_json_;
+    j["gyroscope_steps"] = rate_steps_;
+    j["gyroscope_method"] = "nonlinear";
+  }
+  if (!have_acc) return j;
   const calibration::TriadEstimate e = ekf_->estimate();
   nlohmann::json acc = formats::triad_to_json(e);
   acc.erase("compensation");
   acc.erase("outlier_rows");
   acc.erase("sigma_from_residuals");
-  nlohmann::json j = {{"steps", ekf_->steps()}, {"method", "ekf"}, {"accelerometer", acc}};
+  j["accelerometer"] = acc;
   if (!targets_json_.is_null()) {
     j["targets"] = targets_json_;
     int worst = -1;

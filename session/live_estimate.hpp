@@ -14,6 +14,12 @@
 // states of the filter stay off because standd.toml names no such terms (docs/noise-and-ekf.md).
 // Gravity: the site's (config [site]), |f| of every static step.
 //
+// Gyroscope (issue 12): after every rate step, the finished rows so far re-solved by the
+// calibration core's nonlinear scalar solver with encoder angles (calibration/calibrate.hpp),
+// the session's final solve on fewer rows, so its sigma is the solver's covariance with the
+// noise the rows state (or their residual variance), not a filter's guess; shown once the
+// gyroscope reaches rank 9 (docs/noise-and-ekf.md, "The live gyroscope estimate").
+//
 // Early stop ([stop_early] of the plan): targets_met() once the filter has information on all
 // 9 parameters (rank 9: the prior alone never counts) and every sigma with a target is below it.
 
@@ -23,6 +29,7 @@
 
 #include "calibration/noise/ekf_calibrator.hpp"
 #include "calibration/position.hpp"
+#include "calibration/reference.hpp"
 #include "config/stand_config.hpp"
 #include "session/step_program.hpp"
 
@@ -31,16 +38,20 @@ namespace calstand::daemon {
 class LiveEstimate {
  public:
   // targets: the plan's [stop_early] 1σ targets (SI); nullopt or none set: no early stop.
-  LiveEstimate(const config::StandConfig& config, const std::optional<plans::TriadLimits>& targets);
+  LiveEstimate(const config::StandConfig& config, const std::optional<plans::TriadLimits>& targets,
+               bool accelerometer = true, bool gyroscope = false);
 
-  // Adds a finished static or prompt step (its means and dwell). Returns false, and leaves the
-  // filter as it was, for a rate step or a step the filter refuses (logged by the caller).
+  // Adds a finished step: a static or prompt step to the accelerometer filter, a rate step (with
+  // `gyroscope`) to the re-solve. Returns false, and leaves the estimate as it was, for a step
+  // neither takes (logged by the caller).
   bool add(const calibration::Position& p, std::string* why_not = nullptr);
 
   int steps() const { return ekf_ ? ekf_->steps() : 0; }
   bool targets_met() const;
   // {"steps", "accelerometer": {result.json's triad keys}, "targets", "worst": {parameter,
-  //  sigma, target, ratio}, "targets_met"}; null before the first step.
+  //  sigma, target, ratio}, "targets_met", "gyroscope": {the same triad keys},
+  //  "gyroscope_steps" (rate steps so far), "gyroscope_method": "nonlinear"}; null before the
+  //  first step; "accelerometer" and "gyroscope" each only once there is an estimate.
   nlohmann::json to_json() const;
 
  private:
@@ -49,6 +60,14 @@ class LiveEstimate {
   nlohmann::json targets_json_;  // the targets set, by group name; null: none
   calibration::Vector9d target_vec_ = calibration::Vector9d::Zero();
   std::optional<noise::AccelerometerEkf> ekf_;
+  bool accelerometer_ = true, gyroscope_ = false;
+  calibration::Site site_;
+  calibration::Positions rows_;  // every row added (the re-solve's input)
+  int rate_steps_ = 0;
+  nlohmann::json gyro_json_;  // the last re-solve at rank 9; null: none yet
+
+  bool add_static(const calibration::Position& p, std::string* why_not);
+  void resolve_gyroscope();
 };
 
 }  // namespace calstand::daemon

@@ -188,6 +188,90 @@ TEST(SessionEngineLive, StopEarlyEndsTheSessionOnceEverySigmaIsBelowItsTarget) {
                           std::to_string(taken) + ".npy"));
 }
 
+// 12 static attitudes, then the 12 rate steps of plans/demo.toml (outer axis at 5 inner angles
+// both ways, the inner axis both ways) twice over, at 360 °/s for one revolution.
+std::string static_and_rate_plan() {
+  std::string p = static_plan("both", 0.3);
+  p.replace(p.find("calibrate = [\"accelerometer\"]"), 29,
+            "calibrate = [\"accelerometer\", \"gyroscope\"]");
+  for (int pass = 0; pass < 2; ++pass) {
+    for (double inner : {0.0, 72.0, 144.0, -144.0, -72.0})
+      for (double rate : {360.0, -360.0})
+        p += "[[step]]\nangles_deg = {inner = " + std::to_string(inner) +
+             "}\nrate_dps = {outer = " + std::to_string(rate) + "}\nrevolutions = 1\n";
+    for (double rate : {360.0, -360.0})
+      p += "[[step]]\nangles_deg = {outer = 0.0}\nrate_dps = {inner = " + std::to_string(rate) +
+           "}\nrevolutions = 1\n";
+  }
+  return p;
+}
+
+// The live gyroscope estimate (issue 12): the rate steps so far re-solved after each one, shown
+// from rank 9 on; honest about its sigma: within 3σ of the fake's truth, its sigma after half
+// the rate steps within a factor 2 of the final solve's (√2 expected), and the last one the
+// final solve itself. And `calibrate --wait`'s live lines: each only when it changed.
+TEST(SessionEngineLive, GyroscopeEstimateAfterTheRateStepsIsHonestAboutItsSigma) {
+  Rig rig;
+  rig.write_plan("both", static_and_rate_plan());
+  const std::string id = rig.create({{"plan", "both"}});
+  auto ev = follow(rig, id);
+  const auto j = rig.run_to_end(id, 300.0);
+  rig.io_.run_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(j["state"], "done") << j.dump();
+  ASSERT_EQ(ev.live.size(), 36u);
+  // None before the rate steps; once shown it stays, with the count of rate steps.
+  int first = -1;
+  for (size_t k = 0; k < ev.live.size(); ++k) {
+    const bool has = ev.live[k].contains("gyroscope");
+    if (k < 12) {
+      EXPECT_FALSE(has) << k;
+    }
+    if (has && first < 0) first = static_cast<int>(k);
+    if (first >= 0 && static_cast<int>(k) >= first) {
+      ASSERT_TRUE(has) << k;
+      EXPECT_EQ(ev.live[k]["gyroscope_steps"], static_cast<int>(k) - 11) << k;
+      EXPECT_EQ(ev.live[k]["gyroscope"]["rank"], 9) << k;
+    }
+  }
+  ASSERT_GE(first, 12);
+  ASSERT_LE(first, 23);  // rank 9 by the end of the first pass
+  const auto result = nlohmann::json::parse(read_text(rig.session_path(id) + "/result.json"));
+  const auto final_sigma = values(result["gyroscope"]["sigma"]);
+  const auto truth = truth_of(default_truth().gyro);
+  const nlohmann::json& half = ev.live[23]["gyroscope"];  // after the first 12 rate steps
+  const nlohmann::json& last = ev.live[35]["gyroscope"];
+  const auto hv = values(half), hs = values(half["sigma"]);
+  const auto lv = values(last), ls = values(last["sigma"]);
+  const auto rv = values(result["gyroscope"]);
+  for (int i = 0; i < 9; ++i) {
+    const char* name = calibration::kParameterNames[i];
+    EXPECT_GT(hs[i], 0.0) << name;
+    EXPECT_LE(std::abs(hv[i] - truth[i]), 3 * hs[i]) << name;
+    EXPECT_LE(std::abs(lv[i] - truth[i]), 3 * ls[i]) << name;
+    EXPECT_GT(hs[i] / final_sigma[i], 0.5) << name;
+    EXPECT_LT(hs[i] / final_sigma[i], 2.0) << name;
+    EXPECT_NEAR(lv[i], rv[i], 1e-9 * std::max(1.0, std::abs(rv[i]))) << name;
+    EXPECT_NEAR(ls[i], final_sigma[i], 1e-9 * final_sigma[i]) << name;
+  }
+  EXPECT_EQ(result["live"]["gyroscope_steps"], 24);
+
+  // The rate steps change only the gyroscope line: the accelerometer's is printed once per
+  // static step, never repeated after a rate step.
+  standctl::LiveLinePrinter printer;
+  int acc_lines = 0, gyro_lines = 0;
+  for (const auto& live : ev.live) {
+    const std::string printed = printer.changed(live);
+    for (size_t at = 0; at < printed.size();) {
+      const size_t end = std::min(printed.find('\n', at), printed.size());
+      const std::string line = printed.substr(at, end - at);
+      (line.rfind("live gyroscope:", 0) == 0 ? gyro_lines : acc_lines)++;
+      at = end + 1;
+    }
+  }
+  EXPECT_EQ(acc_lines, 12);
+  EXPECT_EQ(gyro_lines, 36 - first);
+}
+
 TEST(SessionEngineLive, AllanRecordingIsKeptServedAndLeftOutOfTheSolve) {
   Rig rig;
   rig.write_plan("noise", static_plan("noise", 0.2, "",

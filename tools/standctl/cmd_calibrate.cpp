@@ -48,6 +48,7 @@ std::optional<json> plan_field(Ctx& c, int& code) {
 int wait_for_end(Ctx& c, const std::string& id) {
   std::string last_line;
   std::string last_prompt;
+  LiveLinePrinter live_lines;  // a live line only when it changed
   bool drew = false;
   json last;
   const auto r = c.client->stream_events("/v1/sessions/" + id + "/events", [&](const http::SseEvent&
@@ -60,7 +61,7 @@ int wait_for_end(Ctx& c, const std::string& id) {
       const std::string line = c.tty ? progress_bar(p) : progress_line(id, p);
       if (e.event == "step" && data.is_object() && data.contains("live")) {
         // One line per finished step on the live estimate, above the bar on a terminal.
-        if (const std::string l = live_summary(data["live"]); !l.empty()) {
+        if (const std::string l = live_lines.changed(data["live"]); !l.empty()) {
           if (c.tty)
             c.out << "\r\x1b[K" << l << "\n";
           else

@@ -58,22 +58,42 @@ std::string progress_line(const std::string& id, const Progress& p) {
 
 namespace {
 
+// Two significant digits; from 10 on without an exponent (ppm and µrad are often 10…10⁵:
+// "120 ppm", not "1.2e+02 ppm").
 std::string sci(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2g", v);
+  if (std::abs(v) >= 10.0 && std::abs(v) < 1e6) {
+    const double step = std::pow(10.0, std::floor(std::log10(std::abs(v))) - 1.0);
+    std::snprintf(buf, sizeof buf, "%.0f", std::round(v / step) * step);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.2g", v);
+  }
   return buf;
 }
 
-// Parameter name, estimate and sigma of the triad block in kParameterNames order.
+// The display unit of a parameter group: the file's SI for biases, ppm and µrad (× 1e6) for
+// the dimensionless scale errors and pairs, as `standctl result` shows them.
+struct LiveUnit {
+  const char* name;
+  double per_si;
+};
+
+LiveUnit live_unit(const std::string& triad, const std::string& group) {
+  if (group == "bias") return {triad == "gyroscope" ? "rad/s" : "m/s²", 1.0};
+  if (group == "scale_error") return {"ppm", 1e6};
+  return {"µrad", 1e6};
+}
+
+// Parameter name, estimate and sigma of a triad block in kParameterNames order.
 struct LiveParam {
   std::string name, group;
   double value, sigma;
 };
 
-std::vector<LiveParam> live_params(const nlohmann::json& live) {
+std::vector<LiveParam> live_params(const nlohmann::json& live, const char* triad) {
   std::vector<LiveParam> out;
-  if (!live.is_object() || !live.contains("accelerometer")) return out;
-  const auto& a = live["accelerometer"];
+  if (!live.is_object() || !live.contains(triad)) return out;
+  const auto& a = live[triad];
   if (!a.is_object() || !a.contains("sigma")) return out;
   const auto& s = a["sigma"];
   auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : 0.0; };
@@ -90,10 +110,25 @@ std::vector<LiveParam> live_params(const nlohmann::json& live) {
   return out;
 }
 
-}  // namespace
+// "σ bias ≤ 3.1e-04 m/s², scale_error ≤ 40 ppm, nonorthogonality ≤ 62 µrad"
+std::string worst_sigmas(const std::vector<LiveParam>& params, const char* triad) {
+  double worst[3] = {0, 0, 0};
+  for (const auto& p : params) {
+    const int g = p.group == "bias" ? 0 : p.group == "scale_error" ? 1 : 2;
+    worst[g] = std::max(worst[g], p.sigma);
+  }
+  std::string out = "σ";
+  const char* groups[3] = {"bias", "scale_error", "nonorthogonality"};
+  for (int g = 0; g < 3; ++g) {
+    const LiveUnit u = live_unit(triad, groups[g]);
+    out +=
+        std::string(g ? ", " : " ") + groups[g] + " ≤ " + sci(worst[g] * u.per_si) + " " + u.name;
+  }
+  return out;
+}
 
-std::string live_summary(const nlohmann::json& live) {
-  const auto params = live_params(live);
+std::string accelerometer_summary(const nlohmann::json& live) {
+  const auto params = live_params(live, "accelerometer");
   if (params.empty()) return "";
   const std::string head = "live: " + std::to_string(live.value("steps", 0)) + " steps";
   if (live.contains("worst") && live["worst"].is_object()) {
@@ -104,27 +139,58 @@ std::string live_summary(const nlohmann::json& live) {
     if (live.value("targets_met", false)) line += ", targets met";
     return line;
   }
-  double worst[3] = {0, 0, 0};
-  for (const auto& p : params) {
-    const int g = p.group == "bias" ? 0 : p.group == "scale_error" ? 1 : 2;
-    worst[g] = std::max(worst[g], p.sigma);
-  }
-  return head + ", σ bias ≤ " + sci(worst[0]) + " m/s², scale_error ≤ " + sci(worst[1]) +
-         ", nonorthogonality ≤ " + sci(worst[2]);
+  return head + ", " + worst_sigmas(params, "accelerometer");
+}
+
+std::string gyroscope_summary(const nlohmann::json& live) {
+  const auto params = live_params(live, "gyroscope");
+  if (params.empty()) return "";
+  return "live gyroscope: " + std::to_string(live.value("gyroscope_steps", 0)) + " rate steps, " +
+         worst_sigmas(params, "gyroscope");
+}
+
+std::string with_unit(double si, const LiveUnit& u) {
+  return format_number(si * u.per_si) + " " + u.name;
+}
+
+}  // namespace
+
+std::string live_summary(const nlohmann::json& live) {
+  const std::string acc = accelerometer_summary(live);
+  const std::string gyro = gyroscope_summary(live);
+  return acc.empty() ? gyro : gyro.empty() ? acc : acc + "\n" + gyro;
 }
 
 std::vector<std::vector<std::string>> live_rows(const nlohmann::json& live) {
   std::vector<std::vector<std::string>> rows;
   const nlohmann::json targets =
       live.is_object() ? live.value("targets", nlohmann::json::object()) : nlohmann::json::object();
-  for (const auto& p : live_params(live)) {
-    const std::string target = targets.contains(p.group) && targets[p.group].is_number()
-                                   ? format_number(targets[p.group].get<double>()) +
-                                         (p.sigma < targets[p.group].get<double>() ? " ok" : "")
-                                   : "";
-    rows.push_back({p.name, format_number(p.value), format_number(p.sigma), target});
+  for (const char* triad : {"accelerometer", "gyroscope"}) {
+    // [stop_early] targets are the accelerometer's (planning/plan.hpp).
+    const bool targeted = std::string(triad) == "accelerometer";
+    for (const auto& p : live_params(live, triad)) {
+      const LiveUnit u = live_unit(triad, p.group);
+      const bool has_target = targeted && targets.contains(p.group) && targets[p.group].is_number();
+      const std::string target = has_target
+                                     ? with_unit(targets[p.group].get<double>(), u) +
+                                           (p.sigma < targets[p.group].get<double>() ? " ok" : "")
+                                     : "";
+      rows.push_back({std::string(triad) + "." + p.name, with_unit(p.value, u),
+                      with_unit(p.sigma, u), target});
+    }
   }
   return rows;
+}
+
+std::string LiveLinePrinter::changed(const nlohmann::json& live) {
+  std::string out;
+  const std::string lines[2] = {accelerometer_summary(live), gyroscope_summary(live)};
+  for (int i = 0; i < 2; ++i) {
+    if (lines[i].empty() || lines[i] == last_[i]) continue;
+    last_[i] = lines[i];
+    out += (out.empty() ? "" : "\n") + lines[i];
+  }
+  return out;
 }
 
 }  // namespace calstand::standctl
