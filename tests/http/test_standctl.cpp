@@ -396,7 +396,7 @@ TEST_P(StandctlOnBoth, ResultTableAndJunit) {
   EXPECT_NE(r.out.find("outcome fail"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("accelerometer.bias.y"), std::string::npos);
   EXPECT_NE(r.out.find("FAIL"), std::string::npos);
-  const auto gyro_at = r.out.find("\ngyroscope ") + 1;
+  const auto gyro_at = r.out.find("\ngyroscope:") + 1;
   const auto gyro_line = r.out.substr(gyro_at, r.out.find('\n', gyro_at) - gyro_at);
   EXPECT_NE(gyro_line.find("not identifiable"), std::string::npos) << r.out;
   EXPECT_NE(gyro_line.find("no rate steps"), std::string::npos) << r.out;

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 
+#include "common/safe_text.hpp"
 #include "common/token_file.hpp"
 #include "tools/standctl/subcommands.hpp"
 
@@ -32,6 +33,24 @@ int read_token(Ctx& c, std::optional<std::string>& token) {
   if (file->warning) c.err << "standctl: warning: " << *file->warning << "\n";
   token = std::move(file->token);
   return 0;
+}
+
+// The first word that is neither an option of standctl (nor its value) nor a subcommand:
+// CLI11 would report it as a missing subcommand (docs: README, standctl usage).
+std::optional<std::string> unknown_command(CLI::App& app, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--api" || arg == "--token-file") {
+      ++i;  // its value
+      continue;
+    }
+    if (arg == "--") return std::nullopt;
+    if (arg.starts_with("-")) continue;
+    for (const CLI::App* sub : app.get_subcommands({}))
+      if (sub->check_name(arg)) return std::nullopt;
+    return arg;
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -81,6 +100,10 @@ int standctl_main(int argc, char** argv, std::ostream& out, std::ostream& err, b
       "plans", "the daemon's plans with what they resolve on this stand, or one plan's steps");
   plans->add_option("NAME", o.plan, "a plan's name: its planned steps and angles");
 
+  if (const auto word = unknown_command(app, argc, argv)) {
+    err << "standctl: unknown command '" << terminal_safe(*word) << "' (see standctl --help)\n";
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,7 +1,7 @@
 #pragma once
 // standctl's command line (SPEC §7): `standctl [--api ADDR] [--token-file F] [--json] CMD …`
 // with CMD one of status, calibrate, sessions, show, abort, resume, result, confirm, ports,
-// reset.
+// reset, plans; an unknown CMD is named ("standctl: unknown command 'foo'", exit 2).
 // ADDR defaults to $STANDD_API, else unix:/run/standd/api.sock; the token to the file
 // --token-file, else $STANDD_TOKEN_FILE, else /etc/standd/token when ADDR is tcp and that
 // file is readable. Output goes to `out` (tables, or JSON with --json), messages to `err`.
