@@ -88,9 +88,13 @@ PlanDescription describe_plan(const std::string& name, const std::string& text,
             {"steps", plan.steps.size()},
             {"duration_s", plans::plan_duration_s(plan)},
             {"triads", plans::calibrated_triads_json(plan)},
-            {"observability",
-             {{"accelerometer", observability_json(check.accelerometer)},
-              {"gyroscope", observability_json(check.gyroscope)}}}};
+            {"observability", nlohmann::json::object()}};
+  // Only the triads the plan calibrates: a gyroscope a static plan never meant to resolve is not
+  // "unobservable" in any useful sense (docs/openapi.yaml's Observability, by `triads`).
+  if (plan.calibrate_accelerometer)
+    d.json["observability"]["accelerometer"] = observability_json(check.accelerometer);
+  if (plan.calibrate_gyroscope)
+    d.json["observability"]["gyroscope"] = observability_json(check.gyroscope);
   if (with_positions) {
     const nlohmann::json steps = plans::travel_json(travel, axes)["steps"];
     nlohmann::json positions = nlohmann::json::array();

@@ -5,14 +5,13 @@
 // Summary: {"name" (the file's name without .toml, what POST /v1/sessions takes), "description",
 // "source" (the file), "steps", "duration_s" (settling and acquisition, no moves), "triads" (the
 // triads the plan calibrates), "observability": {"accelerometer": {"rank", "unobservable"},
-// "gyroscope": {…}}}. A plan that does not parse, does not fit the stand's axes and rates, or
-// whose travel from 0° leaves an axis's limits is {"name", "source", "error": located message}
-// instead (status 422 for the single plan).
-// Detail: the summary plus "positions": per step {"step" (from 1), "kind" (static | rate |
-// prompt), "angles_deg" (the plan's, by axis), "rate_axis", "rate_dps", "revolutions" (rate),
-// "prompt", and the planned travel of `standcal plan-check --json` (planning/plan_json.hpp):
-// "target_deg", "low_deg", "high_deg", "end_deg", "spin", "duration_s"}.
-// Pure: the caller reads the file.
+// "gyroscope": {…}} (each triad of "triads", no other)}. A plan that does not parse, does not fit
+// the stand's axes and rates, or whose travel from 0° leaves an axis's limits is {"name", "source",
+// "error": located message} instead (status 422 for the single plan). Detail: the summary plus
+// "positions": per step {"step" (from 1), "kind" (static | rate | prompt), "angles_deg" (the
+// plan's, by axis), "rate_axis", "rate_dps", "revolutions" (rate), "prompt", and the planned travel
+// of `standcal plan-check --json` (planning/plan_json.hpp): "target_deg", "low_deg", "high_deg",
+// "end_deg", "spin", "duration_s"}. Pure: the caller reads the file.
 
 #include <nlohmann/json.hpp>
 #include <string>

@@ -67,6 +67,7 @@ TEST(PlansApi, ObservabilityIsJudgedOnThisStand) {
   EXPECT_EQ(acc["rank"], 6);  // the three pairs stay out (plans/six-position.toml)
   EXPECT_EQ(acc["unobservable"].size(), 3u) << acc.dump();
   EXPECT_EQ((*six)["triads"], nlohmann::json({"accelerometer"}));
+  EXPECT_FALSE((*six)["observability"].contains("gyroscope"));  // only the calibrated triads
 }
 
 TEST(PlansApi, ABrokenPlanIsListedWithItsLocatedErrorBesideTheOthers) {

@@ -70,7 +70,7 @@ json plan_listing() {
   six["observability"]["accelerometer"] = {
       {"rank", 6},
       {"unobservable", {"nonorthogonality.xy", "nonorthogonality.xz", "nonorthogonality.yz"}}};
-  six["observability"]["gyroscope"] = {{"rank", 0}, {"unobservable", json::array()}};
+  six["observability"].erase("gyroscope");
   json broken = {{"name", "broken"},
                  {"source", "/etc/standd/plans/broken.toml"},
                  {"error", "/etc/standd/plans/broken.toml:3: step[0].angles_deg.outer: number"}};

@@ -80,9 +80,9 @@ std::string plan_text(const json& plan) {
          " of settling and acquisition, calibrates " +
          joined(plan.value("triads", json::array()), ", ") + "\n";
   const json obs = plan.value("observability", json::object());
-  for (const char* triad : {"accelerometer", "gyroscope"}) {
-    const json t = obs.value(triad, json::object());
-    out += std::string("  ") + triad + ": rank " + cell(t, "rank") + " of 9\n";
+  for (const auto& [triad, t] : obs.items()) {
+    if (!t.is_object()) continue;
+    out += "  " + triad + ": rank " + cell(t, "rank") + " of 9\n";
     for (const auto& u : t.value("unobservable", json::array()))
       out += "    unobservable: " + (u.is_string() ? u.get<std::string>() : u.dump()) + "\n";
   }
