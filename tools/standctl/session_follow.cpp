@@ -7,6 +7,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <sstream>
 #include <thread>
 
 #include "common/safe_text.hpp"
@@ -79,8 +80,9 @@ class Follower {
   std::string id_;
   bool ask_;  // a terminal on stdin and stdout: Enter confirms a prompt
   std::string last_line_;
-  std::string shown_prompt_;  // "step:prompt" of the prompt on screen ("" none)
-  bool waiting_ = false;      // the session waits for a confirm
+  LiveLinePrinter live_lines_;  // a live line only when it changed
+  std::string shown_prompt_;    // "step:prompt" of the prompt on screen ("" none)
+  bool waiting_ = false;        // the session waits for a confirm
   bool drew_ = false;
   bool ended_ = false;
   std::size_t events_ = 0;
@@ -109,12 +111,15 @@ void Follower::show_progress(const std::string& event, const json& data) {
   const Progress p = progress_from_json(data);
   const std::string line = c_.tty ? progress_bar(p) : progress_line(id_, p);
   if (event == "step" && data.is_object() && data.contains("live")) {
-    // One line per finished step on the live estimate, above the bar on a terminal.
-    if (const std::string l = live_summary(data["live"]); !l.empty()) {
-      if (c_.tty)
-        c_.out << "\r\x1b[K" << l << "\n";
-      else
-        c_.out << "session " << id_ << ": " << l << "\n";
+    // The live estimate's lines that changed with this step, above the bar on a terminal.
+    if (const std::string lines = live_lines_.changed(data["live"]); !lines.empty()) {
+      std::istringstream in(lines);
+      for (std::string l; std::getline(in, l);) {
+        if (c_.tty)
+          c_.out << "\r\x1b[K" << l << "\n";
+        else
+          c_.out << "session " << id_ << ": " << l << "\n";
+      }
       last_line_.clear();
     }
   }
