@@ -98,6 +98,8 @@ if(TARGET standd AND TARGET sim_stand)
             --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
             --source ${PROJECT_SOURCE_DIR})
   set_tests_properties(standd_e2e_openapi PROPERTIES TIMEOUT 300 LABELS "daemon;e2e")
+endif()
+
 # Issue 12, the live terminal: standctl calibrate --wait in a pseudo-terminal through a prompt
 # step confirmed 75 s later, the raw event stream (ids, keepalive, Last-Event-ID replay), and
 # standctl watch (a finished session; SIGINT while running). About two minutes.
