@@ -1,5 +1,5 @@
 #pragma once
-// ListenAddress: the `[daemon] api` value of standd.toml (SPEC §5), "unix:PATH" or
+// ListenAddress: the `[daemon] api` value of standd.toml (docs/configuration.md), "unix:PATH" or
 // "tcp:HOST:PORT" (HOST may be a bracketed IPv6 literal, PORT 0 picks a free port).
 // standctl's `--api` takes the same form.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# standd's CPU cost and frame loss while it acquires an SLCAN IMU from sim_stand (SPEC §10).
+# standd's CPU cost and frame loss while it acquires an SLCAN IMU from sim_stand (docs/performance.md).
 #
 #   bench/acquire_cpu.sh [BUILD_DIR] [SAMPLE_RATE_HZ] [SECONDS]
 #

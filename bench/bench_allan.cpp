@@ -1,5 +1,5 @@
-// Allan deviation throughput (SPEC §10: `standcal allan` on 10⁷ samples × 6 channels under
-// 1 s). The end-to-end figure with file mapping and peak memory is bench/allan_memory.sh;
+// Allan deviation throughput (docs/performance.md: `standcal allan` on 10⁷ samples × 6 channels
+// under 1 s). The end-to-end figure with file mapping and peak memory is bench/allan_memory.sh;
 // this measures the library on a table already in memory.
 #include <benchmark/benchmark.h>
 

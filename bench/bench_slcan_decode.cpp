@@ -1,4 +1,4 @@
-// SLCAN text → CAN frames → IMU samples, on one core (SPEC §10: ≥ 5 M frames/s).
+// SLCAN text → CAN frames → IMU samples, on one core (docs/performance.md: ≥ 5 M frames/s).
 //
 // The stream is what an SLCAN adapter sends for a typical IMU: per sample an accelerometer
 // frame and a gyroscope frame (8 data bytes each, Intel int16/int32 and Motorola signals) and a

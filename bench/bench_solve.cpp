@@ -1,4 +1,4 @@
-// `standcal solve` on 1,000 positions (SPEC §10: under 10 ms).
+// `standcal solve` on 1,000 positions (docs/performance.md: under 10 ms).
 //
 // BM_Calibrate:      calibration::calibrate() on positions already in memory, both triads.
 // BM_SolveCsvFile:   what `standcal solve FILE --json -` does after argument parsing: read the

@@ -1,5 +1,5 @@
 #pragma once
-// Attitude in the paper's conventions (SPEC §2).
+// Attitude in the paper's conventions (docs/calibration.md).
 //
 // Local frame ENU (x East, y North, z Up), the paper's oξηζ. The direction-cosine matrix A maps
 // ENU components to body components, v_body = A · v_enu. A is written from the quaternion

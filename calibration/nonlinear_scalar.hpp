@@ -1,8 +1,8 @@
 #pragma once
-// The exact scalar estimator (SPEC §2): |P⁻¹(y_i − B)| = |x_i| for the symmetric P(θ) of
-// scale_model.hpp and the bias B. Only |x_i| enters (g, or the known rate), not the
-// attitude, so stand-angle errors cannot reach the estimate; the attitude serves the
-// linear starting point and the observability check (through the Jacobian's rank).
+// The exact scalar estimator (docs/calibration.md): |P⁻¹(y_i − B)| = |x_i| for the symmetric P(θ)
+// of scale_model.hpp and the bias B. Only |x_i| enters (g, or the known rate), not the attitude, so
+// stand-angle errors cannot reach the estimate; the attitude serves the linear starting point and
+// the observability check (through the Jacobian's rank).
 //
 // Norm rows (NormResidual::norm): r_i = |z_i| − |x_i|, z_i = P⁻¹(y_i − B), with the Jacobian
 // (u = z/|z|)

@@ -1,5 +1,5 @@
 #pragma once
-// Which of the 9 parameters of a triad a set of positions can resolve (SPEC §3 "rank",
+// Which of the 9 parameters of a triad a set of positions can resolve (docs/formats.md; "rank",
 // "unobservable"), from the design matrix J (n × 9) of a least-squares fit.
 //
 // J's columns follow triad_estimate.hpp's parameter order and should be in comparable,

@@ -2,7 +2,8 @@
 // From positions to the rows one triad is fitted to: a measured mean y and the reference x
 // it should equal (in body axes), with the covariance of the mean when the file states it.
 //
-// Reference vectors (SPEC §2, §3), A the attitude chosen by SolveOptions::angles:
+// Reference vectors (docs/calibration.md, docs/formats.md), A the attitude chosen by
+// SolveOptions::angles:
 //   accelerometer, static row:  x = A · [0, 0, g]
 //   gyroscope,     static row:  x = A · Ω_enu(φ)                          (Earth rate)
 //   gyroscope,     rate row:    x = rate_step_reference_body_radps(A, ω_table, φ)

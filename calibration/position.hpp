@@ -1,5 +1,5 @@
 #pragma once
-// One finished plan step as the calibration core sees it: a row of positions.csv (SPEC §3).
+// One finished plan step as the calibration core sees it: a row of positions.csv (docs/formats.md).
 // Everything is SI: m/s², rad/s. Attitudes are the paper's quaternion, ENU → body.
 
 #include <Eigen/Core>

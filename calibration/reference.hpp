@@ -1,5 +1,5 @@
 #pragma once
-// The known vectors the scalar method compares the measurements against (SPEC §2).
+// The known vectors the scalar method compares the measurements against (docs/calibration.md).
 // Accelerometers measure specific force: at rest f_body = A · [0, 0, +g].
 // Gyroscopes at rest measure Earth rate ω_body = A · [0, Ω cos φ, Ω sin φ].
 // On a rate step of whole revolutions the mean rate is the table rate plus the Earth-rate

@@ -3,8 +3,8 @@
 //
 // With y = (I + M)·x + B, u = y/|x|, x̄ = x/|x| and b = B/|x|, to first order in M and b
 //   ½(|u|² − 1) = b·x̄ + Σ_j e_j x̄_j² + p_xy x̄_x x̄_y + p_xz x̄_x x̄_z + p_yz x̄_y x̄_z
-// where e_j = M_jj and p_jk = δ_jk + δ_kj (SPEC §2's sign convention, f = A·[0, 0, +g]).
-// The paper writes the pair coefficients with its own δ signs and column order; the row here
+// where e_j = M_jj and p_jk = δ_jk + δ_kj (docs/calibration.md's sign convention, f = A·[0, 0,
+// +g]). The paper writes the pair coefficients with its own δ signs and column order; the row here
 // follows the parameter order of triad_estimate.hpp:
 //   [x, y, z, x², y², z², xy, xz, yz]  for the unit vector x̄ = (x, y, z).
 

@@ -1,5 +1,5 @@
 #pragma once
-// The scalar method's 9 numbers as matrices, and back (SPEC §2).
+// The scalar method's 9 numbers as matrices, and back (docs/calibration.md).
 //
 // θ = [B (3) | e (3) | p_xy, p_xz, p_yz] in triad_estimate.hpp's order. The symmetric factor
 //   P(θ) = I + diag(e) + ½ [[0, p_xy, p_xz], [p_xy, 0, p_yz], [p_xz, p_yz, 0]]

@@ -1,5 +1,6 @@
 #pragma once
-// Stand kinematics (SPEC §5): stand angles → body attitude, and the spin axis of a rate step.
+// Stand kinematics (docs/configuration.md): stand angles → body attitude, and the spin axis of a
+// rate step.
 //
 // A stand is a chain of 1–3 rotary axes, outermost first. Frames:
 //   ENU --A_base--> stand base --A_1(θ_1)--> axis 1 carriage --…--> axis n carriage

@@ -1,5 +1,5 @@
 #pragma once
-// The result of calibrating one triad (SPEC §2, §3).
+// The result of calibrating one triad (docs/calibration.md, docs/formats.md).
 //
 // Parameter vector θ (9), in this order everywhere (covariance, names, sigma):
 //   bias x, y, z | scale_error x, y, z | nonorthogonality xy, xz, yz

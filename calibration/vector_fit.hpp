@@ -1,5 +1,5 @@
 #pragma once
-// The vector method (SPEC §2, past the paper): y = (I + M)·x + B fitted directly, 12
+// The vector method (docs/calibration.md; past the paper): y = (I + M)·x + B fitted directly, 12
 // unknowns (the full M, all six δ, and B). It needs accurate attitudes — the encoders' —
 // because x is the reference vector in body axes, not only its length.
 //

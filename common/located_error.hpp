@@ -1,7 +1,8 @@
 #pragma once
 // The one exception type for bad input: a config line, a plan key, a CSV cell, an HTTP body.
 // It carries where the problem is so that every tool can print `FILE:LINE: key: what is wrong`
-// (SPEC §4, §5). Programs turn it into exit code 1; the daemon into a 400/422 reply.
+// (README.md, docs/configuration.md). Programs turn it into exit code 1; the daemon into a 400/422
+// reply.
 
 #include <stdexcept>
 #include <string>

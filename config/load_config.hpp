@@ -1,5 +1,6 @@
 #pragma once
-// Reading standd.toml (SPEC §5) into a StandConfig, for standd, standcal and sim_stand.
+// Reading standd.toml (docs/configuration.md) into a StandConfig, for standd, standcal and
+// sim_stand.
 //
 // Every problem is a calstand::LocatedError "FILE:LINE: key: what is wrong". Unknown keys are
 // errors (typo protection) except the whole [sim] table, which sim_stand parses itself from

@@ -1,6 +1,6 @@
 #pragma once
-// standd.toml (SPEC §5) as one value. standd, standcal and sim_stand read the same file;
-// the [sim] section belongs to sim_stand and is parsed there (sim_stand/sim_config.hpp).
+// standd.toml (docs/configuration.md) as one value. standd, standcal and sim_stand read the same
+// file; the [sim] section belongs to sim_stand and is parsed there (sim_stand/sim_config.hpp).
 
 #include <Eigen/Core>
 #include <cstdint>

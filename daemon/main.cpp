@@ -1,4 +1,4 @@
-// standd: the calibration stand daemon (SPEC §7). Reads standd.toml, takes the stand's lock
+// standd: the calibration stand daemon (docs/api.md). Reads standd.toml, takes the stand's lock
 // (state_dir/standd.lock: one daemon per stand), brings up the table (on its own thread, with
 // the heartbeat on another) and the IMU and the HTTP API (on the main thread's io_context), and
 // runs one session at a time. `--probe` checks a new stand and exits; it refuses while a
@@ -50,7 +50,7 @@ using namespace calstand;
 
 namespace {
 
-// SIGTERM must leave within 5 s (SPEC §7): the table thread gets this long to stop the table
+// SIGTERM must leave within 5 s (docs/api.md): the table thread gets this long to stop the table
 // and record the session as interrupted; after it the process exits regardless, and the next
 // start finds the session non-terminal and marks it interrupted.
 constexpr auto kShutdownDeadline = std::chrono::milliseconds(4000);

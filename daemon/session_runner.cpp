@@ -593,7 +593,7 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
     return h;
 
   // Encoder angles: the mean of the reads during the dwell; on a rate step the spinning axis
-  // takes its first read (the attitude at the step's start, SPEC §3).
+  // takes its first read (the attitude at the step's start, docs/formats.md).
   std::vector<double> enc(n_axes), cmd = commanded_deg_;
   for (size_t a = 0; a < n_axes; ++a) {
     std::vector<double> r;

@@ -4,7 +4,7 @@
 // and the last table snapshot; it hands sessions to the TableWorker and receives their
 // updates as posted SessionUpdate values (on_update, on the io_context thread).
 //
-// Status codes beyond SPEC §7 (docs/api.md has the full table): 404 unknown session or plan,
+// Status codes beyond the basic ones (docs/api.md has the full table): 404 unknown session or plan,
 // 409 for an action the session's state does not allow (abort of a finished session, confirm
 // when not waiting, resume of a session that is not interrupted, result before done),
 // 503 when the index cannot be written.

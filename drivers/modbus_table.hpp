@@ -1,6 +1,6 @@
 #pragma once
 // ModbusTable: the rotary table over Modbus TCP or RTU (libmodbus), with the register map of
-// the config (SPEC §5 [table], [[table.axis]], [table.heartbeat]).
+// the config ([table] (docs/configuration.md), [[table.axis]], [table.heartbeat]).
 //
 // Per axis: target, encoder, optional rate, command and status registers, each with its own
 // kind/type/word order/scale (protocol/register_codec.hpp does the packing, not libmodbus's

@@ -1,5 +1,5 @@
 #pragma once
-// `standd --probe` (SPEC §7): the bring-up check of a new stand. Connects to the table and
+// `standd --probe` (docs/api.md): the bring-up check of a new stand. Connects to the table and
 // reads every axis once, starts the IMU and listens for listen_s seconds, and returns
 //   {"table": {"axes": {"<name>": {"encoder_deg", "in_position", "fault"}}},
 //    "imu": {"rate_hz", "frames", "errors", "sample": {"acc": [3], "gyro": [3]}}}

@@ -1,9 +1,9 @@
 #pragma once
-// SerialImu: an IMU that streams the binary frames of SPEC §5 [imu.serial_frame] over a serial
-// line (or a pty). Same line handling as SlcanImu (ByteStream, termios for ptys,
-// libserialport otherwise), no host commands. Frames failing their checksum count as errors;
-// bytes skipped while resynchronising are not errors by themselves (a stream joined mid-frame
-// starts with some). A `counter` field, if configured, detects lost samples (it wraps at
+// SerialImu: an IMU that streams the binary frames of [imu.serial_frame] over
+// (docs/configuration.md) a serial line (or a pty). Same line handling as SlcanImu (ByteStream,
+// termios for ptys, libserialport otherwise), no host commands. Frames failing their checksum count
+// as errors; bytes skipped while resynchronising are not errors by themselves (a stream joined
+// mid-frame starts with some). A `counter` field, if configured, detects lost samples (it wraps at
 // 2^(8·field size)). Timestamps: CLOCK_MONOTONIC at the read that completed the frame.
 // Stale bytes: open_serial_fd flushes the line and discards a first read right after the
 // open; start() may follow stop() again.

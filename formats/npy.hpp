@@ -1,5 +1,5 @@
 #pragma once
-// NPY files of float64 (SPEC §3 raw samples: shape (N, 7), columns t, acc_x…z, gyro_x…z).
+// NPY files of float64 (docs/formats.md raw samples: shape (N, 7), columns t, acc_x…z, gyro_x…z).
 //
 // Only what calstand writes and reads: dtype '<f8' (also '=f8' on this little-endian host),
 // C order, 1-D or 2-D shape. Anything else (other dtypes, big-endian, Fortran order, object

@@ -1,5 +1,5 @@
 #pragma once
-// positions.csv (SPEC §3): one row per plan step, a header row, columns in any order,
+// positions.csv (docs/formats.md): one row per plan step, a header row, columns in any order,
 // unknown columns ignored. Pure: parses text already in memory, writes text.
 //
 // Columns read (all SI: m/s², rad/s, angles in degrees where the name says _deg):
@@ -10,13 +10,13 @@
 //   rate_x,rate_y,rate_z                                        where kind = rate (gyroscope)
 //   acc_x,acc_y,acc_z  and/or  gyro_x,gyro_y,gyro_z             at least one triad
 //   acc_std_x … acc_std_z, gyro_std_x … gyro_std_z              optional
-// Decisions where SPEC §3 is silent (docs/formats.md):
+// Decisions beyond the format's basics (docs/formats.md):
 //   - blank lines and lines starting with '#' are skipped (a provenance header may lead);
 //   - an empty cell in an optional column means "not given" for that row; in a required
 //     column it is an error; a quadruple/triple must be complete or empty as a whole;
 //   - a quaternion must have unit norm within 1e-3 and is normalised; the sign is free;
 //   - without `kind` every row is static; without `index` rows are numbered 0, 1, …;
-//   - Euler–Krylov angles are the paper's α, β, γ (SPEC §2), in degrees;
+//   - Euler–Krylov angles are the paper's α, β, γ (docs/calibration.md), in degrees;
 //   - `index` and `samples` may be written as whole floating-point numbers ("1000.0", "1e3");
 //   - a UTF-8 byte-order mark before the header is skipped;
 //   - a file may hold one triad's means only (Position::has_acc / has_gyro say which); a

@@ -1,8 +1,8 @@
 #pragma once
-// result.json (SPEC §3) from the calibration core's result. Units SI (m/s², rad/s, rad,
+// result.json (docs/formats.md) from the calibration core's result. Units SI (m/s², rad/s, rad,
 // dimensionless). Parameters that the positions cannot resolve (estimated[i] == false) and
 // their sigma are null; a triad that cannot be solved at all is
-// {"identifiable": false, "reason": "…"}. Besides SPEC §3's keys each triad carries
+// {"identifiable": false, "reason": "…"}. Besides docs/formats.md's keys each triad carries
 // "rows" (rows used), "outlier_rows" (position indices whose residual does not fit) and
 // "sigma_from_residuals" (true when no per-step noise was given); "misalignment" (full M)
 // only for the vector method. The daemon adds "variants" on top of to_json's document.

@@ -1,5 +1,5 @@
 #pragma once
-// Raw samples as CSV (SPEC §3): the same table as the NPY file, columns
+// Raw samples as CSV (docs/formats.md): the same table as the NPY file, columns
 // t (s, monotonic), acc_x, acc_y, acc_z (m/s²), gyro_x, gyro_y, gyro_z (rad/s), by name.
 // Pure: parses text already in memory, writes text.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// A calibration plan (SPEC §6): the sequence of stand attitudes and rate steps of a session,
+// A calibration plan (docs/plans.md): the sequence of stand attitudes and rate steps of a session,
 // with settle and dwell times and optional acceptance limits. Parsed from TOML text only (no
 // file I/O here: config/load_plan_file.hpp reads files).
 //

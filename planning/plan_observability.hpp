@@ -1,7 +1,8 @@
 #pragma once
-// What a plan can identify on a stand, before anything moves (SPEC §4 plan-check, §6, §7's
-// 422): rank, condition number, expected 1σ of every parameter and the unobservable
-// combinations, per triad, from the scalar regressors of the nominal attitudes.
+// What a plan can identify on a stand, before anything moves (`standcal plan-check`,
+// docs/plans.md, and POST /v1/sessions' 422): rank, condition number, expected 1σ of every
+// parameter and the unobservable combinations, per triad, from the scalar regressors of the nominal
+// attitudes.
 //
 // Rows. Accelerometer: every static and prompt step, reference f = A·[0, 0, g].
 // Gyroscope: every rate step, reference = table rate + Earth-rate component along the spin

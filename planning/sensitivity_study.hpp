@@ -1,5 +1,5 @@
 #pragma once
-// The paper's study (Avrutov & Mazepa 2012, Fig. 1–2; SPEC §4 `standcal sensitivity`): how
+// The paper's study (Avrutov & Mazepa 2012, Fig. 1–2; README.md `standcal sensitivity`): how
 // far the linear scalar estimate (eq. 3–4, solved here exactly as the paper prints it:
 // unweighted least squares, no correction pass) moves when the stand angles are off by Δ,
 // solved once with the commanded angles (what the paper did) and once with the encoder

@@ -1,7 +1,7 @@
 #pragma once
-// Whether a plan's steps make sense on a stand (SPEC §6, §7's 422): every axis a step names
-// exists, static steps give every axis, rates are within max_rate_dps on an axis that has a
-// rate register, and every number within the bounds of planning/plan_limits.hpp. Whether the
+// Whether a plan's steps make sense on a stand (docs/plans.md, docs/api.md's 422): every axis a
+// step names exists, static steps give every axis, rates are within max_rate_dps on an axis that
+// has a rate register, and every number within the bounds of planning/plan_limits.hpp. Whether the
 // plan's travel stays within the axes' soft limits is travel planning's question
 // (planning/travel_plan.hpp: it may choose k·360° equivalents), and observability another
 // (planning/plan_observability.hpp).

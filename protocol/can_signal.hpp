@@ -1,6 +1,6 @@
 #pragma once
-// Extracting and inserting one signal of a CAN frame (SPEC §5 [[imu.signal]]) with DBC's
-// conventions.
+// Extracting and inserting one signal of a CAN frame ([[imu.signal]] (docs/configuration.md)) with
+// DBC's conventions.
 //
 // Bits are numbered as DBC numbers them: bit k is bit (k mod 8) of data byte k / 8, bit 0 the
 // least significant.

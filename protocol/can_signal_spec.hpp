@@ -1,5 +1,5 @@
 #pragma once
-// One signal inside a CAN frame (SPEC §5 [[imu.signal]]), with the DBC conventions:
+// One signal inside a CAN frame ([[imu.signal]] (docs/configuration.md)), with the DBC conventions:
 // byte_order little = Intel (start_bit is the LSB), big = Motorola (start_bit is the MSB in
 // DBC's sawtooth numbering). physical = raw · scale + offset.
 

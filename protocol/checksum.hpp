@@ -1,5 +1,6 @@
 #pragma once
-// Frame checksums of the binary serial IMU protocol (SPEC §5 [imu.serial_frame] checksum).
+// Frame checksums of the binary serial IMU protocol ([imu.serial_frame] checksum
+// (docs/configuration.md)).
 //   xor8  — XOR of all bytes;
 //   sum8  — sum of all bytes modulo 256;
 //   crc16-ccitt-false — CRC-16, polynomial 0x1021, init 0xFFFF, not reflected, xorout 0

@@ -1,5 +1,5 @@
 #pragma once
-// The physical quantities an IMU stream carries (SPEC §5 [[imu.signal]] quantity).
+// The physical quantities an IMU stream carries ([[imu.signal]] quantity (docs/configuration.md)).
 
 #include <optional>
 #include <string_view>

@@ -1,6 +1,6 @@
 #pragma once
-// Modbus register values (SPEC §5 register `type`, `word_order`, `scale`) to and from the
-// 16-bit words libmodbus reads and writes.
+// Modbus register values (docs/configuration.md; register `type`, `word_order`, `scale`) to and
+// from the 16-bit words libmodbus reads and writes.
 //
 // Conventions: a register is a uint16 as libmodbus hands it over (already in host order).
 // 32-bit types span two consecutive registers; word_order big = high word at the lower address

@@ -1,6 +1,6 @@
 #pragma once
-// How one value sits in a Modbus register map (SPEC §5): which table, which address, which
-// binary type, which word order, and the engineering scale (degrees or deg/s per raw unit).
+// How one value sits in a Modbus register map (docs/configuration.md): which table, which address,
+// which binary type, which word order, and the engineering scale (degrees or deg/s per raw unit).
 
 #include <cstdint>
 

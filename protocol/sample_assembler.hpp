@@ -1,5 +1,6 @@
 #pragma once
-// Turns a stream of CAN frames into IMU samples (SPEC §5 [imu] sample_frame, [[imu.signal]]).
+// Turns a stream of CAN frames into IMU samples ([imu] sample_frame (docs/configuration.md),
+// [[imu.signal]]).
 //
 // An IMU spreads one sample over several frames (say accelerometers in 0x100, gyroscopes in
 // 0x101, a counter in 0x102). Each frame's signals are extracted as it arrives; the frame whose

@@ -1,6 +1,6 @@
 #pragma once
-// The binary serial IMU protocol of SPEC §5 [imu.serial_frame]: fixed-length frames that start
-// with a sync word and end with a checksum over the bytes between the two.
+// The binary serial IMU protocol of [imu.serial_frame] (docs/configuration.md): fixed-length frames
+// that start with a sync word and end with a checksum over the bytes between the two.
 //
 // Layout: bytes 0 … sync.size()−1 the sync word; fields at byte offsets from the frame start;
 // the last checksum_size bytes the checksum (none 0, xor8/sum8 1, crc16-ccitt-false 2 bytes,

@@ -1,7 +1,7 @@
 #pragma once
-// The binary serial IMU frame (SPEC §5 [imu.serial_frame]): a sync word, fixed length
-// (sync and checksum included), fields at byte offsets, and a trailing checksum over the bytes
-// after the sync word and before the checksum.
+// The binary serial IMU frame ([imu.serial_frame] (docs/configuration.md)): a sync word, fixed
+// length (sync and checksum included), fields at byte offsets, and a trailing checksum over the
+// bytes after the sync word and before the checksum.
 
 #include <cstdint>
 #include <vector>

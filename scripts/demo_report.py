@@ -3,7 +3,7 @@
 
     demo_report.py RESULT.json TRUTH.json [--n-sigma 4]
 
-RESULT is a session's result.json (SPEC §3: the main solve plus `variants`), TRUTH is
+RESULT is a session's result.json (docs/formats.md: the main solve plus `variants`), TRUTH is
 `sim_stand --print-truth`. For each triad it prints the main result (nonlinear scalar method,
 encoder angles) and then the linear and vector methods with encoder and with commanded
 angles, each parameter as estimate, sigma and error in sigmas, (estimate − truth)/sigma.

@@ -1,6 +1,6 @@
 #pragma once
 // LiveEstimate: the accelerometer estimate a running session shows after every finished step
-// (SPEC §9, issue 7 item 5), from the sequential Kalman filter of calibration/noise/
+// (docs/noise-and-ekf.md; issue 7 item 5), from the sequential Kalman filter of calibration/noise/
 // (ekf_calibrator.hpp). Owned by the session's SessionRunner on the table thread; what leaves
 // it is the immutable JSON of to_json(), posted with the SessionUpdate.
 //

@@ -1,6 +1,6 @@
 #pragma once
 // The end of a session: solve the finished steps, judge the plan's limits, and build the two
-// documents of the session directory (SPEC §3, §7).
+// documents of the session directory (docs/formats.md, docs/api.md).
 //
 // The rows solved: every finished step but the noise recordings (record = "allan").
 // result.json: the nonlinear solution with encoder angles (the one the daemon stands behind),

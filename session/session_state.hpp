@@ -1,5 +1,5 @@
 #pragma once
-// The states of a calibration session (SPEC §7) and what may follow what.
+// The states of a calibration session (docs/api.md) and what may follow what.
 //   queued → homing → (moving → settling → acquiring | waiting → settling → acquiring)* →
 //   solving → done; any non-terminal state → failed | aborted | interrupted.
 // interrupted (daemon stopped or crashed mid-session) is the one terminal-looking state that

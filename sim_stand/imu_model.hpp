@@ -1,5 +1,5 @@
 #pragma once
-// The simulated IMU's truth model (SPEC §2): per triad
+// The simulated IMU's truth model (docs/calibration.md): per triad
 //     y = (I + M) · x + B + b_gm(t) + b_rw(t) + w,   then quantized to the LSB q:
 //     y ← q · round(y / q)
 // x is the true input in body axes: specific force f = A · [0, 0, +g] for the accelerometers

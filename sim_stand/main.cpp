@@ -1,5 +1,5 @@
-// sim_stand: the simulated table and IMU (SPEC §8), the "gpsfake" of calstand. It serves the
-// [table] register map over Modbus and emits the [imu] stream from the truth model in [sim].
+// sim_stand: the simulated table and IMU (docs/simulator.md), the "gpsfake" of calstand. It serves
+// the [table] register map over Modbus and emits the [imu] stream from the truth model in [sim].
 // See docs/simulator.md.
 
 #include <CLI/CLI.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// The drive's Modbus register map (SPEC §5 [table]) laid over the simulated table.
+// The drive's Modbus register map ([table] (docs/configuration.md)) laid over the simulated table.
 //
 // Holding and input registers are two flat arrays indexed by address, sized to the highest
 // configured register. Before every request the encoder and status registers are refreshed

@@ -1,5 +1,5 @@
 #pragma once
-// The [sim] section of standd.toml (SPEC §8): the simulator's truth model and its faults.
+// The [sim] section of standd.toml (docs/simulator.md): the simulator's truth model and its faults.
 // standd's own parser ignores [sim]; sim_stand reads the same file twice, once through the
 // shared config loader (the stand, table and IMU it must imitate) and once here.
 //

@@ -1,6 +1,6 @@
 #pragma once
-// The simulator's truth in result.json's keys (SPEC §3), for `sim_stand --print-truth` and for
-// tests that compare an estimate with it.
+// The simulator's truth in result.json's keys (docs/formats.md), for `sim_stand --print-truth` and
+// for tests that compare an estimate with it.
 //
 // Per triad:
 //   "bias": B, "scale_error": e_j = M_jj, "nonorthogonality": p_jk = M_jk + M_kj

@@ -1,5 +1,5 @@
 #pragma once
-// SessionDir: state_dir/sessions/<id>/ (SPEC §7) — plan.toml, positions.csv,
+// SessionDir: state_dir/sessions/<id>/ (docs/api.md) — plan.toml, positions.csv,
 // samples/NNN.npy, result.json, record.json. Every write is durable (durable_file.hpp); a
 // step's samples are written before its positions.csv row, so positions.csv never names a
 // step whose raw data is missing. positions.csv is rewritten whole (tmp + rename) at each

@@ -1,5 +1,5 @@
 #pragma once
-// SessionStore: the SQLite index of sessions, state_dir/standd.db (SPEC §7). WAL journal so
+// SessionStore: the SQLite index of sessions, state_dir/standd.db (docs/api.md). WAL journal so
 // that readers never wait for the writer and a crash loses at most the last transaction; the
 // session directory stays the source of truth for the data (positions.csv, record.json), the
 // index only says which sessions exist, their state and a summary. Used from the io_context

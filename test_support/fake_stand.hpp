@@ -3,9 +3,9 @@
 // FakeTableDriver (called from the daemon's table thread) and FakeImuSource (on the
 // io_context thread), so that tests drive the unmodified session engine without sockets.
 //
-// Truth model (SPEC §2): A = A_mount · A_n(θ_n) · … · A_1(θ_1) · A_base with A_i(θ) = R(axis_i,
-// θ)ᵀ, computed here independently of calibration/stand_chain so that a test compares the daemon's
-// kinematics against a second implementation. IMU: y = (I + M) x + B + white noise, with
+// Truth model (docs/calibration.md): A = A_mount · A_n(θ_n) · … · A_1(θ_1) · A_base with A_i(θ) =
+// R(axis_i, θ)ᵀ, computed here independently of calibration/stand_chain so that a test compares the
+// daemon's kinematics against a second implementation. IMU: y = (I + M) x + B + white noise, with
 // x = A · [0, 0, g] for the accelerometer and x = A · Ω_enu + ω_table_body for the gyroscope.
 // Axes move at max_rate_dps; rate steps ramp to their rate and brake at the axis's
 // max_accel_dps2; in_position reads 1 once an axis holds its target (or turns at its rate).

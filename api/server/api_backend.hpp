@@ -1,6 +1,6 @@
 #pragma once
 // ApiBackend: what the HTTP layer (api/server/) asks of the daemon, one call per route of
-// SPEC §7. The HTTP layer owns sockets, parsing, authentication, size limits and SSE framing;
+// docs/api.md. The HTTP layer owns sockets, parsing, authentication, size limits and SSE framing;
 // the backend owns sessions, storage and the stand. Every call is made on the io_context thread
 // that runs the HTTP server and must not block on the table or the IMU.
 //
@@ -43,8 +43,8 @@ class ApiBackend {
   virtual ApiReply session_action(const std::string& id, std::string_view action) = 0;
   virtual ApiReply result(const std::string& id) = 0;         // GET …/result
   virtual ApiReply positions_csv(const std::string& id) = 0;  // GET …/positions.csv (text/csv)
-  // GET …/samples/{n}.npy: step n's raw samples (application/octet-stream, SPEC §3 NPY). Not
-  // pure, so that test backends need not implement it.
+  // GET …/samples/{n}.npy: step n's raw samples (application/octet-stream, docs/formats.md NPY).
+  // Not pure, so that test backends need not implement it.
   virtual ApiReply samples_npy(const std::string& id, int index) {
     (void)id;
     (void)index;

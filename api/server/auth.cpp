@@ -36,7 +36,7 @@ std::optional<std::string_view> bearer_token(std::string_view value) {
 
 bool BearerAuth::allows(std::string_view path, std::string_view authorization) const {
   if (!token_) return true;
-  // Health and liveness probes carry no secret (SPEC §7).
+  // Health and liveness probes carry no secret (docs/api.md).
   if (path == "/v1/health" || path == "/v1/health/live") return true;
   // The dashboard's files hold no data; the page asks for the token and sends it itself.
   if (StaticFiles::is_static_path(path)) return true;

@@ -1,5 +1,5 @@
 #pragma once
-// Bearer-token authentication of the TCP listener (SPEC §7: every route but /v1/health needs
+// Bearer-token authentication of the TCP listener (docs/api.md: every route but /v1/health needs
 // `Authorization: Bearer <token>` on TCP; the Unix socket relies on its 0660 file mode).
 // The comparison takes time independent of where the strings differ, so a remote client can
 // not learn the token one byte at a time from response latency.

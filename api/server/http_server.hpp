@@ -1,5 +1,5 @@
 #pragma once
-// HttpServer: standd's HTTP/1.1 API (SPEC §7) on the daemon's single io_context.
+// HttpServer: standd's HTTP/1.1 API (docs/api.md) on the daemon's single io_context.
 // Listens on "unix:PATH" (socket file mode 0660, a stale file from a dead daemon is removed,
 // no token) or "tcp:HOST:PORT" (a bearer token is required; every route but /v1/health checks
 // it). Requests go through the Router to the ApiBackend; limits.hpp bounds what a client may

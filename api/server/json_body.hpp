@@ -28,7 +28,7 @@ struct JsonBodyError {
 // The body parsed as a JSON object, or the reason it is not one.
 std::variant<nlohmann::json, JsonBodyError> parse_json_object(std::string_view body);
 
-// The request of POST /v1/sessions checked for shape (SPEC §7): "plan" is a plan name or an
+// The request of POST /v1/sessions checked for shape (docs/api.md): "plan" is a plan name or an
 // inline plan object, "dut" and "label" are strings when present, each at most
 // kMaxTextFieldBytes of printable UTF-8 (no control characters: they would reach terminals).
 // Deeper checks (does the plan exist, is it observable) are the backend's (404/422).

@@ -1,7 +1,7 @@
 #pragma once
 // HttpLimits: the bounds that keep one client from holding or flooding standd. Every number
 // is a cap on a resource a remote peer controls (bytes it sends, time it takes, sockets it
-// opens). Defaults follow SPEC §7 (bodies over 1 MiB get 413); tests shrink the timeouts.
+// opens). Defaults follow docs/api.md (bodies over 1 MiB get 413); tests shrink the timeouts.
 
 #include <chrono>
 #include <cstddef>
@@ -9,7 +9,7 @@
 namespace calstand::http {
 
 struct HttpLimits {
-  std::size_t max_body_bytes = 1024 * 1024;  // SPEC §7: larger bodies get 413
+  std::size_t max_body_bytes = 1024 * 1024;  // docs/api.md: larger bodies get 413
   std::size_t max_header_bytes = 16 * 1024;  // request line + fields; larger get 431
   // Time a client has to deliver a request's line and header fields, counted from the moment
   // the server starts waiting for it (so it also bounds an idle keep-alive connection): a

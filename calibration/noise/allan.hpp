@@ -1,6 +1,6 @@
 #pragma once
-// Overlapping Allan deviation of one IMU channel (SPEC §9, IEEE Std 952 Annex C), with
-// confidence bounds from the equivalent degrees of freedom, in memory or streaming.
+// Overlapping Allan deviation of one IMU channel (docs/noise-and-ekf.md; IEEE Std 952 Annex C),
+// with confidence bounds from the equivalent degrees of freedom, in memory or streaming.
 //
 // Input: rate samples y_i (gyro rad/s, accelerometer m/s²) at rate_hz, τ0 = 1/rate_hz. With the
 // "phase" θ_k = τ0 Σ_{i<k} y_i (k = 0 … N, the integrated angle or velocity):

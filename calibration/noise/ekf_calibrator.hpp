@@ -1,9 +1,10 @@
 #pragma once
 // Sequential calibration of the accelerometer triad by an (iterated) extended Kalman filter,
-// step by step, with the identified noise terms as shaping-filter states (SPEC §9, the seed's
-// second paper). The state covariance is the live sigma the daemon shows after every step.
+// step by step, with the identified noise terms as shaping-filter states (docs/noise-and-ekf.md;
+// the seed's second paper). The state covariance is the live sigma the daemon shows after every
+// step.
 //
-// Model (SPEC §2, scalar method): I + M = P·U, P = I + S symmetric, and at rest
+// Model (docs/calibration.md; scalar method): I + M = P·U, P = I + S symmetric, and at rest
 //   |P⁻¹ (y − B − b(t))| = |f| = g          (f = A·[0, 0, g], only its norm is used)
 // State x = [θ (9) | b_rw (3) | b_gm (3)]:
 //   θ = bias x,y,z | scale_error e_x,e_y,e_z | nonorthogonality p_xy,p_xz,p_yz (the order of
@@ -87,7 +88,7 @@ class AccelerometerEkf {
   // True when every sigma with a positive target is below it (and at least one step was added).
   bool sigma_below(const calibration::Vector9d& targets) const;
 
-  // The live result in the calibration core's shape (result.json keys, SPEC §3):
+  // The live result in the calibration core's shape (result.json keys, docs/formats.md):
   // theta/sigma/covariance, compensation P⁻¹ and B, rows = steps, rank and condition number
   // of the information the steps added (P⁻¹ − P₀⁻¹), residual_rms of the step residuals.
   calibration::TriadEstimate estimate() const;

@@ -1,5 +1,5 @@
 #pragma once
-// The IEEE Std 952 noise model fitted to an Allan curve (SPEC §9):
+// The IEEE Std 952 noise model fitted to an Allan curve (docs/noise-and-ekf.md):
 //
 //   σ²(τ) = 3Q²/τ² + N²/τ + (2 ln 2/π)·B² + K²τ/3 + R²τ²/2
 //

@@ -1,6 +1,6 @@
 #pragma once
-// Test-side bounds on the covariance of the 9 scalar parameters, written from SPEC §2 and the
-// forward model y_i = (I + M) x_i + B + n_i, n_i ~ N(0, C_i) alone (not from the library):
+// Test-side bounds on the covariance of the 9 scalar parameters, written from docs/calibration.md
+// and the forward model y_i = (I + M) x_i + B + n_i, n_i ~ N(0, C_i) alone (not from the library):
 //
 //   attitude_free_crb   the Cramér–Rao bound of the vector observations when the direction of
 //                       each row's reference is unknown (2 nuisance angles a row, |x_i| known):
@@ -59,7 +59,7 @@ inline Matrix9d attitude_free_crb(const TriadTruth& truth, const std::vector<Eig
 
 namespace bounds_detail {
 
-// P(θ) of SPEC §2: I + diag(e) + ½ [[0, p_xy, p_xz], [p_xy, 0, p_yz], [p_xz, p_yz, 0]].
+// P(θ) of docs/calibration.md: I + diag(e) + ½ [[0, p_xy, p_xz], [p_xy, 0, p_yz], [p_xz, p_yz, 0]].
 inline Eigen::Matrix3d P_of(const Vector9d& t) {
   Eigen::Matrix3d P;
   P << 1 + t(3), t(6) / 2, t(7) / 2, t(6) / 2, 1 + t(4), t(8) / 2, t(7) / 2, t(8) / 2, 1 + t(5);

@@ -1,6 +1,6 @@
 #pragma once
-// Test-side data generation for the calibration tests, written from SPEC §2 alone (not from
-// the library's internals): a known truth M, B per triad, attitudes, reference vectors and
+// Test-side data generation for the calibration tests, written from docs/calibration.md alone (not
+// from the library's internals): a known truth M, B per triad, attitudes, reference vectors and
 // measured means y = (I + M)·x + B + noise. The 9-number truth is computed here with
 // Eigen's matrix square root (unsupported/MatrixFunctions), independent of the library's
 // eigen-decomposition in scale_model.cpp.
@@ -22,7 +22,7 @@ struct TriadTruth {
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   Eigen::Vector3d B = Eigen::Vector3d::Zero();
 
-  // [B, e_j = P_jj − 1, p_jk = 2 P_jk], P = ((I+M)(I+M)ᵀ)^½ (SPEC §2).
+  // [B, e_j = P_jj − 1, p_jk = 2 P_jk], P = ((I+M)(I+M)ᵀ)^½ (docs/calibration.md).
   Vector9d theta() const {
     const Eigen::Matrix3d F = Eigen::Matrix3d::Identity() + M;
     const Eigen::Matrix3d S = F * F.transpose();
@@ -79,7 +79,7 @@ struct Grade {
   int samples = 1000;
 };
 
-// Earth rate in ENU at latitude φ, written out here from SPEC §2 rather than taken from
+// Earth rate in ENU at latitude φ, written out here from docs/calibration.md rather than taken from
 // calibration/reference.hpp, so the truth does not share the code under test.
 inline Eigen::Vector3d earth_rate_enu(double lat_deg) {
   const double phi = lat_deg * kDegToRad;

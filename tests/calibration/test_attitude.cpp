@@ -1,4 +1,4 @@
-// The paper's attitude formulas against independent constructions (SPEC §2).
+// The paper's attitude formulas against independent constructions (docs/calibration.md).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

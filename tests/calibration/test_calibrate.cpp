@@ -1,6 +1,7 @@
 // Recovery of a known truth by calibrate(): noise-free exactness, noisy consistency with the
 // Cramér–Rao bound and with a Monte-Carlo spread, rank deficiency, outliers, attitude source.
-// The data come from sim_truth.hpp (SPEC §2 forward model, independent of the estimators).
+// The data come from sim_truth.hpp (docs/calibration.md; forward model, independent of the
+// estimators).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

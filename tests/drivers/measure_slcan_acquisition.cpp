@@ -1,5 +1,5 @@
-// Measures what SlcanImu costs while acquiring (SPEC §10: a 1 kHz IMU under 2 % of one core;
-// 8,000 frames/s without loss). Not a unit test: a program that prints one JSON line.
+// Measures what SlcanImu costs while acquiring (docs/performance.md: a 1 kHz IMU under 2 % of one
+// core; 8,000 frames/s without loss). Not a unit test: a program that prints one JSON line.
 //
 // A writer thread plays the adapter on a pty master, writing SLCAN lines (with adapter
 // timestamps) paced every millisecond; the reader is the production SlcanImu on an

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""A Modbus TCP table for the probe test, written from SPEC §5 only (not the project's map).
+"""A Modbus TCP table for the probe test, written from docs/configuration.md only (not the project's map).
 
 usage: pymodbus_table.py PORT
 

@@ -1,6 +1,6 @@
-// standd --probe's document (SPEC §7) against peers that are not ours: a pymodbus TCP server
-// whose register map was written from SPEC §5 alone, and python-can's slcan interface writing
-// IMU frames into a pty. The config is TOML, parsed by the project's config loader.
+// standd --probe's document (docs/api.md) against peers that are not ours: a pymodbus TCP server
+// whose register map was written from docs/configuration.md alone, and python-can's slcan interface
+// writing IMU frames into a pty. The config is TOML, parsed by the project's config loader.
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>

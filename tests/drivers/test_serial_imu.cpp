@@ -1,5 +1,5 @@
-// SerialImu over a pseudo-terminal with the binary frames of SPEC §5, built byte by byte here
-// (CRC-16/CCITT-FALSE computed bit by bit in the test, not with the parser's table), with
+// SerialImu over a pseudo-terminal with the binary frames of docs/configuration.md, built byte by
+// byte here (CRC-16/CCITT-FALSE computed bit by bit in the test, not with the parser's table), with
 // corrupted frames, garbage and a lost frame in the stream.
 #include <gtest/gtest.h>
 

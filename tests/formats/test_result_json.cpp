@@ -1,4 +1,4 @@
-// result.json keys (SPEC §3): null for what is not estimated, the unidentifiable form.
+// result.json keys (docs/formats.md): null for what is not estimated, the unidentifiable form.
 #include <gtest/gtest.h>
 
 #include "formats/result_json.hpp"

@@ -1,5 +1,5 @@
 // Every shipped plan parses, fits the reference stand and identifies what it promises
-// (SPEC §6): the 6-position plan is singular for exactly the three pairs, the 24-attitude
+// (docs/plans.md): the 6-position plan is singular for exactly the three pairs, the 24-attitude
 // plan is complete with condition number < 10, the rate plans show the perpendicular-axes
 // rank-7 trap and its two remedies. Expected sigmas are checked against closed forms.
 #include <gtest/gtest.h>
@@ -146,7 +146,7 @@ TEST(BuiltinPlans, RatePlanShowsThePerpendicularAxesTrapAndItsRemedies) {
 }
 
 TEST(BuiltinPlans, PerpendicularTrapHoldsWhateverTheMount) {
-  // SPEC §6: "rank 7, whatever the mount". A general mount mixes the null directions into
+  // docs/plans.md: "rank 7, whatever the mount". A general mount mixes the null directions into
   // combinations of scale errors and pairs; there are still two.
   auto stand = perpendicular_stand();
   stand.stand.mount = {23.0, -41.0, 67.0};

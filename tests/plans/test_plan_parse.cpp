@@ -1,4 +1,4 @@
-// Plan format (SPEC §6): a hand-written plan in the SPEC's own format is accepted with every
+// Plan format (docs/plans.md): a hand-written plan in the documented format is accepted with every
 // value, malformed plans fail with "FILE:LINE: key: what", and validation against a stand
 // names the step and the axis.
 #include <gtest/gtest.h>
@@ -18,9 +18,9 @@ using calstand::plans::StepKind;
 
 namespace {
 
-// Written by hand after SPEC §6, not generated.
+// Written by hand after docs/plans.md, not generated.
 const char* kSpecPlan = R"(name = "hand"
-description = "written from SPEC section 6"
+description = "written from docs/plans.md"
 settle_s = 2.0
 dwell_s = 10.0
 calibrate = ["accelerometer", "gyroscope"]
@@ -62,7 +62,7 @@ calstand::config::StandConfig example_stand() {
 TEST(PlanParse, SpecFormatPlanIsAcceptedWithEveryValue) {
   const auto p = parse_plan(kSpecPlan, "hand.toml");
   EXPECT_EQ(p.name, "hand");
-  EXPECT_EQ(p.description, "written from SPEC section 6");
+  EXPECT_EQ(p.description, "written from docs/plans.md");
   EXPECT_DOUBLE_EQ(p.settle_s, 2.0);
   EXPECT_DOUBLE_EQ(p.dwell_s, 10.0);
   EXPECT_TRUE(p.calibrate_accelerometer);

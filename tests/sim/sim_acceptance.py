@@ -417,7 +417,7 @@ def signal_value(data, sig):
 
 
 def dcm_from_stand(cfg, angles_deg):
-    """SPEC §5: A = A_mount·A_n(θ_n)…A_1(θ_1)·A_base, A_i(θ) = R(axis_i, θ)ᵀ (base and mount
+    """docs/configuration.md: A = A_mount·A_n(θ_n)…A_1(θ_1)·A_base, A_i(θ) = R(axis_i, θ)ᵀ (base and mount
     are identity in sim.toml; asserted)."""
     for k in ("base", "mount"):
         assert all(v == 0 for v in cfg["stand"][k].values()), k

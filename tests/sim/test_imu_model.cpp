@@ -1,5 +1,5 @@
-// The emitted physics (SPEC §2): at rest and level the sample means are the truth model's
-// (I + M)·x + B with x = A·[0, 0, g] and A·Ω_enu, within the noise of the mean; the white
+// The emitted physics (docs/calibration.md): at rest and level the sample means are the truth
+// model's (I + M)·x + B with x = A·[0, 0, g] and A·Ω_enu, within the noise of the mean; the white
 // noise has the configured density; the stream is a pure function of the seed.
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Stand kinematics (SPEC §5): hand-computed cases, an independent computation of
+// Stand kinematics (docs/configuration.md): hand-computed cases, an independent computation of
 // A = A_mount · A_n(θ_n) · … · A_1(θ_1) · A_base, round trips, the spin axis against a finite
 // difference of A, and `standcal attitude` against the same independent computation.
 #include <gtest/gtest.h>
@@ -27,10 +27,10 @@ constexpr double kTight = 1e-14;  // a few ulps of O(1) products of rotation mat
 constexpr double kDeg = M_PI / 180.0;
 
 // Independent of calstand's code: Eigen's AngleAxis, and the base/mount DCM from the
-// SPEC §2 check A = (R_y(γ)·R_x(β)·R_z(α))ᵀ rather than the paper's half-angle quaternion.
-// The chain is written in the other order: body → ENU as rotations about axes expressed in
-// ENU, C = R(n1_E, θ1) · R(n2_E, θ2) · … · A_baseᵀ · A_mountᵀ, with n1_E = A_baseᵀ·n1 and
-// n2_E = R(n1_E, θ1)·A_baseᵀ·n2 (the inner axis carried by the outer carriage); A = Cᵀ.
+// docs/calibration.md check A = (R_y(γ)·R_x(β)·R_z(α))ᵀ rather than the paper's half-angle
+// quaternion. The chain is written in the other order: body → ENU as rotations about axes expressed
+// in ENU, C = R(n1_E, θ1) · R(n2_E, θ2) · … · A_baseᵀ · A_mountᵀ, with n1_E = A_baseᵀ·n1 and n2_E =
+// R(n1_E, θ1)·A_baseᵀ·n2 (the inner axis carried by the outer carriage); A = Cᵀ.
 Matrix3d ek_dcm(const Vector3d& ek_deg) {
   const Matrix3d Rz = Eigen::AngleAxisd(ek_deg.x() * kDeg, Vector3d::UnitZ()).toRotationMatrix();
   const Matrix3d Rx = Eigen::AngleAxisd(ek_deg.y() * kDeg, Vector3d::UnitX()).toRotationMatrix();
@@ -180,7 +180,8 @@ int run_capture(const std::string& cmd, std::string& out) {
 }  // namespace
 
 TEST(StandcalAttitude, AgreesWithIndependentChainForTiltedAxisBaseAndMount) {
-  // SPEC acceptance: a two-axis stand with a tilted inner axis and non-zero base and mount.
+  // The acceptance case of the kinematics: a two-axis stand with a tilted inner axis and non-zero
+  // base and mount.
   std::ifstream in(std::string(CALSTAND_SOURCE_DIR) + "/config/standd.example.toml");
   std::stringstream text;
   text << in.rdbuf();

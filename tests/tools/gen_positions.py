@@ -1,9 +1,9 @@
 #!/usr/bin/python3
-"""Independent generator of positions.csv (SPEC §2-§3), numpy only, no project code.
+"""Independent generator of positions.csv (docs/calibration.md, docs/formats.md), numpy only, no project code.
 
 Written from the contract alone so that `standcal solve` is checked against data it did not
 make itself:
-  - A (ENU -> body) from the quaternion (a, b, c, d) exactly as SPEC §2 / the paper writes it;
+  - A (ENU -> body) from the quaternion (a, b, c, d) exactly as docs/calibration.md / the paper writes it;
   - Euler-Krylov alpha, beta, gamma -> (a, b, c, d) by the paper's half-angle formulas,
     cross-checked here against A = (R_y(gamma) R_x(beta) R_z(alpha))^T;
   - accelerometer at rest: y = (I + M) A [0, 0, +g] + B;
@@ -23,13 +23,13 @@ import sys
 
 import numpy as np
 
-EARTH_RATE = 7.2921150e-5  # rad/s, SPEC §2
+EARTH_RATE = 7.2921150e-5  # rad/s, docs/calibration.md
 NAMES = ["bias.x", "bias.y", "bias.z", "scale_error.x", "scale_error.y", "scale_error.z",
          "nonorthogonality.xy", "nonorthogonality.xz", "nonorthogonality.yz"]
 
 
 def dcm(q):
-    """A(a, b, c, d), ENU -> body, exactly as SPEC §2 (the paper's matrix)."""
+    """A(a, b, c, d), ENU -> body, exactly as docs/calibration.md (the paper's matrix)."""
     a, b, c, d = q
     return np.array([
         [a * a + b * b - c * c - d * d, 2 * (b * c + a * d), 2 * (b * d - a * c)],
@@ -64,7 +64,7 @@ def _rz(t):
 
 
 def dcm_from_euler_krylov(alpha, beta, gamma):
-    """SPEC §2's check: A = (R_y(gamma) R_x(beta) R_z(alpha))^T."""
+    """docs/calibration.md's check: A = (R_y(gamma) R_x(beta) R_z(alpha))^T."""
     return (_ry(gamma) @ _rx(beta) @ _rz(alpha)).T
 
 
@@ -91,7 +91,7 @@ def sym_sqrt(S):
 
 
 def exact_parameters(M, B):
-    """The 9 numbers the exact nonlinear solution reports (SPEC §2), in NAMES order."""
+    """The 9 numbers the exact nonlinear solution reports (docs/calibration.md), in NAMES order."""
     IM = np.eye(3) + M
     P = sym_sqrt(IM @ IM.T)
     return np.array([B[0], B[1], B[2], P[0, 0] - 1, P[1, 1] - 1, P[2, 2] - 1,
@@ -181,7 +181,7 @@ def write_csv(path, rows, attitude="quaternion", shuffle_rng=None, extra_column=
     (alpha_deg, beta_deg, gamma_deg from `euler`, a list of (alpha, beta, gamma) in degrees).
     shuffle_rng: permute the columns; extra_column: add an unknown column the reader must
     ignore. commanded: optional list of commanded quaternions (qw_cmd..qz_cmd). triads: the
-    triads whose means (and deviations) are written, ("acc",), ("gyro",) or both (SPEC §3: one
+    triads whose means (and deviations) are written, ("acc",), ("gyro",) or both (docs/formats.md: one
     triad's columns alone are a valid file); rate_columns: write rate_x..rate_z."""
     cols = ["index", "kind", "t_start", "t_end"]
     has_samples = all("samples" in r for r in rows)

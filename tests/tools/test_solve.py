@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Acceptance of issue 2 for `standcal solve`, on data from gen_positions.py (numpy only,
-written from SPEC §2-§3, no project code).
+written from docs/calibration.md and docs/formats.md, no project code).
 
 usage: test_solve.py STANDCAL [CASE ...]
 Cases: paper_noise_free, mems_noisy, six_positions, euler_form, errors, gravity_latitude,
@@ -67,7 +67,7 @@ def case_paper_noise_free(tmp):
     truth = gp.paper_truth(rng, G)
     rows = [gp.static_row(gp.random_quaternion(rng), truth, G, LAT) for _ in range(24)]
     path = os.path.join(tmp, "paper.csv")
-    # Columns shuffled and an unknown column added: SPEC §3 allows both.
+    # Columns shuffled and an unknown column added: docs/formats.md allows both.
     gp.write_csv(path, rows, shuffle_rng=rng, extra_column=True)
     res = {m: solve(path, "--latitude", str(LAT), "--gravity", repr(G), "--method", m)
            for m in ("linear", "nonlinear")}
@@ -106,7 +106,7 @@ def case_paper_noise_free(tmp):
 def crb_sigma(rows, triad, M, B, key):
     """Cramér-Rao bound of the 9 parameters of the attitude-free model.
 
-    Per row the exact residual r(theta; y) = |P^-1 (y - B)| - |x| (SPEC §2), with theta =
+    Per row the exact residual r(theta; y) = |P^-1 (y - B)| - |x| (docs/calibration.md), with theta =
     (B, e, p) and P = I + [[e_x, p_xy/2, p_xz/2], [., e_y, p_yz/2], [., ., e_z]]. The row's
     noise is y's mean noise, cov = std^2/samples I, so var(r) = grad_y r^T cov grad_y r. The
     Fisher information is sum J^T J / var(r) with J = d r / d theta by central differences at
@@ -385,7 +385,7 @@ def case_gravity_latitude(tmp):
 
 # ---------------------------------------------------------------------------------------------
 def case_single_triad(tmp):
-    """Issue 14 item 1: a positions.csv with one triad's columns only (SPEC §3). Noise-free,
+    """Issue 14 item 1: a positions.csv with one triad's columns only (docs/formats.md). Noise-free,
     parameters 1e-4..1e-3: the present triad within 1e-9 of the exact truth (as in
     paper_noise_free: rounding of the 17-digit CSV only), the absent one
     {"identifiable": false, "reason": "no ... columns ..."}, exit 0. A column is an error only

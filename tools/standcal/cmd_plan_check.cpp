@@ -1,4 +1,4 @@
-// standcal plan-check PLAN.toml --config standd.toml [--json] (SPEC §4): what a plan can
+// standcal plan-check PLAN.toml --config standd.toml [--json] (README.md): what a plan can
 // identify on a stand, and where it takes the table, before anything moves. Exit 0 when every
 // triad the plan calibrates is fully observable and the travel fits the axes' limits (travel
 // planned from 0° on every axis, planning/travel_plan.hpp), 3 otherwise, 1 for a bad plan or
@@ -79,7 +79,7 @@ void add_plan_check_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("plan-check",
                                  "rank, condition number and expected sigma of a plan on a stand");
-  cmd->add_option("plan", args->plan, "plan file (TOML, SPEC §6)")->required();
+  cmd->add_option("plan", args->plan, "plan file (TOML, docs/plans.md)")->required();
   cmd->add_option("--config", args->config, "standd.toml of the stand")->required();
   cmd->add_flag("--json", args->json, "print the result as JSON");
   cmd->add_option("--acc-noise", args->acc_noise,

@@ -1,13 +1,13 @@
 // standcal solve POSITIONS.csv [--latitude DEG] [--gravity MPS2] [--height M]
-//   [--method linear|nonlinear|vector] [--attitude encoder|commanded] [--json OUT] (SPEC §4).
+//   [--method linear|nonlinear|vector] [--attitude encoder|commanded] [--json OUT] (README.md).
 //
-// Reads positions.csv (SPEC §3), calibrates both triads with the core's calibrate() and prints
-// a readable table; `--json -` prints the result.json document on stdout instead of the
+// Reads positions.csv (docs/formats.md), calibrates both triads with the core's calibrate() and
+// prints a readable table; `--json -` prints the result.json document on stdout instead of the
 // table, `--json FILE` writes it (atomically) and still prints the table. Exit 0 when a
 // result was produced (even with a triad not identifiable: the document says why), 1 for bad
 // input (a LocatedError "FILE:LINE: column: what"), 2 for usage errors.
 //
-// Decisions where SPEC §4 is silent (docs/formats.md, docs/calibration.md):
+// Decisions beyond the format's basics (docs/formats.md, docs/calibration.md):
 //   - g is --gravity if given, else WGS-84 normal gravity at --latitude and --height; with
 //     neither --gravity nor --latitude it is standard gravity 9.80665 m/s² and a note on
 //     stderr says so (the scale errors then carry the uncertainty of g, up to ±0.3 %);
@@ -92,8 +92,8 @@ void add_solve_command(CLI::App& app, int& exit_code) {
     std::string method = "nonlinear", attitude = "encoder";
   };
   auto args = std::make_shared<Args>();
-  auto* cmd = app.add_subcommand("solve", "calibrate both triads from positions.csv (SPEC §4)");
-  cmd->add_option("positions", args->positions, "positions.csv (SPEC §3)")->required();
+  auto* cmd = app.add_subcommand("solve", "calibrate both triads from positions.csv");
+  cmd->add_option("positions", args->positions, "positions.csv (docs/formats.md)")->required();
   cmd->add_option("--latitude", args->latitude_deg,
                   "site latitude, degrees (needed for the gyroscope's Earth-rate reference)")
       ->check(CLI::Range(-90.0, 90.0));

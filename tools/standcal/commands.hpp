@@ -1,6 +1,6 @@
 #pragma once
 // standcal's subcommands, one file each (cmd_<name>.cpp). Each adds itself to the CLI11 app;
-// its callback stores the process exit code in `exit_code` (SPEC §4: 0 success, 1 bad input,
+// its callback stores the process exit code in `exit_code` (README.md: 0 success, 1 bad input,
 // 3 not fully observable for plan-check). A LocatedError escaping a callback becomes exit 1
 // with its one-line message on stderr; a CLI11 parse error exit 2.
 

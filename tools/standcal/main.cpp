@@ -1,4 +1,4 @@
-// standcal: the offline calibration tool (SPEC §4). No hardware, no daemon.
+// standcal: the offline calibration tool (README.md). No hardware, no daemon.
 #include <exception>
 #include <iostream>
 

@@ -1,5 +1,5 @@
 #pragma once
-// ApiClient: the client side of standd's HTTP API (SPEC §7) for standctl and the tests.
+// ApiClient: the client side of standd's HTTP API (docs/api.md) for standctl and the tests.
 // One connection per call over "unix:PATH" or "tcp:HOST:PORT" (listen_address.hpp), the
 // bearer token sent when given, every operation under a deadline so a dead daemon can not
 // hang the CLI. Failures to connect or to read come back as Error; an HTTP error status is a

@@ -1,5 +1,5 @@
 #pragma once
-// standctl's command line (SPEC §7): `standctl [--api ADDR] [--token-file F] [--json] CMD …`
+// standctl's command line (docs/api.md): `standctl [--api ADDR] [--token-file F] [--json] CMD …`
 // with CMD one of status, calibrate, sessions, show, abort, resume, result, confirm, ports,
 // reset, plans; an unknown CMD is named ("standctl: unknown command 'foo'", exit 2).
 // ADDR defaults to $STANDD_API, else unix:/run/standd/api.sock; the token to the file

@@ -1,4 +1,4 @@
-// standctl: the operator's command-line client of standd (SPEC §7); see commands.hpp.
+// standctl: the operator's command-line client of standd (docs/api.md); see commands.hpp.
 #include <unistd.h>
 
 #include <iostream>
