@@ -1081,7 +1081,7 @@ components:
     StepRow:
       description: One finished step's measurement (means over the step's samples).
       type: object
-      required: [index, kind, samples, enc_deg, acc, gyro]
+      required: [index, kind, samples, enc_deg, cmd_deg, acc, gyro]
       additionalProperties: false
       properties:
         index: {type: integer, minimum: 0}
@@ -1089,6 +1089,12 @@ components:
         samples: {type: integer, minimum: 0}
         enc_deg:
           description: Each axis's encoder angle, degrees, by axis name.
+          type: object
+          additionalProperties: {type: number}
+        cmd_deg:
+          description: >-
+            Each axis's commanded angle, degrees, by axis name (the evidence beside enc_deg;
+            the dashboard's stand view shows it).
           type: object
           additionalProperties: {type: number}
         acc: {$ref: '#/components/schemas/Vec3', description: 'Mean specific force, m/s².'}

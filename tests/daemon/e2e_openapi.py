@@ -247,7 +247,11 @@ def check_events(reader, finished):
     header = next(p for p in op["parameters"] if p["name"] == "Last-Event-ID")
     for i in ids:
         validate(i, header["schema"], "event id")
-    assert all(int(a) < int(b) for a, b in zip(ids, ids[1:])), ids
+    # The first event (the state now, without Last-Event-ID) carries the id of the last logged
+    # event — "the state as of event n" (docs/api.md) — so on a finished session it shares its
+    # id with the `end` that follows; from there on the ids rise.
+    assert all(int(a) < int(b) for a, b in zip(ids[1:], ids[2:])), ids
+    assert len(ids) < 2 or int(ids[0]) <= int(ids[1]), ids
     if finished:
         assert steps == 0, steps
     else:
