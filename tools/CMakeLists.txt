@@ -21,11 +21,11 @@ if(CALSTAND_STATIC_STANDCAL AND NOT CALSTAND_SANITIZE)
   add_dependencies(standcal calstand_planning calstand_config)
   target_link_libraries(standcal PRIVATE $<TARGET_FILE:calstand_planning>
     $<TARGET_FILE:calstand_config> calstand_noise calstand_formats calstand_calibration
-    calstand_protocol)
+    calstand_protocol calstand_common)
   target_link_options(standcal PRIVATE -static)
 else()
   target_link_libraries(standcal PRIVATE calstand_calibration calstand_noise calstand_formats
-    calstand_config calstand_planning)
+    calstand_config calstand_planning calstand_common)
 endif()
 install(TARGETS standcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -13,3 +13,4 @@ target_link_libraries(ekf_convergence PRIVATE calstand_noise)
 add_executable(plot_ekf_convergence plot_ekf_convergence.cpp
   ${CMAKE_SOURCE_DIR}/tools/standcal/svg_plot.cpp)
 target_include_directories(plot_ekf_convergence PRIVATE ${CMAKE_SOURCE_DIR})
+target_link_libraries(plot_ekf_convergence PRIVATE calstand_common)

@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/xml_escape.hpp"
+
 namespace calstand::standcal::svg {
 
 const char* const kPalette[10] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
@@ -21,29 +23,6 @@ constexpr double kLeft = 72.0, kRight = 18.0;
 constexpr double kAxisH = 44.0;
 constexpr double kLegendFont = 11.0, kLegendRowH = 17.0, kLegendPad = 6.0;
 constexpr double kSwatchW = 30.0, kSwatchGap = 6.0, kLegendColGap = 14.0;
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 std::string num(double v) {
   char buf[32];
@@ -255,9 +234,9 @@ void draw_axes(std::string& out, const Panel& p, const Axis& ax, const Axis& ay)
          "\" height=\"" + num(bottom - top) +
          "\" class=\"plot-area\" fill=\"none\" stroke=\"#444\"/>\n";
   out += "<text x=\"" + num((left + right) / 2) + "\" y=\"" + num(bottom + 34) +
-         "\" text-anchor=\"middle\" font-size=\"11\">" + escape(p.x_label) + "</text>\n";
+         "\" text-anchor=\"middle\" font-size=\"11\">" + xml_escape(p.x_label) + "</text>\n";
   out += "<text transform=\"translate(" + num(left - 56) + "," + num((top + bottom) / 2) +
-         ") rotate(-90)\" text-anchor=\"middle\" font-size=\"11\">" + escape(p.y_label) +
+         ") rotate(-90)\" text-anchor=\"middle\" font-size=\"11\">" + xml_escape(p.y_label) +
          "</text>\n";
   out += "</g>\n";
 }
@@ -274,15 +253,16 @@ void draw_data(std::string& out, const Panel& p, const Axis& ax, const Axis& ay,
       if (ax.valid(b.x[i]) && ay.valid(b.lo[i]))
         d += (d.empty() ? "M" : " L") + num(ax.px(b.x[i])) + "," + num(ay.px(b.lo[i]));
     if (d.empty()) continue;
-    out += "<path class=\"band\" data-label=\"" + escape(b.label) + "\" d=\"" + d + " Z\" fill=\"" +
-           b.colour + "\" fill-opacity=\"" + num(b.opacity) + "\" stroke=\"none\"/>\n";
+    out += "<path class=\"band\" data-label=\"" + xml_escape(b.label) + "\" d=\"" + d +
+           " Z\" fill=\"" + b.colour + "\" fill-opacity=\"" + num(b.opacity) +
+           "\" stroke=\"none\"/>\n";
   }
   for (const Series& s : p.series) {
     const std::string d = path_data(ax, ay, s.x, s.y);
-    out += "<path class=\"series\" data-label=\"" + escape(s.label) + "\" d=\"" + d + "\"" +
+    out += "<path class=\"series\" data-label=\"" + xml_escape(s.label) + "\" d=\"" + d + "\"" +
            stroke_attrs(s.style) + (s.style.line ? "" : " stroke-opacity=\"0\"") + "/>\n";
     if (s.style.marker == Marker::none) continue;
-    out += "<g class=\"markers\" data-label=\"" + escape(s.label) + "\">";
+    out += "<g class=\"markers\" data-label=\"" + xml_escape(s.label) + "\">";
     for (std::size_t i = 0; i < s.x.size(); ++i)
       if (ax.valid(s.x[i]) && ay.valid(s.y[i]))
         out += marker_svg(s.style.marker, ax.px(s.x[i]), ay.px(s.y[i]), s.style.colour);
@@ -313,7 +293,7 @@ void draw_legend(std::string& out, const std::vector<LegendEntry>& entries, cons
       out += marker_svg(e.style.marker, x + kSwatchW / 2, y, e.style.colour);
     }
     out += "<text x=\"" + num(x + kSwatchW + kSwatchGap) + "\" y=\"" + num(y + l.font * 0.35) +
-           "\" font-size=\"" + num(l.font) + "\">" + escape(e.label) + "</text>\n";
+           "\" font-size=\"" + num(l.font) + "\">" + xml_escape(e.label) + "</text>\n";
   }
   out += "</g>\n";
 }
@@ -358,7 +338,7 @@ std::string render(const Figure& f) {
   out += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   if (!f.title.empty())
     out += "<text x=\"" + num(width / 2) + "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" +
-           escape(f.title) + "</text>\n";
+           xml_escape(f.title) + "</text>\n";
   double row_top = top;
   for (std::size_t i = 0; i < f.panels.size(); ++i) {
     const std::size_t row = i / static_cast<std::size_t>(cols);
@@ -378,7 +358,7 @@ std::string render(const Figure& f) {
     out += "<clipPath id=\"" + clip + "\"><rect x=\"" + num(ax.px0) + "\" y=\"" + num(ay.px1) +
            "\" width=\"" + num(plot_w) + "\" height=\"" + num(f.plot_height) + "\"/></clipPath>\n";
     out += "<text x=\"" + num(ax.px0 + plot_w / 2) + "\" y=\"" + num(row_top + 16) +
-           "\" text-anchor=\"middle\" font-size=\"12\">" + escape(p.title) + "</text>\n";
+           "\" text-anchor=\"middle\" font-size=\"12\">" + xml_escape(p.title) + "</text>\n";
     draw_axes(out, p, ax, ay);
     draw_data(out, p, ax, ay, clip);
     draw_legend(out, legends[i], layouts[i], ax.px0, ay.px0 + kAxisH, plot_w);

@@ -21,6 +21,4 @@ std::string junit_from_result(std::string_view session_id, const nlohmann::json&
 std::string junit_from_session_error(std::string_view session_id, const nlohmann::json& session,
                                      std::string_view reason);
 
-std::string xml_escape(std::string_view text);
-
 }  // namespace calstand::standctl
