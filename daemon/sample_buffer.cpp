@@ -44,6 +44,12 @@ int64_t SampleBuffer::last_sample_t_ns() const {
   return last_t_ns_;
 }
 
+std::optional<drivers::ImuSample> SampleBuffer::last_sample() const {
+  std::lock_guard lock(mutex_);
+  if (window_.empty()) return std::nullopt;
+  return window_.back();
+}
+
 uint64_t SampleBuffer::total_samples() const {
   std::lock_guard lock(mutex_);
   return total_;

@@ -31,8 +31,9 @@ class SampleBuffer {
   // Table thread.
   std::vector<drivers::ImuSample> window_since(int64_t t_ns) const;
   void begin_recording();
-  std::vector<drivers::ImuSample> take_recording();  // stops recording
-  int64_t last_sample_t_ns() const;                  // 0 before the first sample
+  std::vector<drivers::ImuSample> take_recording();       // stops recording
+  int64_t last_sample_t_ns() const;                       // 0 before the first sample
+  std::optional<drivers::ImuSample> last_sample() const;  // nullopt before the first sample
   uint64_t total_samples() const;
   std::optional<std::string> last_error() const;
   void clear_error();

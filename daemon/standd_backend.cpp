@@ -308,8 +308,11 @@ ApiReply StanddBackend::health() {
 
 ApiReply StanddBackend::stand() {
   nlohmann::json axes = nlohmann::json::object();
+  // JSON objects have no order: axis_order gives the config's, base (outer) first.
+  nlohmann::json axis_order = nlohmann::json::array();
   for (size_t i = 0; i < config_.table.axes.size(); ++i) {
     const config::TableAxis& ax = config_.table.axes[i];
+    axis_order.push_back(ax.name);
     nlohmann::json a = {{"continuous", ax.continuous}, {"max_accel_dps2", ax.max_accel_dps2}};
     if (!ax.continuous) {
       a["min_deg"] = ax.min_deg;
@@ -337,12 +340,18 @@ ApiReply StanddBackend::stand() {
     imu["last_sample_age_s"] =
         last ? nlohmann::json(static_cast<double>(monotonic_now_ns() - last) * 1e-9) : nullptr;
     if (auto e = samples_->last_error()) imu["last_error"] = *e;
+    if (const auto s = samples_->last_sample()) {
+      imu["last_sample"] = {
+          {"acc_mps2", {s->acc_mps2.x(), s->acc_mps2.y(), s->acc_mps2.z()}},
+          {"gyro_radps", {s->gyro_radps.x(), s->gyro_radps.y(), s->gyro_radps.z()}}};
+    }
   }
   return ApiReply::json(200, {{"station", config_.daemon.station},
                               {"table",
                                {{"connected", table_.connected},
                                 {"error", table_.error},
                                 {"modbus_errors", table_.modbus_errors},
+                                {"axis_order", axis_order},
                                 {"axes", axes}}},
                               {"imu", imu}});
 }

@@ -1168,12 +1168,16 @@ components:
         station: {type: string}
         table:
           type: object
-          required: [connected, error, modbus_errors, axes]
+          required: [connected, error, modbus_errors, axis_order, axes]
           additionalProperties: false
           properties:
             connected: {type: boolean}
             error: {type: string, description: The last link error; empty while connected.}
             modbus_errors: {type: integer, minimum: 0}
+            axis_order:
+              description: The axes' names in the config's order, base (outer) first.
+              type: array
+              items: {type: string}
             axes:
               type: object
               additionalProperties: {$ref: '#/components/schemas/StandAxis'}
@@ -1189,6 +1193,14 @@ components:
             lost: {type: integer, minimum: 0}
             last_sample_age_s: {$ref: '#/components/schemas/NumberOrNull'}
             last_error: {type: string}
+            last_sample:
+              description: The latest sample (absent before the first).
+              type: object
+              required: [acc_mps2, gyro_radps]
+              additionalProperties: false
+              properties:
+                acc_mps2: {$ref: '#/components/schemas/Vec3', description: 'Specific force, m/s².'}
+                gyro_radps: {$ref: '#/components/schemas/Vec3', description: Angular rate, rad/s.}
             link:
               type: object
               required: [state, reopens]

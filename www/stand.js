@@ -22,7 +22,10 @@ export function renderStand(stand) {
   const axes = table.axes || {};
   const body = clear($('axes').tBodies[0]);
   let faulted = false;
-  for (const [name, a] of Object.entries(axes)) {
+  // The config's order (axis_order), not the JSON object's.
+  const order = Array.isArray(table.axis_order) ? table.axis_order.filter((n) => n in axes) : Object.keys(axes);
+  for (const name of order) {
+    const a = axes[name];
     faulted = faulted || a.fault === true;
     const cmd = a.commanded_deg ?? commanded[name];
     body.append(

@@ -385,5 +385,25 @@ TEST(InstanceLock, OneHolderAtATimeAndTheRefusalNamesIt) {
   std::filesystem::remove_all(dir);
 }
 
+// GET /v1/stand names the axes in the config's order (a JSON object has none; the dashboard
+// lists them so) and carries the latest sample. At rest the fake IMU reads |f| = g through its
+// truth: |B| = 0.062 m/s², scale errors ≤ 2e-3 (0.02 m/s²), noise 0.003 m/s² (3σ 0.009): within
+// 0.1 m/s² of g. The gyroscopes read Earth rate plus |B| = 2.7e-3 rad/s, noise 3e-4: below 5e-3.
+TEST(StandSafety, StandViewListsTheAxesInConfigOrderWithTheLatestSample) {
+  Rig rig;
+  ASSERT_TRUE(wait_stand(rig, [](const nlohmann::json& s) {
+    return s["imu"].contains("last_sample") && s["table"]["axes"]["outer"].contains("encoder_deg");
+  }));
+  const auto s = nlohmann::json::parse(rig.backend_->stand().body);
+  std::vector<std::string> names;
+  for (const auto& a : rig.cfg_.table.axes) names.push_back(a.name);
+  EXPECT_EQ(s["table"]["axis_order"].get<std::vector<std::string>>(), names);
+  const auto norm = [](const nlohmann::json& v) {
+    return std::hypot(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+  };
+  EXPECT_NEAR(norm(s["imu"]["last_sample"]["acc_mps2"]), 9.81, 0.1) << s["imu"].dump();
+  EXPECT_LT(norm(s["imu"]["last_sample"]["gyro_radps"]), 5e-3) << s["imu"].dump();
+}
+
 }  // namespace
 }  // namespace calstand::daemon::testing
