@@ -222,8 +222,7 @@ class Connection final : public ConnectionBase,
     RouteResult r;
     try {
       r = ctx_->router.route(RouteRequest{req.method_string(), target, req.body(), peer_,
-                                          req[bhttp::field::if_none_match],
-                                          req["Last-Event-ID"]});
+                                          req[bhttp::field::if_none_match], req["Last-Event-ID"]});
     } catch (const std::exception& e) {
       spdlog::error("http: {} {} {}: {}", peer_, method_, target_, e.what());
       r = RouteResult{
