@@ -36,7 +36,7 @@ void leave_out_uncalibrated(calibration::CalibrationResult& r, const StepProgram
   const auto left_out = [] {
     calibration::TriadEstimate t;
     t.identifiable = false;
-    t.reason = "not calibrated: the plan's calibrate list leaves this triad out";
+    t.reason = "the plan's calibrate list leaves it out";
     return t;
   };
   if (!program.calibrate_accelerometer) r.accelerometer = left_out();
