@@ -21,6 +21,9 @@ solves calibrations offline and sim_stand simulates a stand and an IMU.")
 # Runtime libraries by their Debian package names (dpkg-shlibdeps on the installed programs).
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS OFF)
+# The dashboard draws its plots with Debian's Chart.js (served from /usr/share/javascript);
+# standd and the page run without it, the plots do not.
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libjs-chart.js")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
   ${PROJECT_SOURCE_DIR}/packaging/debian/conffiles ${PROJECT_SOURCE_DIR}/packaging/debian/postinst
