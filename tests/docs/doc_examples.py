@@ -198,6 +198,12 @@ def main():
         return 77
     for f in args.files:
         parse_blocks(f)  # a malformed file fails before anything starts
+    probe = subprocess.run(["unshare", "--mount", "--net", "--fork", "--", "true"],
+                           capture_output=True, text=True)
+    if probe.returncode != 0:  # a container without CAP_SYS_ADMIN, a kernel without namespaces
+        print("doc_examples: cannot make a private mount and network namespace here (%s); "
+              "skipped" % probe.stderr.strip())
+        return 77
     env = dict(os.environ, **{NS_FLAG: "1"})
     created = not os.path.isdir("/etc/standd")
     os.makedirs("/etc/standd", exist_ok=True)
