@@ -741,10 +741,10 @@ bool StanddBackend::prime(Subscriber& s, const View& v, std::optional<std::uint6
   const auto data = view_json(v);
   const std::uint64_t last = v.last_event_id;
   bool ended = false;
+  bool replayed = false;
   if (after_id && *after_id <= last) {
-    auto log = read_event_log(event_log_path(v.row.id), *after_id);
-    if (!log) spdlog::error("session {}: {}", v.row.id, log.error().message);
-    if (log) {
+    if (auto log = read_event_log(event_log_path(v.row.id), *after_id); log) {
+      replayed = true;
       const auto& events = log->events;
       for (std::size_t i = 0; i < events.size(); ++i) {
         const auto& e = events[i];
@@ -752,12 +752,11 @@ bool StanddBackend::prime(Subscriber& s, const View& v, std::optional<std::uint6
         if (!s.sink(e.id, e.event, e.data)) return false;
         ended = ended || e.event == "end";
       }
-    } else if (!s.sink(last, "state", data)) {
-      return false;
+    } else {
+      spdlog::error("session {}: {}", v.row.id, log.error().message);
     }
-  } else if (!s.sink(last, "state", data)) {
-    return false;
   }
+  if (!replayed && !s.sink(last, "state", data)) return false;
   if (is_terminal(v.row.state) && !ended && !s.sink(last, "end", data)) return false;
   return true;
 }
