@@ -139,6 +139,15 @@ std::optional<std::string> observability_refusal(const plans::Plan& plan,
 
 }  // namespace
 
+std::optional<std::string> stand_misfit(const plans::Plan& plan,
+                                        const config::StandConfig& config) {
+  const auto problems = plans::validate_plan_against_stand(plan, config);
+  if (problems.empty()) return std::nullopt;
+  std::string msg;
+  for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(p.what());
+  return msg;
+}
+
 Admission admit_plan_text(const std::string& text, const std::string& source_name,
                           const config::StandConfig& config, const calibration::StandChain& chain,
                           const TravelStart& start) {
@@ -154,11 +163,8 @@ Admission admit_plan_text(const std::string& text, const std::string& source_nam
     a.refusal = {400, e.what()};
     return a;
   }
-  const auto problems = plans::validate_plan_against_stand(plan, config);
-  if (!problems.empty()) {
-    std::string msg;
-    for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(p.what());
-    a.refusal = {422, msg};
+  if (auto misfit = stand_misfit(plan, config)) {
+    a.refusal = {422, *misfit};
     return a;
   }
   std::vector<plans::NominalStep> nominal;

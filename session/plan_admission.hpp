@@ -58,6 +58,10 @@ Admission admit_plan_text(const std::string& toml_text, const std::string& sourc
                           const config::StandConfig& config, const calibration::StandChain& chain,
                           const TravelStart& start = {});
 
+// What keeps the plan off this stand (validate_plan_against_stand's problems, joined by "; "),
+// as admission's 422 and the plans listing say it; nullopt when it fits.
+std::optional<std::string> stand_misfit(const plans::Plan& plan, const config::StandConfig& config);
+
 // Observability as admission judges it: the plan's steps on the stand with [imu.noise], noise
 // recordings (record = "allan") left out as the solve leaves them out.
 plans::PlanCheck check_solved_steps(const plans::Plan& plan,

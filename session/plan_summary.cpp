@@ -5,7 +5,6 @@
 #include "planning/plan.hpp"
 #include "planning/plan_json.hpp"
 #include "planning/travel_plan.hpp"
-#include "planning/validate_plan.hpp"
 #include "session/plan_admission.hpp"
 
 namespace calstand::daemon {
@@ -59,12 +58,7 @@ PlanDescription describe_plan(const std::string& name, const std::string& text,
   plans::PlanCheck check;
   try {
     plan = plans::parse_plan(text, source);
-    const auto problems = plans::validate_plan_against_stand(plan, config);
-    if (!problems.empty()) {
-      std::string msg;
-      for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(p.what());
-      return refused(name, source, msg);
-    }
+    if (auto misfit = stand_misfit(plan, config)) return refused(name, source, *misfit);
     nominal = plans::nominal_steps(plan, chain);
     axes = plans::travel_axes(config.table);
     travel = plans::plan_travel({plan.source_name,
