@@ -91,15 +91,21 @@ class Stand:
         log = open(os.path.join(self.work, "standd.log"), "ab")
         self.standd = subprocess.Popen([self.args.standd, "--config", self.config_path(api)],
                                        stdout=log, stderr=log, cwd=self.work)
-        deadline = time.monotonic() + 30
-        probe = ["curl", "-sf", "-o", "/dev/null"]
+        self.health_probe = ["curl", "-sf", "-o", "/dev/null"]
         if api is None:
-            probe += ["--unix-socket", "/run/standd/api.sock", "http://localhost/v1/health"]
+            self.health_probe += ["--unix-socket", "/run/standd/api.sock",
+                                  "http://localhost/v1/health"]
         else:
-            probe += [f"http://{api.split(':', 1)[1]}/v1/health"]
-        while subprocess.call(probe) != 0:
+            self.health_probe += [f"http://{api.split(':', 1)[1]}/v1/health"]
+        self.wait_ready()
+
+    # /v1/health answers 200 only when the stand can run a session now: after a start, and
+    # before each example (the previous one's aborted session may still be stopping the table).
+    def wait_ready(self, timeout_s=30):
+        deadline = time.monotonic() + timeout_s
+        while subprocess.call(self.health_probe) != 0:
             if self.standd.poll() is not None or time.monotonic() > deadline:
-                raise SystemExit("standd did not become healthy within 30 s (standd.log below)\n"
+                raise SystemExit(f"standd not ready within {timeout_s} s (standd.log below)\n"
                                  + open(os.path.join(self.work, "standd.log")).read())
             time.sleep(0.3)
 
@@ -174,6 +180,7 @@ def in_namespace(args):
                     stand.start_standd(api)
                 elif directive:
                     raise SystemExit(f"{path}:{line}: unknown doc-test directive '{directive}'")
+                stand.wait_ready()
                 run_block(path, line, text, env_file, work, env)
                 ran += 1
             if stand.standd is None or stand.standd.args[-1] != stand.config_path(None):
