@@ -12,3 +12,10 @@ foreach(_case allan sensitivity convergence)
             $<TARGET_FILE:plot_ekf_convergence> ${CMAKE_SOURCE_DIR} ${_case})
   set_tests_properties(svg_plot_${_case} PROPERTIES TIMEOUT 60 LABELS tools)
 endforeach()
+# standcal plan-design, every claim re-checked with plan-check on the file it wrote (issue 14).
+foreach(_case match_shipped foreign_stand errors)
+  add_test(NAME standcal_plan_design_${_case}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plan_design.py $<TARGET_FILE:standcal>
+            ${CMAKE_SOURCE_DIR} ${_case})
+  set_tests_properties(standcal_plan_design_${_case} PROPERTIES TIMEOUT 300 LABELS tools)
+endforeach()

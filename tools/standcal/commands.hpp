@@ -10,6 +10,7 @@ namespace calstand::standcal {
 
 void add_solve_command(CLI::App& app, int& exit_code);
 void add_plan_check_command(CLI::App& app, int& exit_code);
+void add_plan_design_command(CLI::App& app, int& exit_code);
 void add_sensitivity_command(CLI::App& app, int& exit_code);
 void add_attitude_command(CLI::App& app, int& exit_code);
 void add_allan_command(CLI::App& app, int& exit_code);

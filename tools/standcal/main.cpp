@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   calstand::standcal::add_solve_command(app, exit_code);
   calstand::standcal::add_plan_check_command(app, exit_code);
+  calstand::standcal::add_plan_design_command(app, exit_code);
   calstand::standcal::add_sensitivity_command(app, exit_code);
   calstand::standcal::add_attitude_command(app, exit_code);
   calstand::standcal::add_allan_command(app, exit_code);
