@@ -228,11 +228,11 @@ std::vector<int> exchange_design(const std::vector<Row>& rows, int n) {
   return chosen;
 }
 
-// Dwells d_i of the chosen rows with max diag((Σ d_i r rᵀ)⁻¹) ≤ 1 at the least Σ(d_i):
-// the A-optimal weights (multiplicative iteration, w_i ∝ w_i·|M⁻¹ r_i|²), scaled to the target.
+// Dwells d_i of the chosen rows with max diag((Σ d_i r rᵀ)⁻¹) ≤ 1 at a small Σ(d_i): equal
+// dwells, or weights from a multiplicative iteration on Σ diag^p (p = 16, close to the
+// maximum but smooth), each scaled until the worst parameter meets its target; the shorter.
 std::vector<double> design_dwells(const std::vector<Row>& rows, const std::vector<int>& chosen) {
   const size_t n = chosen.size();
-  std::vector<double> w(n, 1.0 / static_cast<double>(n));
   auto info = [&](const std::vector<double>& d) {
     Info M = Info::Zero();
     for (size_t i = 0; i < n; ++i) M += d[i] * rows[chosen[i]] * rows[chosen[i]].transpose();
@@ -240,26 +240,27 @@ std::vector<double> design_dwells(const std::vector<Row>& rows, const std::vecto
   };
   auto scaled = [&](std::vector<double> d) {
     const double need = inverse_diagonal(info(d)).maxCoeff();  // × need reaches every target
-    for (double& v : d) v = std::max(kMinDesignDwellS, v * need);
-    // The floor only adds information; round up to 0.1 s for a plan a person reads.
-    for (double& v : d) v = std::ceil(v * 10.0 - 1e-9) / 10.0;
+    // The floor and the rounding up (0.1 s, for a plan a person reads) only add information.
+    for (double& v : d) v = std::ceil(std::max(kMinDesignDwellS, v * need) * 10.0 - 1e-9) / 10.0;
     return d;
   };
+  std::vector<double> w(n, 1.0 / static_cast<double>(n));
   const std::vector<double> uniform = scaled(w);
-  for (int it = 0; it < 200; ++it) {
+  constexpr double kP = 16.0;
+  for (int it = 0; it < 300; ++it) {
     const Info Minv = info(w).inverse();
+    const Vector9d diag = Minv.diagonal();
+    const Vector9d focus = (diag / diag.maxCoeff()).array().pow(kP - 1.0);
     double sum = 0.0;
     std::vector<double> next(n);
-    for (size_t i = 0; i < n; ++i) sum += next[i] = w[i] * (Minv * rows[chosen[i]]).squaredNorm();
+    for (size_t i = 0; i < n; ++i)
+      sum += next[i] = w[i] * std::sqrt((Minv * rows[chosen[i]]).cwiseAbs2().dot(focus));
     for (size_t i = 0; i < n; ++i) w[i] = next[i] / sum;
   }
-  std::vector<double> weighted = scaled(w);
-  // A-optimal is not minimax: keep whichever meets every target in less time.
+  const std::vector<double> weighted = scaled(w);
   const auto total = [](const std::vector<double>& d) {
     return std::accumulate(d.begin(), d.end(), 0.0);
   };
-  for (int fix = 0; fix < 20 && inverse_diagonal(info(weighted)).maxCoeff() > kTargetSlack; ++fix)
-    for (double& v : weighted) v = std::ceil(v * 10.5) / 10.0;
   return total(weighted) < total(uniform) ? weighted : uniform;
 }
 

@@ -15,7 +15,7 @@ if(TARGET standd AND TARGET sim_stand)
     sigterm_stops_table fault_axis fault_never_in_position fault_modbus_timeout
     fault_modbus_exception fault_drop_connection fault_can_loss fault_can_corrupt
     fault_imu_stall notify_watchdog bad_config probe envelope power_cycle backlog_probe
-    heartbeat_on_command faults_12_steps)
+    heartbeat_on_command faults_12_steps designed_plan)
   foreach(_case ${_e2e_cases})
     add_test(NAME standd_e2e_${_case}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_standd.py

@@ -314,6 +314,29 @@ def case_session_demo_both_triads():
     run_full_session(plan=demo_plan_fast())
 
 
+def case_designed_plan():
+    """A plan from `standcal plan-design` for this stand (150 s of stand time, both triads) runs
+    like any other: done, every parameter of both triads within 4σ of sim_stand's truth."""
+    standcal = os.path.join(os.path.dirname(os.path.dirname(ARGS.standd)), "tools", "standcal")
+    with Sim(sim_text()) as sim:
+        cfg = sim.standd_config()
+        out = os.path.join(TMP, "plans", "designed.toml")
+        subprocess.run([standcal, "plan-design", "--config", cfg, "--budget-s", "150", "--settle-s",
+                        "0.5", "--name", "designed", "--out", out], check=True)
+        with open(out, encoding="utf-8") as f:
+            text = f.read()
+        assert "rate_dps" in text and 'calibrate = ["accelerometer", "gyroscope"]' in text, text
+        with Standd(cfg) as st:
+            sid = create(st, "designed", dut="SN-DESIGNED")
+            s = st.wait_end(sid)
+            assert s["state"] == "done", s
+            code, result = st.api("GET", "/v1/sessions/%s/result" % sid)
+            assert code == 200, (code, result)
+            truth = sim.truth()
+            for triad in ("accelerometer", "gyroscope"):
+                print("  %s: worst %.2f σ" % (triad, within_sigma(result, truth, triad)))
+
+
 def case_kill9_resume():
     """kill -9 mid-session; the drives' watchdog latches a fault (the restart comes after the
     watchdog time, as under systemd's RestartSec): health is degraded, resume answers 409 naming
