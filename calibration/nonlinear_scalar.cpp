@@ -392,7 +392,58 @@ TriadEstimate solve_from(const std::vector<Observation>& rows, const Vector9d& t
   return t;
 }
 
+// The fit's first-order design at the truth and its squared rows' second-order covariance;
+// `share` as in fit_rows.
+struct DesignAtTruth {
+  ScalarFit fit;
+  int rank = 0;
+  double share = 0.0;
+};
+
+DesignAtTruth design_at_truth(const std::vector<Observation>& rows) {
+  DesignAtTruth d;
+  const double r0 = reference_magnitude(rows);
+  const std::optional<Matrix9d> projector = structural_projector(rows, r0, true);
+  const Problem pb{rows, r0, true, projector ? &*projector : nullptr, nullptr};
+  d.fit = evaluate(rows, Vector9d::Zero(), r0, true, pb.keep, true);
+  d.rank = numerical_rank(DesignSvd(d.fit.J_w).singular_values());
+  if (std::none_of(rows.begin(), rows.end(),
+                   [](const Observation& o) { return o.residual == NormResidual::squared; }))
+    return d;
+  const Matrix9d cov_s = unit_covariance(d.fit.J_w, d.rank);
+  d.fit.extra_covariance = second_order_covariance(pb, Vector9d::Zero(), cov_s);
+  for (int i = 0; i < 9; ++i)
+    if (cov_s(i, i) > 0.0) d.share = std::max(d.share, d.fit.extra_covariance(i, i) / cov_s(i, i));
+  return d;
+}
+
 }  // namespace
+
+NonlinearPrediction predict_nonlinear(const std::vector<Observation>& rows) {
+  NonlinearPrediction p;
+  if (rows.empty()) return p;
+  DesignAtTruth d = design_at_truth(rows);
+  p.rows = rows;
+  p.second_order_share = d.share;
+  if (d.share > kSecondOrderLimit) {
+    // As solve_from: without the squared rows, unless the other rows resolve less.
+    std::vector<Observation> norm_rows;
+    for (const auto& o : rows)
+      if (o.residual == NormResidual::norm) norm_rows.push_back(o);
+    if (!norm_rows.empty()) {
+      DesignAtTruth n = design_at_truth(norm_rows);
+      if (n.rank >= d.rank) {
+        p.squared_rows_left_out = static_cast<int>(rows.size() - norm_rows.size());
+        p.rows = std::move(norm_rows);
+        d = std::move(n);
+      }
+    }
+  }
+  p.r0 = d.fit.r0;
+  p.J_w = std::move(d.fit.J_w);
+  p.extra_covariance = d.fit.extra_covariance;
+  return p;
+}
 
 TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows,
                                    const Vector9d& theta_start) {

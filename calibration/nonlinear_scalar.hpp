@@ -47,6 +47,25 @@ namespace calstand::calibration {
 
 TriadEstimate solve_nonlinear(const std::vector<Observation>& rows);
 
+// What solve_nonlinear will make of rows whose noise is stated, predicted from the design at
+// the truth (P = I, B = 0; every y is taken as its x, the rows' y is not read): the rows it
+// uses — the squared rows are left out by the same second-order limit, evaluated there —
+// their weighted design J_w (scaled parameters, biases in units of r0) and the squared rows'
+// second-order covariance. The covariance the fit will report is then (J_wᵀJ_w)⁺ + extra,
+// scaled by D = diag(r0, r0, r0, 1, …, 1). plan-check predicts with this
+// (planning/plan_observability.hpp), so its expected sigma and the solver share one rule.
+struct NonlinearPrediction {
+  std::vector<Observation> rows;  // the rows the fit uses
+  int squared_rows_left_out = 0;  // by the second-order limit
+  // The largest share the squared rows' second-order terms add to a variance, the quantity the
+  // limit (10 %) is on: how far a plan is from it. 0 without squared rows.
+  double second_order_share = 0.0;
+  double r0 = 1.0;
+  Eigen::MatrixXd J_w;
+  Matrix9d extra_covariance = Matrix9d::Zero();
+};
+NonlinearPrediction predict_nonlinear(const std::vector<Observation>& rows);
+
 // The same from a given start (physical θ); for tests and for callers with a better start.
 TriadEstimate solve_nonlinear_from(const std::vector<Observation>& rows,
                                    const Vector9d& theta_start);

@@ -24,8 +24,12 @@ bool resolves(const Observation& o) {
 
 bool states_noise(const Observation& o) { return o.cov_y && o.cov_y->trace() > 0.0; }
 
-// The scalar fits' choice of rows and residuals (see the header).
-std::vector<Observation> scalar_rows(std::vector<Observation> rows, bool gyro, bool any_rate) {
+}  // namespace
+
+std::vector<Observation> scalar_fit_rows(std::vector<Observation> rows, Triad triad) {
+  const bool gyro = triad == Triad::gyroscope;
+  const bool any_rate = std::any_of(
+      rows.begin(), rows.end(), [](const Observation& o) { return o.kind == StepKind::rate_step; });
   const auto static_gyro_next_to_rate = [&](const Observation& o) {
     return gyro && any_rate && o.kind == StepKind::static_step;
   };
@@ -42,8 +46,6 @@ std::vector<Observation> scalar_rows(std::vector<Observation> rows, bool gyro, b
   return rows;
 }
 
-}  // namespace
-
 TriadRows build_observations(const Positions& positions, const SolveOptions& options, Triad triad,
                              bool for_scalar_fit) {
   TriadRows out;
@@ -57,13 +59,11 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
   const Eigen::Vector3d up_g(0.0, 0.0, g);
   const Eigen::Vector3d earth = earth_rate_enu_radps(lat);
 
-  bool any_rate = false;
   std::vector<Observation> rows;
   rows.reserve(positions.size());
   for (const auto& p : positions) {
     if (!(gyro ? p.has_gyro : p.has_acc)) continue;
     if (!gyro && p.kind == StepKind::rate_step) continue;
-    any_rate |= p.kind == StepKind::rate_step;
     const Eigen::Matrix3d A_enc = dcm_from_quaternion(p.q_encoder);
     Eigen::Matrix3d A = A_enc;
     Eigen::Vector3d rate = p.rate_body_radps;
@@ -88,7 +88,7 @@ TriadRows build_observations(const Positions& positions, const SolveOptions& opt
       o.cov_y = mean_covariance(p.gyro_std_radps, p.samples);
     }
   }
-  if (for_scalar_fit) rows = scalar_rows(std::move(rows), gyro, any_rate);
+  if (for_scalar_fit) rows = scalar_fit_rows(std::move(rows), triad);
   if (rows.empty())
     out.reason =
         gyro ? "no gyroscope rows: neither rate steps nor static rows that resolve Earth rate"

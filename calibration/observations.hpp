@@ -61,6 +61,11 @@ struct TriadRows {
 TriadRows build_observations(const Positions& positions, const SolveOptions& options, Triad triad,
                              bool for_scalar_fit);
 
+// The scalar fits' choice of rows and residuals (the rules above) for one triad's rows as
+// build_observations forms them; build_observations(…, true) applies it. Public so that
+// plan-check (planning/plan_observability.hpp) predicts from the rule itself, not a copy.
+std::vector<Observation> scalar_fit_rows(std::vector<Observation> rows, Triad triad);
+
 // All rows carry cov_y (then the fit weights by it and trusts it for the covariance).
 bool noise_stated(const std::vector<Observation>& rows);
 

@@ -1,40 +1,60 @@
 #include "planning/plan_observability.hpp"
 
 #include <cmath>
+#include <iterator>
 
-#include "calibration/scalar_regressors.hpp"
+#include "calibration/nonlinear_scalar.hpp"
+#include "calibration/observations.hpp"
 
 namespace calstand::plans {
 
 namespace {
 
-struct Row {
-  Eigen::Vector3d x;  // reference vector, body axes
-  double sigma_mean;  // σ of the measured mean, per axis
-};
+// A noise-free row as the solver would read it from the file: y = x, the stated covariance of
+// the mean σ²·I.
+calibration::Observation row(calibration::StepKind kind, const Eigen::Vector3d& x,
+                             double sigma_mean) {
+  calibration::Observation o;
+  o.kind = kind;
+  o.x = x;
+  o.y = x;
+  o.cov_y = Eigen::Matrix3d::Identity() * (sigma_mean * sigma_mean);
+  return o;
+}
 
-TriadCheck analyse(calibration::Triad triad, const std::vector<Row>& rows, double x_ref) {
+TriadCheck analyse(calibration::Triad triad, std::vector<calibration::Observation> rows) {
   TriadCheck c;
   c.triad = triad;
-  c.rows = static_cast<int>(rows.size());
-  c.reference_scale = x_ref;
-  Eigen::MatrixXd J(rows.size(), 9);
-  for (size_t i = 0; i < rows.size(); ++i) {
-    const double r = rows[i].x.norm();
-    Eigen::Matrix<double, 1, 9> row = calibration::scalar_regressor_row(rows[i].x / r);
-    row.head<3>() *= x_ref;
-    row.tail<6>() *= r;
-    J.row(i) = row / rows[i].sigma_mean;
+  const calibration::NonlinearPrediction fit =
+      calibration::predict_nonlinear(calibration::scalar_fit_rows(std::move(rows), triad));
+  c.rows = static_cast<int>(fit.rows.size());
+  c.second_order_share = fit.second_order_share;
+  c.reference_scale = fit.rows.empty() ? 1.0 : fit.r0;
+  if (fit.rows.empty()) {
+    c.report.unobservable.assign(std::begin(calibration::kParameterNames),
+                                 std::end(calibration::kParameterNames));
+    return c;
   }
-  c.report = calibration::analyse_observability(J);
+  c.report = calibration::analyse_observability(fit.J_w);
+  // What the solver reports: the first-order covariance plus the squared rows' second-order
+  // term (calibration/scalar_report.cpp); both are zero along what is not estimable.
+  c.report.covariance_unit += fit.extra_covariance;
   for (int k = 0; k < 9; ++k) {
     if (!c.report.estimable[k]) continue;
-    c.sigma(k) = std::sqrt(std::max(0.0, c.report.covariance_unit(k, k))) * (k < 3 ? x_ref : 1.0);
+    c.sigma(k) = std::sqrt(std::max(0.0, c.report.covariance_unit(k, k))) *
+                 (k < 3 ? c.reference_scale : 1.0);
   }
-  if (rows.empty()) {
-    c.report.unobservable.clear();
-    for (const char* n : calibration::kParameterNames) c.report.unobservable.push_back(n);
-  }
+  int squared = 0;
+  for (const auto& o : fit.rows) squared += o.residual == calibration::NormResidual::squared;
+  if (fit.squared_rows_left_out > 0)
+    c.note = std::to_string(fit.squared_rows_left_out) +
+             " static step(s) left out: their noise of the mean is a large part of Earth rate "
+             "and the rate steps leave the bias too uncertain for the squared-norm residual "
+             "(its second-order terms exceed 10 % of a variance, docs/calibration.md §5)";
+  else if (squared > 0)
+    c.note = std::to_string(squared) +
+             " static step(s) through the squared-norm residual: their noise of the mean "
+             "exceeds 5 % of Earth rate (docs/calibration.md §5)";
   return c;
 }
 
@@ -42,44 +62,32 @@ TriadCheck analyse(calibration::Triad triad, const std::vector<Row>& rows, doubl
 
 PlanCheck check_plan(const Plan& plan, const std::vector<NominalStep>& steps,
                      const calibration::Site& site, const NoiseDensities& noise) {
+  using calibration::StepKind;
   const double g = calibration::site_gravity_mps2(site);
   const Eigen::Vector3d omega_enu = calibration::earth_rate_enu_radps(site.latitude_deg);
-  std::vector<Row> acc, gyro;
-  int statics_left_out = 0;
-  double gyro_ref = 0.0;
-  bool has_rate_steps = false;
-  for (const NominalStep& n : steps)
-    has_rate_steps = has_rate_steps || n.kind == StepKind::rate_step;
+  std::vector<calibration::Observation> acc, gyro;
   for (const NominalStep& n : steps) {
     const double root_t = std::sqrt(n.dwell_s);
-    if (n.kind == StepKind::rate_step) {
-      const Eigen::Vector3d x =
-          calibration::rate_step_reference_body_radps(n.A, n.spin_body_radps, site.latitude_deg);
-      gyro.push_back({x, noise.gyro_radps_per_rthz / root_t});
-      gyro_ref = std::max(gyro_ref, x.norm());
+    const double sigma_gyro = noise.gyro_radps_per_rthz / root_t;
+    if (n.kind == plans::StepKind::rate_step) {
+      gyro.push_back(row(
+          StepKind::rate_step,
+          calibration::rate_step_reference_body_radps(n.A, n.spin_body_radps, site.latitude_deg),
+          sigma_gyro));
       continue;
     }
-    acc.push_back({n.A * Eigen::Vector3d(0, 0, g), noise.acc_mps2_per_rthz / root_t});
-    const double sigma = noise.gyro_radps_per_rthz / root_t;
-    if (!has_rate_steps || sigma <= kEarthRateResolvedFraction * calibration::kEarthRate_radps) {
-      const Eigen::Vector3d x = n.A * omega_enu;
-      gyro.push_back({x, sigma});
-      gyro_ref = std::max(gyro_ref, x.norm());
-    } else {
-      ++statics_left_out;
-    }
+    acc.push_back(row(StepKind::static_step, n.A * Eigen::Vector3d(0, 0, g),
+                      noise.acc_mps2_per_rthz / root_t));
+    gyro.push_back(row(StepKind::static_step, n.A * omega_enu, sigma_gyro));
   }
   PlanCheck out;
   out.calibrate_accelerometer = plan.calibrate_accelerometer;
   out.calibrate_gyroscope = plan.calibrate_gyroscope;
-  out.accelerometer = analyse(calibration::Triad::accelerometer, acc, g);
-  out.gyroscope = analyse(calibration::Triad::gyroscope, gyro, gyro_ref > 0 ? gyro_ref : 1.0);
-  if (statics_left_out > 0)
-    out.gyroscope.note = std::to_string(statics_left_out) +
-                         " static step(s) left out: the gyroscope's expected noise of the mean "
-                         "exceeds 5 % of Earth rate there";
-  if (acc.empty()) out.accelerometer.note = "no static or prompt steps";
-  if (gyro.empty() && out.gyroscope.note.empty()) out.gyroscope.note = "no rate steps";
+  const bool no_acc_rows = acc.empty(), no_gyro_rows = gyro.empty();
+  out.accelerometer = analyse(calibration::Triad::accelerometer, std::move(acc));
+  out.gyroscope = analyse(calibration::Triad::gyroscope, std::move(gyro));
+  if (no_acc_rows) out.accelerometer.note = "no static or prompt steps";
+  if (no_gyro_rows) out.gyroscope.note = "no rate steps";
   return out;
 }
 

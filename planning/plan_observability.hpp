@@ -6,19 +6,24 @@
 //
 // Rows. Accelerometer: every static and prompt step, reference f = A·[0, 0, g].
 // Gyroscope: every rate step, reference = table rate + Earth-rate component along the spin
-// axis (calibration::rate_step_reference_body_radps); static and prompt steps (Earth rate)
-// by the calibration core's rule (calibration/observations.hpp, kResolvedFraction): all of
-// them when the plan has no rate steps, else only where the expected σ of the step's mean is
-// at most kEarthRateResolvedFraction · Ω (a MEMS gyro cannot resolve Earth rate, a
-// navigation-grade one can).
+// axis (calibration::rate_step_reference_body_radps), and every static and prompt step at
+// Earth rate. Each row states its expected noise of the mean, σ_mean = density/√T per axis
+// (T = dwell or the revolutions' duration), as a session's positions.csv does, and the
+// prediction is the calibration core's own for the default (nonlinear) method: its choice of
+// rows and residuals (calibration::scalar_fit_rows — a MEMS gyroscope's static rows, whose
+// σ_mean exceeds 5 % of Earth rate, enter through the squared-norm residual) and its weighted
+// design and second-order covariance at the truth (calibration::predict_nonlinear, which also
+// leaves the squared rows out where the solver's second-order limit would). No rule is copied
+// here, so plan-check and the solver cannot drift apart (docs/calibration.md §5).
 //
-// Weighting and units. The scalar observation z = ½(|y|²/|x|² − 1) has σ_z = σ_mean/|x| for
-// isotropic white noise, σ_mean = density/√T (T = dwell or the revolutions' duration). With
-// θ' = [B/x_ref, e, p] (x_ref: g for the accelerometer, the largest reference rate used for the
-// gyroscope) the weighted design row is [x_ref·x̄, |x|·(x̄², cross terms)]/σ_mean, so that
-// ObservabilityReport::covariance_unit is Cov(θ') itself and the condition number is that of
-// the paper's normalised regressors for rows of equal magnitude and dwell. sigma is reported
-// in SI (bias in m/s² or rad/s).
+// Weighting and units. The design is the nonlinear fit's Jacobian at P = I, B = 0 in its
+// scaled parameters θ' = [B/x_ref, e, p] (x_ref = the largest reference of the rows used: g
+// for the accelerometer, the largest rate for the gyroscope): a norm row is
+// −[x_ref·x̄, |x|·(x̄², cross terms)]/σ_mean — the paper's normalised regressors for rows of
+// equal magnitude and dwell — and a squared row the same over σ_mean·√(1 + 1.5 σ_mean²/|x|²),
+// the squared residual's efficiency. ObservabilityReport::covariance_unit is Cov(θ') as the
+// solver reports it (first order plus the squared rows' second-order term); sigma is in SI
+// (bias in m/s² or rad/s).
 
 #include <string>
 #include <vector>
@@ -31,10 +36,6 @@
 #include "planning/plan.hpp"
 
 namespace calstand::plans {
-
-// Must equal calibration::kResolvedFraction (calibration/observations.hpp), the core's rule
-// for using gyroscope static rows, so that plan-check predicts what the solver will use.
-inline constexpr double kEarthRateResolvedFraction = 0.05;
 
 // Defaults of a good MEMS IMU (docs/plans.md), used when [imu.noise] is absent.
 struct NoiseDensities {
@@ -49,7 +50,10 @@ struct TriadCheck {
   calibration::ObservabilityReport report;
   calibration::Vector9d sigma = calibration::Vector9d::Zero();  // SI; 0 where not estimable
   bool fully_observable() const { return report.rank == 9; }
-  std::string note;  // why rows were left out, when they were
+  std::string note;  // how static rows enter, or why they were left out
+  // calibration::NonlinearPrediction::second_order_share: how near the squared rows are to
+  // being left out (at 0.1).
+  double second_order_share = 0.0;
 };
 
 struct PlanCheck {
