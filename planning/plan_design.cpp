@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "calibration/attitude.hpp"
+#include "calibration/observations.hpp"
 #include "calibration/reference.hpp"
 #include "calibration/scalar_regressors.hpp"
 #include "config/make_stand_chain.hpp"
@@ -94,13 +95,17 @@ bool axis_can_spin(const config::StandConfig& s, size_t k) {
   return a.rate.has_value() && a.max_rate_dps >= kMinRateDps;
 }
 
-// The gyroscope's information from a static step's Earth rate, as the core uses it
-// (plan_observability.hpp): a row only where the mean resolves Earth rate, or in a plan without
-// rate steps.
-double static_gyro_weight(const Stand& s, double sigma_mean_radps) {
-  if (!s.can_spin) return 1.0;
-  return sigma_mean_radps <= kEarthRateResolvedFraction * calibration::kEarthRate_radps ? 1.0
-                                                                                         : 0.0;
+// The share of a vector row's information a static step's Earth-rate row gives the gyroscope,
+// as the search models it (calibration/observations.hpp has the core's rule): a mean that
+// resolves Earth rate enters as a norm row (1); one that does not, through the squared norm,
+// whose variance 4σ²|x|² + 6σ⁴ (isotropic noise σ per axis) leaves 1/(1 + 1.5 σ²/|x|²) of it.
+// The core may still leave the squared rows out (its second-order limit): check_plan, which
+// asks the core, has the last word, and the search repeats with tighter targets if it finds a
+// sigma above its target.
+double static_gyro_weight(const Stand& s, double sigma_mean_radps, bool squared_rows) {
+  const double r = sigma_mean_radps / calibration::kEarthRate_radps;
+  if (!s.can_spin || r <= calibration::kResolvedFraction) return 1.0;
+  return squared_rows ? 1.0 / (1.0 + 1.5 * r * r) : 0.0;
 }
 
 std::vector<Candidate> static_candidates(const Stand& s, const DesignRequest& r,
@@ -316,7 +321,8 @@ std::vector<Candidate> order_statics(const Stand& s, std::vector<Candidate> step
   return tour;
 }
 
-// Spins nearest first; on one axis the direction alternates, so that a cable wrap unwinds.
+// Spins nearest first; on a limited axis the direction alternates, so that its cable wrap
+// unwinds.
 std::vector<Candidate> order_spins(const Stand& s, std::vector<Candidate> spins,
                                    std::vector<double> at) {
   std::vector<Candidate> out;
@@ -324,7 +330,8 @@ std::vector<Candidate> order_spins(const Stand& s, std::vector<Candidate> spins,
   double last_sign = 0.0;
   while (!spins.empty()) {
     auto cost = [&](const Candidate& c) {
-      const bool same_way = c.rate_axis == last_axis && c.rate_dps * last_sign > 0;
+      const bool same_way = c.rate_axis == last_axis && c.rate_dps * last_sign > 0 &&
+                            !s.axes[static_cast<size_t>(c.rate_axis)].continuous;
       return move_s(s, at, c.angles_deg, c.rate_axis) + (same_way ? 1e6 : 0.0);
     };
     auto next = std::min_element(spins.begin(), spins.end(),
@@ -430,10 +437,13 @@ PlanStep to_step(const Stand& s, const Candidate& c, std::optional<double> dwell
   return p;
 }
 
-// Exchange designs by attitude count: they depend on the targets' ratios only, which stay the
-// same through one design_plan call (its rounds and its budget bisection scale all targets).
-struct ExchangeCache {
+// What one design_plan call carries between its searches. Exchange designs by attitude count
+// depend on the targets' ratios only, which stay the same through the call (its rounds and its
+// budget bisection scale all targets). squared_statics turns off once check_plan shows the
+// core leaving the squared static rows out (its second-order limit) for a design.
+struct SearchState {
   std::map<int, std::vector<int>> by_count;
+  bool squared_statics = true;
 };
 
 std::string unobservable_reason(const char* triad, const std::vector<Candidate>& cands,
@@ -449,15 +459,19 @@ std::string unobservable_reason(const char* triad, const std::vector<Candidate>&
 
 std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignRequest& r,
                                               const Vector9d& acc_t, const Vector9d& gyro_t,
-                                              ExchangeCache& cache, int* candidate_count) {
+                                              SearchState& cache, int* candidate_count) {
   const std::vector<Candidate> statics = static_candidates(s, r, acc_t, gyro_t);
   const std::vector<Candidate> spins = r.gyroscope ? spin_candidates(s, r, gyro_t)
                                                    : std::vector<Candidate>{};
   *candidate_count = static_cast<int>(statics.size() + spins.size());
   const std::vector<double> zero(s.axes.size(), 0.0);
 
-  // Accelerometer: the shortest of the exchange designs over N.
-  std::vector<Candidate> acc_steps;
+  // Accelerometer: an exchange design for every count N, each with its stand time.
+  struct StaticDesign {
+    double stand_s = 0.0;
+    std::vector<Candidate> steps;
+  };
+  std::vector<StaticDesign> acc_designs;
   if (r.accelerometer) {
     std::vector<Row> rows;
     for (const auto& c : statics) rows.push_back(c.acc);
@@ -475,58 +489,79 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
         cached = cache.by_count.emplace(n, exchange_design(rows, n)).first;
       const std::vector<int>& chosen = cached->second;
       const std::vector<double> dwells = design_dwells(rows, chosen);
-      std::vector<Candidate> steps;
-      for (int i : chosen) steps.push_back(statics[static_cast<size_t>(i)]);
-      for (size_t i = 0; i < steps.size(); ++i) steps[i].acquire_s = dwells[i];
-      steps = order_statics(s, std::move(steps), zero);
-      double t = 0.0;
+      StaticDesign d;
+      for (int i : chosen) d.steps.push_back(statics[static_cast<size_t>(i)]);
+      for (size_t i = 0; i < d.steps.size(); ++i) d.steps[i].acquire_s = dwells[i];
+      d.steps = order_statics(s, std::move(d.steps), zero);
       std::vector<double> at = zero;
-      for (const auto& c : steps) {
-        t += move_s(s, at, c.angles_deg, -1) + c.overhead_s + c.acquire_s;
+      for (const auto& c : d.steps) {
+        d.stand_s += move_s(s, at, c.angles_deg, -1) + c.overhead_s + c.acquire_s;
         at = c.angles_deg;
       }
-      if (t < best_s) {
-        best_s = t;
-        acc_steps = steps;
-      }
+      best_s = std::min(best_s, d.stand_s);
+      acc_designs.push_back(std::move(d));
       // Each more attitude costs a settle: past a few beyond the optimum it only grows.
-      if (n > 12 && t > 1.5 * best_s) break;
+      if (n > 12 && acc_designs.back().stand_s > 1.5 * best_s) break;
     }
+    std::sort(acc_designs.begin(), acc_designs.end(),
+              [](const StaticDesign& x, const StaticDesign& y) { return x.stand_s < y.stand_s; });
+  } else {
+    acc_designs.push_back({});
   }
 
   // Gyroscope: spins (and static rows, where the core uses them) on top of what the
-  // accelerometer's statics already say.
-  std::vector<Candidate> gyro_steps;
+  // accelerometer's statics already say, so the two are designed together: the gyroscope for
+  // each of the shortest accelerometer designs (more or longer statics can spare spins), the
+  // shortest sum wins.
+  std::vector<Candidate> static_options;
+  std::vector<GyroPick> options;
   if (r.gyroscope) {
-    Info base = Info::Zero();
-    for (const auto& c : acc_steps) {
-      const double w = static_gyro_weight(s, r.noise.gyro_radps_per_rthz / std::sqrt(c.acquire_s));
-      base += w * c.acquire_s * c.gyro * c.gyro.transpose();
-    }
-    std::vector<Candidate> static_options;
-    std::vector<GyroPick> options;
     for (const auto& c : spins) options.push_back({&c, c.acquire_s, c.overhead_s + c.acquire_s});
     for (double dwell : {5.0, 10.0, 20.0, 40.0})
       for (const auto& c : statics) {
-        const double w = static_gyro_weight(s, r.noise.gyro_radps_per_rthz / std::sqrt(dwell));
-        if (w <= 0.0) continue;
         Candidate sc = c;
-        sc.gyro *= std::sqrt(w);
+        sc.gyro *= std::sqrt(static_gyro_weight(s, r.noise.gyro_radps_per_rthz / std::sqrt(dwell),
+                                                  cache.squared_statics));
         sc.acquire_s = dwell;
         static_options.push_back(sc);
       }
-    for (const auto& c : static_options) options.push_back({&c, c.acquire_s, c.overhead_s + c.acquire_s});
-    const auto picks = design_gyro(base, options);
-    if (!picks) return DesignFailure{unobservable_reason("gyroscope", spins.empty() ? statics : spins, false)};
-    std::vector<Candidate> more_statics, chosen_spins;
-    for (const auto& p : *picks) (p.c->kind == StepKind::rate_step ? chosen_spins : more_statics).push_back(*p.c);
-    gyro_steps = order_spins(s, std::move(chosen_spins),
-                             acc_steps.empty() ? zero : acc_steps.back().angles_deg);
-    if (!more_statics.empty()) {
-      for (auto& c : more_statics) acc_steps.push_back(c);
-      acc_steps = order_statics(s, std::move(acc_steps), zero);
-    }
+    for (const auto& c : static_options)
+      options.push_back({&c, c.acquire_s, c.overhead_s + c.acquire_s});
   }
+  constexpr size_t kJointCandidates = 6;
+  double best_total = std::numeric_limits<double>::infinity();
+  std::vector<Candidate> acc_steps, gyro_steps;
+  for (size_t i = 0; i < std::min(kJointCandidates, acc_designs.size()); ++i) {
+    const StaticDesign& d = acc_designs[i];
+    if (!r.gyroscope) {
+      acc_steps = d.steps;
+      break;
+    }
+    Info base = Info::Zero();
+    for (const auto& c : d.steps) {
+      const double w = static_gyro_weight(s, r.noise.gyro_radps_per_rthz / std::sqrt(c.acquire_s),
+                                         cache.squared_statics);
+      base += w * c.acquire_s * c.gyro * c.gyro.transpose();
+    }
+    const auto picks = design_gyro(base, options);
+    if (!picks) continue;
+    double total = d.stand_s;
+    std::vector<Candidate> statics_here = d.steps, spins_here;
+    for (const auto& p : *picks) {
+      total += p.cost_s;
+      (p.c->kind == StepKind::rate_step ? spins_here : statics_here).push_back(*p.c);
+    }
+    if (total >= best_total) continue;
+    best_total = total;
+    if (statics_here.size() > d.steps.size())
+      statics_here = order_statics(s, std::move(statics_here), zero);
+    acc_steps = std::move(statics_here);
+    gyro_steps = std::move(spins_here);
+  }
+  if (r.gyroscope && !std::isfinite(best_total))
+    return DesignFailure{unobservable_reason("gyroscope", spins.empty() ? statics : spins, false)};
+  gyro_steps = order_spins(s, std::move(gyro_steps),
+                           acc_steps.empty() ? zero : acc_steps.back().angles_deg);
 
   Plan plan;
   plan.name = r.name;
@@ -573,9 +608,10 @@ Vector9d units(const Stand& s, bool accelerometer) {
 // Design for the targets, tightening them where check_plan finds a sigma above its target.
 std::variant<DesignResult, DesignFailure> design_for(const Stand& s, const DesignRequest& r,
                                                      const Vector9d& acc_t, const Vector9d& gyro_t,
-                                                     ExchangeCache& cache) {
+                                                     SearchState& cache) {
   Vector9d acc_inner = acc_t, gyro_inner = gyro_t;
-  for (int round = 0; round < 6; ++round) {
+  cache.squared_statics = true;
+  for (int round = 0; round < 8; ++round) {
     DesignResult out;
     auto attempt = design_once(s, r, acc_inner, gyro_inner, cache, &out.candidates);
     if (auto* f = std::get_if<DesignFailure>(&attempt)) return *f;
@@ -588,14 +624,18 @@ std::variant<DesignResult, DesignFailure> design_for(const Stand& s, const Desig
         r.accelerometer ? sigma_of(out.check.accelerometer).cwiseQuotient(acc_t).maxCoeff() : 0.0;
     const double gyro_over =
         r.gyroscope ? sigma_of(out.check.gyroscope).cwiseQuotient(gyro_t).maxCoeff() : 0.0;
+    if (r.gyroscope && cache.squared_statics && out.check.gyroscope.squared_rows_left_out > 0) {
+      cache.squared_statics = false;  // the search counted rows the core will not use
+      continue;
+    }
     if (acc_over <= kTargetSlack && gyro_over <= kTargetSlack && out.check.ok()) {
       out.duration_s = plan_duration_s(out.plan);
       out.worst_normalised = worst_normalised_sigma(out.check, s.config);
       return out;
     }
     if (!std::isfinite(acc_over) || !std::isfinite(gyro_over)) break;
-    if (acc_over > kTargetSlack) acc_inner /= acc_over * 1.02;
-    if (gyro_over > kTargetSlack) gyro_inner /= gyro_over * 1.02;
+    if (acc_over > kTargetSlack) acc_inner /= acc_over * 1.003;
+    if (gyro_over > kTargetSlack) gyro_inner /= gyro_over * 1.003;
   }
   return DesignFailure{"the designed plan did not reach its targets in plan-check"};
 }
@@ -632,7 +672,7 @@ std::variant<DesignResult, DesignFailure> design_plan(const config::StandConfig&
   const bool targeted = (!request.accelerometer || request.acc_targets) &&
                         (!request.gyroscope || request.gyro_targets);
   if (targeted) {
-    ExchangeCache cache;
+    SearchState cache;
     auto out = design_for(s, request, request.acc_targets.value_or(Vector9d::Ones()),
                           request.gyro_targets.value_or(Vector9d::Ones()), cache);
     if (auto* d = std::get_if<DesignResult>(&out); d && request.budget_s &&
@@ -645,7 +685,7 @@ std::variant<DesignResult, DesignFailure> design_plan(const config::StandConfig&
   if (!request.budget_s) return DesignFailure{"give targets or a time budget"};
   // Budget: bisect τ (log scale) for the smallest whose plan fits.
   const Vector9d acc_u = units(s, true), gyro_u = units(s, false);
-  ExchangeCache cache;
+  SearchState cache;
   auto at = [&](double tau) { return design_for(s, request, acc_u * tau, gyro_u * tau, cache); };
   double hi = 1.0;
   auto best = at(hi);

@@ -29,6 +29,7 @@ TriadCheck analyse(calibration::Triad triad, std::vector<calibration::Observatio
       calibration::predict_nonlinear(calibration::scalar_fit_rows(std::move(rows), triad));
   c.rows = static_cast<int>(fit.rows.size());
   c.second_order_share = fit.second_order_share;
+  c.squared_rows_left_out = fit.squared_rows_left_out;
   c.reference_scale = fit.rows.empty() ? 1.0 : fit.r0;
   if (fit.rows.empty()) {
     c.report.unobservable.assign(std::begin(calibration::kParameterNames),

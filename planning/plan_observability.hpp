@@ -54,6 +54,7 @@ struct TriadCheck {
   // calibration::NonlinearPrediction::second_order_share: how near the squared rows are to
   // being left out (at 0.1).
   double second_order_share = 0.0;
+  int squared_rows_left_out = 0;  // static rows the core leaves out by that limit
 };
 
 struct PlanCheck {

@@ -85,7 +85,7 @@ def case_match_shipped(tmp):
           "the shipped plans' [limits] are carried over")
     out2 = os.path.join(tmp, "again.toml")
     run("plan-design", "--config", config, "--match", ",".join(shipped), "--out", out2)
-    check(open(out2).read() == text, "a second run writes the same plan (deterministic)")
+    check(open(out2).read().replace(out2, out) == text, "a second run writes the same plan (deterministic)")
 
 
 FOREIGN = """
