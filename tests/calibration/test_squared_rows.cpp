@@ -128,7 +128,8 @@ TEST(SquaredRows, IssueMeasurementUnbiasedHonestAndAtTheBound) {
   const Vector9d rate_only = sqrt_diag(attitude_free_crb(plan.gyro, x_rate, cov_rate));
 
   // A sample standard deviation of kTrials Gaussian draws is within ±4/√(2·kTrials) = ±9 %
-  // of the true one (4 sigma); a mean within 4 standard errors.
+  // of the true one (4 sigma). Unbiased: the mean error within 3 of its standard errors,
+  // spread/√kTrials (measured: at most 1.23 for every parameter of both fits).
   const double r = 4.0 / std::sqrt(2.0 * kTrials);
   std::printf("%-20s %10s %10s %10s %10s | %10s %10s %10s\n", "parameter", "CRB known", "CRB free",
               "reachable", "rate-only", "before", "after", "reported");
@@ -138,7 +139,7 @@ TEST(SquaredRows, IssueMeasurementUnbiasedHonestAndAtTheBound) {
                 crb_free(i), reachable(i), rate_only(i), before.spread(i), after.spread(i),
                 after.reported(i));
     for (const MonteCarlo* mc : {&before, &after}) {
-      EXPECT_LT(std::abs(mc->mean_error(i)), 4 * mc->spread(i) / std::sqrt(kTrials)) << name;
+      EXPECT_LT(std::abs(mc->mean_error(i)), 3 * mc->spread(i) / std::sqrt(kTrials)) << name;
       EXPECT_NEAR(mc->reported(i) / mc->spread(i), 1.0, r) << name;
     }
     // The bounds are ordered as they must be: knowing the attitude can only help, and the
@@ -151,10 +152,22 @@ TEST(SquaredRows, IssueMeasurementUnbiasedHonestAndAtTheBound) {
     EXPECT_NEAR(before.spread(i) / rate_only(i), 1.0, r) << name;
   }
   // What the static rows buy: the gyroscope bias. The rate-rows-only fit is 1.3–2.4× the
-  // attitude-free bound there (the issue's measurement); with the static rows it is within
-  // 10 % of it (the squared-norm residual's efficiency at 27 % noise, bounds.hpp).
+  // attitude-free bound there (the issue's measurement; here 2.15–3.13); with the static rows
+  // it is within 10 % of it (the squared-norm residual's efficiency at 27 % noise,
+  // bounds.hpp; measured 1.01–1.06). The stated figure: the fit's spread is below
+  // kBoundRatio × the bound, which the rate-rows-only fit fails by far; 1.2 leaves room for
+  // the ±9 % of a 1,000-draw spread on top of the 4 % the squared residual cannot reach.
+  constexpr double kBoundRatio = 1.2;
+  for (int i = 0; i < 9; ++i) {
+    std::printf("%-20s mean error / standard error: before %+.2f, after %+.2f\n",
+                kParameterNames[i], before.mean_error(i) / (before.spread(i) / std::sqrt(kTrials)),
+                after.mean_error(i) / (after.spread(i) / std::sqrt(kTrials)));
+  }
   for (int i = 0; i < 3; ++i) {
-    EXPECT_GT(before.spread(i) / crb_free(i), 1.3 * (1 - r)) << kParameterNames[i];
+    std::printf("%-20s spread / attitude-free CRB: before %.2f, after %.2f\n", kParameterNames[i],
+                before.spread(i) / crb_free(i), after.spread(i) / crb_free(i));
+    EXPECT_GT(before.spread(i) / crb_free(i), kBoundRatio) << kParameterNames[i];
+    EXPECT_LT(after.spread(i) / crb_free(i), kBoundRatio) << kParameterNames[i];
     EXPECT_LT(after.spread(i), before.spread(i) * (1 - 2 * r)) << kParameterNames[i];
     EXPECT_LT(reachable(i) / crb_free(i), 1.1) << kParameterNames[i];
   }
