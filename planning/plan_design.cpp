@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <tuple>
 
 #include "calibration/attitude.hpp"
 #include "calibration/observations.hpp"
@@ -26,6 +27,7 @@ using Info = Eigen::Matrix<double, 9, 9>;
 using calibration::Vector9d;
 
 constexpr double kTargetSlack = 1.0 + 1e-9;  // a sigma equal to its target meets it
+constexpr double kLoosestBudgetTarget = 0.01;
 
 struct Candidate {
   StepKind kind = StepKind::static_step;
@@ -62,13 +64,12 @@ std::vector<double> axis_grid(const TravelAxis& a, double step_deg) {
 }
 
 // Every combination of the axes' grids (the spinning axis, if any, held at 0).
-std::vector<std::vector<double>> attitude_grid(const std::vector<TravelAxis>& axes,
-                                               double step_deg, int fixed_axis) {
+std::vector<std::vector<double>> attitude_grid(const std::vector<TravelAxis>& axes, double step_deg,
+                                               int fixed_axis) {
   std::vector<std::vector<double>> out{{}};
   for (size_t k = 0; k < axes.size(); ++k) {
-    const std::vector<double> g = static_cast<int>(k) == fixed_axis
-                                      ? std::vector<double>{0.0}
-                                      : axis_grid(axes[k], step_deg);
+    const std::vector<double> g =
+        static_cast<int>(k) == fixed_axis ? std::vector<double>{0.0} : axis_grid(axes[k], step_deg);
     std::vector<std::vector<double>> next;
     for (const auto& head : out)
       for (double v : g) {
@@ -137,10 +138,10 @@ std::vector<Candidate> spin_candidates(const Stand& s, const DesignRequest& r,
         const double v = a.max_rate_dps * fraction;
         if (v < kMinRateDps) continue;
         for (double sign : {1.0, -1.0}) {
-          const Eigen::Vector3d spin =
-              s.chain.spin_axis_body(angles, static_cast<int>(k)) * (sign * v * calibration::kDegToRad);
-          const Eigen::Vector3d x = calibration::rate_step_reference_body_radps(
-              A, spin, s.config.site.latitude_deg);
+          const Eigen::Vector3d spin = s.chain.spin_axis_body(angles, static_cast<int>(k)) *
+                                       (sign * v * calibration::kDegToRad);
+          const Eigen::Vector3d x =
+              calibration::rate_step_reference_body_radps(A, spin, s.config.site.latitude_deg);
           for (int n = 1; n <= 4; ++n) {
             const double T = n * 360.0 / v;
             if (T > kMaxDwellS) break;
@@ -305,14 +306,15 @@ std::vector<Candidate> order_statics(const Stand& s, std::vector<Candidate> step
     for (size_t i = 0; i + 1 < n; ++i)
       for (size_t j = i + 1; j < n; ++j) {
         // Reverse tour[i..j]: the edges (i-1 → i) and (j → j+1) become (i-1 → j), (i → j+1).
-        const double before = move_s(s, pos(i), tour[i].angles_deg, -1) +
-                              (j + 1 < n ? move_s(s, tour[j].angles_deg, tour[j + 1].angles_deg, -1)
-                                         : 0.0);
-        const double after = move_s(s, pos(i), tour[j].angles_deg, -1) +
-                             (j + 1 < n ? move_s(s, tour[i].angles_deg, tour[j + 1].angles_deg, -1)
-                                        : 0.0);
+        const double before =
+            move_s(s, pos(i), tour[i].angles_deg, -1) +
+            (j + 1 < n ? move_s(s, tour[j].angles_deg, tour[j + 1].angles_deg, -1) : 0.0);
+        const double after =
+            move_s(s, pos(i), tour[j].angles_deg, -1) +
+            (j + 1 < n ? move_s(s, tour[i].angles_deg, tour[j + 1].angles_deg, -1) : 0.0);
         if (after < before - 1e-9) {
-          std::reverse(tour.begin() + static_cast<long>(i), tour.begin() + static_cast<long>(j) + 1);
+          std::reverse(tour.begin() + static_cast<long>(i),
+                       tour.begin() + static_cast<long>(j) + 1);
           improved = true;
         }
       }
@@ -363,7 +365,8 @@ Info gyro_info(const Info& base, const std::vector<GyroPick>& picks) {
   return M;
 }
 
-std::optional<std::vector<GyroPick>> design_gyro(const Info& base, const std::vector<GyroPick>& options) {
+std::optional<std::vector<GyroPick>> design_gyro(const Info& base,
+                                                 const std::vector<GyroPick>& options) {
   double scale = 0.0;
   for (const auto& o : options) scale = std::max(scale, o.T * o.c->gyro.squaredNorm());
   if (scale <= 0.0) return std::nullopt;
@@ -446,23 +449,22 @@ struct SearchState {
   bool squared_statics = true;
 };
 
-std::string unobservable_reason(const char* triad, const std::vector<Candidate>& cands,
-                                bool acc) {
+std::string unobservable_reason(const char* triad, const std::vector<Candidate>& cands, bool acc) {
   Info M = Info::Zero();
   for (const auto& c : cands) M += (acc ? c.acc : c.gyro) * (acc ? c.acc : c.gyro).transpose();
   Eigen::SelfAdjointEigenSolver<Info> eig(M);
   int rank = 0;
   for (int i = 0; i < 9; ++i) rank += eig.eigenvalues()(i) > 1e-10 * eig.eigenvalues().maxCoeff();
-  return std::string("no step this stand can make observes every ") + triad +
-         " parameter (rank " + std::to_string(rank) + " of 9 with every candidate together)";
+  return std::string("no step this stand can make observes every ") + triad + " parameter (rank " +
+         std::to_string(rank) + " of 9 with every candidate together)";
 }
 
 std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignRequest& r,
                                               const Vector9d& acc_t, const Vector9d& gyro_t,
                                               SearchState& cache, int* candidate_count) {
   const std::vector<Candidate> statics = static_candidates(s, r, acc_t, gyro_t);
-  const std::vector<Candidate> spins = r.gyroscope ? spin_candidates(s, r, gyro_t)
-                                                   : std::vector<Candidate>{};
+  const std::vector<Candidate> spins =
+      r.gyroscope ? spin_candidates(s, r, gyro_t) : std::vector<Candidate>{};
   *candidate_count = static_cast<int>(statics.size() + spins.size());
   const std::vector<double> zero(s.axes.size(), 0.0);
 
@@ -479,7 +481,8 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
           Info M = Info::Zero();
           for (const Row& x : rows) M += x * x.transpose();
           return M;
-        }()).maxCoeff() == std::numeric_limits<double>::infinity())
+        }())
+            .maxCoeff() == std::numeric_limits<double>::infinity())
       return DesignFailure{unobservable_reason("accelerometer", statics, true)};
     double best_s = std::numeric_limits<double>::infinity();
     const int n_max = std::min<int>(static_cast<int>(rows.size()), 40);
@@ -521,7 +524,7 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
       for (const auto& c : statics) {
         Candidate sc = c;
         sc.gyro *= std::sqrt(static_gyro_weight(s, r.noise.gyro_radps_per_rthz / std::sqrt(dwell),
-                                                  cache.squared_statics));
+                                                cache.squared_statics));
         sc.acquire_s = dwell;
         static_options.push_back(sc);
       }
@@ -540,7 +543,7 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
     Info base = Info::Zero();
     for (const auto& c : d.steps) {
       const double w = static_gyro_weight(s, r.noise.gyro_radps_per_rthz / std::sqrt(c.acquire_s),
-                                         cache.squared_statics);
+                                          cache.squared_statics);
       base += w * c.acquire_s * c.gyro * c.gyro.transpose();
     }
     const auto picks = design_gyro(base, options);
@@ -560,8 +563,8 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
   }
   if (r.gyroscope && !std::isfinite(best_total))
     return DesignFailure{unobservable_reason("gyroscope", spins.empty() ? statics : spins, false)};
-  gyro_steps = order_spins(s, std::move(gyro_steps),
-                           acc_steps.empty() ? zero : acc_steps.back().angles_deg);
+  gyro_steps =
+      order_spins(s, std::move(gyro_steps), acc_steps.empty() ? zero : acc_steps.back().angles_deg);
 
   Plan plan;
   plan.name = r.name;
@@ -573,20 +576,24 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
   // The plan's dwell_s is the most common dwell; steps with another carry their own.
   std::map<double, int> count;
   for (const auto& c : acc_steps) ++count[c.acquire_s];
-  plan.dwell_s = count.empty() ? 10.0
-                               : std::max_element(count.begin(), count.end(), [](auto& a, auto& b) {
-                                   return a.second < b.second;
-                                 })->first;
+  plan.dwell_s =
+      count.empty() ? 10.0 : std::max_element(count.begin(), count.end(), [](auto& a, auto& b) {
+                               return a.second < b.second;
+                             })->first;
   for (const auto& c : acc_steps)
-    plan.steps.push_back(to_step(s, c, c.acquire_s == plan.dwell_s ? std::nullopt
-                                                                   : std::optional(c.acquire_s)));
+    plan.steps.push_back(
+        to_step(s, c, c.acquire_s == plan.dwell_s ? std::nullopt : std::optional(c.acquire_s)));
   for (const auto& c : gyro_steps) plan.steps.push_back(to_step(s, c, std::nullopt));
   return plan;
 }
 
 TravelPlan travel_of(const Stand& s, const Plan& plan) {
-  TravelRequest request{plan.source_name, s.axes, travel_steps(plan, s.config.table),
-                        std::vector<double>(s.axes.size(), 0.0), 0, {}};
+  TravelRequest request{plan.source_name,
+                        s.axes,
+                        travel_steps(plan, s.config.table),
+                        std::vector<double>(s.axes.size(), 0.0),
+                        0,
+                        {}};
   return plan_travel(request);
 }
 
@@ -599,10 +606,27 @@ Vector9d sigma_of(const TriadCheck& c) {
 
 Vector9d units(const Stand& s, bool accelerometer) {
   Vector9d u = Vector9d::Ones();
-  u.head<3>().setConstant(accelerometer ? s.g
-                                        : (s.fastest_radps > 0 ? s.fastest_radps
-                                                               : calibration::kEarthRate_radps));
+  u.head<3>().setConstant(
+      accelerometer ? s.g
+                    : (s.fastest_radps > 0 ? s.fastest_radps : calibration::kEarthRate_radps));
   return u;
+}
+
+// What plan-check says against the last design when the search gives up.
+std::string check_problem(const PlanCheck& c, const DesignRequest& r, double acc_over,
+                          double gyro_over) {
+  for (const auto& [wanted, t, name] :
+       {std::tuple{r.accelerometer, &c.accelerometer, "accelerometer"},
+        std::tuple{r.gyroscope, &c.gyroscope, "gyroscope"}}) {
+    if (!wanted || t->fully_observable()) continue;
+    std::string combos;
+    for (const auto& u : t->report.unobservable) combos += (combos.empty() ? "" : ", ") + u;
+    return std::string("plan-check finds the ") + name + " at rank " +
+           std::to_string(t->report.rank) + " of 9 with the steps this stand can make (" + combos +
+           " not observable)";
+  }
+  return "plan-check finds a sigma " + std::to_string(std::max(acc_over, gyro_over)) +
+         " times its target after the search's rounds";
 }
 
 // Design for the targets, tightening them where check_plan finds a sigma above its target.
@@ -611,6 +635,7 @@ std::variant<DesignResult, DesignFailure> design_for(const Stand& s, const Desig
                                                      SearchState& cache) {
   Vector9d acc_inner = acc_t, gyro_inner = gyro_t;
   cache.squared_statics = true;
+  std::string last_problem = "no design converged";
   for (int round = 0; round < 8; ++round) {
     DesignResult out;
     auto attempt = design_once(s, r, acc_inner, gyro_inner, cache, &out.candidates);
@@ -633,11 +658,12 @@ std::variant<DesignResult, DesignFailure> design_for(const Stand& s, const Desig
       out.worst_normalised = worst_normalised_sigma(out.check, s.config);
       return out;
     }
+    last_problem = check_problem(out.check, r, acc_over, gyro_over);
     if (!std::isfinite(acc_over) || !std::isfinite(gyro_over)) break;
     if (acc_over > kTargetSlack) acc_inner /= acc_over * 1.003;
     if (gyro_over > kTargetSlack) gyro_inner /= gyro_over * 1.003;
   }
-  return DesignFailure{"the designed plan did not reach its targets in plan-check"};
+  return DesignFailure{last_problem};
 }
 
 Stand make_stand(const config::StandConfig& config) {
@@ -675,8 +701,8 @@ std::variant<DesignResult, DesignFailure> design_plan(const config::StandConfig&
     SearchState cache;
     auto out = design_for(s, request, request.acc_targets.value_or(Vector9d::Ones()),
                           request.gyro_targets.value_or(Vector9d::Ones()), cache);
-    if (auto* d = std::get_if<DesignResult>(&out); d && request.budget_s &&
-                                                   d->travel.duration_s > *request.budget_s)
+    if (auto* d = std::get_if<DesignResult>(&out);
+        d && request.budget_s && d->travel.duration_s > *request.budget_s)
       return DesignFailure{"the shortest plan that meets the targets takes " +
                            std::to_string(static_cast<long>(std::ceil(d->travel.duration_s))) +
                            " s with moves, more than the budget"};
@@ -687,7 +713,10 @@ std::variant<DesignResult, DesignFailure> design_plan(const config::StandConfig&
   const Vector9d acc_u = units(s, true), gyro_u = units(s, false);
   SearchState cache;
   auto at = [&](double tau) { return design_for(s, request, acc_u * tau, gyro_u * tau, cache); };
-  double hi = 1.0;
+  // τ = 1 % is the loosest worth designing for (a scale error known to 1 % calibrates nothing),
+  // and far looser targets let a design pass with a parameter barely seen, which plan-check's
+  // rank (relative singular values above 1e-4) would refuse.
+  double hi = kLoosestBudgetTarget;
   auto best = at(hi);
   if (auto* f = std::get_if<DesignFailure>(&best)) return *f;
   if (std::get<DesignResult>(best).travel.duration_s > *request.budget_s)

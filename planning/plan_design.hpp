@@ -33,6 +33,7 @@
 // Budget. For --budget-s the targets are τ·unit (unit = g or the stand's fastest rate in rad/s
 //   for biases, 1 for scale errors and pairs) and τ is bisected to the smallest whose plan,
 //   moves included, fits the budget: the smallest worst normalised sigma in that stand time.
+//   τ starts at 1 %: looser targets are worth no plan.
 
 #include <optional>
 #include <string>
@@ -65,11 +66,11 @@ struct DesignRequest {
 
 struct DesignResult {
   Plan plan;
-  PlanCheck check;               // check_plan of the plan on the stand
-  TravelPlan travel;             // from 0° on every axis
-  double duration_s = 0.0;       // settling and acquisition (plan-check's duration_s)
-  double worst_normalised = 0.0; // max σ/unit over the triads designed for (Budget above)
-  int candidates = 0;            // steps searched
+  PlanCheck check;                // check_plan of the plan on the stand
+  TravelPlan travel;              // from 0° on every axis
+  double duration_s = 0.0;        // settling and acquisition (plan-check's duration_s)
+  double worst_normalised = 0.0;  // max σ/unit over the triads designed for (Budget above)
+  int candidates = 0;             // steps searched
 };
 
 struct DesignFailure {

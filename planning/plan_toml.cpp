@@ -24,13 +24,11 @@ std::string quoted(const std::string& s) {
     const auto u = static_cast<unsigned char>(c);
     if (c == '"' || c == '\\')
       out += std::string("\\") + c;
-    else if (u < 0x20 || u == 0x7f)
-    {
+    else if (u < 0x20 || u == 0x7f) {
       char esc[8];
       std::snprintf(esc, sizeof esc, "\\u%04X", u);
       out += esc;
-    }
-    else
+    } else
       out += c;
   }
   return out + "\"";
@@ -38,9 +36,10 @@ std::string quoted(const std::string& s) {
 
 // Bare keys are A-Z a-z 0-9 _ -; any other axis name is quoted.
 std::string key(const std::string& k) {
-  const bool bare = !k.empty() && k.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                      "abcdefghijklmnopqrstuvwxyz0123456789_-") ==
-                                      std::string::npos;
+  const bool bare =
+      !k.empty() && k.find_first_not_of(
+                        "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                        "abcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos;
   return bare ? k : quoted(k);
 }
 
@@ -87,7 +86,8 @@ std::string plan_to_toml(const Plan& plan, const std::string& header_comment) {
     if (plan.limits.gyroscope)
       out << "gyroscope = " << triad_limits(*plan.limits.gyroscope) << "\n";
   }
-  if (plan.stop_early) out << "\n[stop_early]\naccelerometer = " << triad_limits(*plan.stop_early) << "\n";
+  if (plan.stop_early)
+    out << "\n[stop_early]\naccelerometer = " << triad_limits(*plan.stop_early) << "\n";
   for (const PlanStep& s : plan.steps) {
     out << "\n[[step]]\n";
     if (s.kind == StepKind::prompt) out << "prompt = " << quoted(s.prompt) << "\n";

@@ -111,7 +111,8 @@ TEST(PlanDesign, MatchesTheShippedPlansInLessThanSevenTenthsOfTheirTime) {
     EXPECT_LE(check.accelerometer.sigma(k), acc_check.accelerometer.sigma(k) * (1 + 1e-9));
     EXPECT_LE(check.gyroscope.sigma(k), gyro_check.gyroscope.sigma(k) * (1 + 1e-9));
   }
-  EXPECT_LE(plans::plan_duration_s(p), 0.7 * (plans::plan_duration_s(acc) + plans::plan_duration_s(gyro)));
+  EXPECT_LE(plans::plan_duration_s(p),
+            0.7 * (plans::plan_duration_s(acc) + plans::plan_duration_s(gyro)));
   for (const auto& s : p.steps) {
     if (s.kind == plans::StepKind::static_step) {
       EXPECT_GE(p.dwell_for(s), plans::kMinDesignDwellS);

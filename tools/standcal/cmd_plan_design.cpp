@@ -35,8 +35,8 @@ struct Matched {
   std::optional<Vector9d> acc, gyro;  // the smallest sigma of the plans calibrating the triad
   std::optional<plans::TriadLimits> acc_limits, gyro_limits;
   double settle_s = 0.0;
-  double duration_s = 0.0;       // settling and acquisition, all plans together
-  double stand_s = 0.0;          // with moves, each from 0°
+  double duration_s = 0.0;  // settling and acquisition, all plans together
+  double stand_s = 0.0;     // with moves, each from 0°
   std::vector<std::string> names;
 };
 
@@ -79,10 +79,15 @@ Matched read_matched(const std::vector<std::string>& paths, const std::string& c
     m.settle_s = std::max(m.settle_s, in->plan.settle_s);
     m.duration_s += plans::plan_duration_s(in->plan);
     const auto axes = plans::travel_axes(in->stand.table);
-    const plans::TravelPlan t = plans::plan_travel({path, axes,
+    const plans::TravelPlan t = plans::plan_travel({path,
+                                                    axes,
                                                     plans::travel_steps(in->plan, in->stand.table),
-                                                    std::vector<double>(axes.size(), 0.0), 0, {}});
-    if (!t.ok()) throw LocatedError(path, 0, "", std::string("its travel does not fit: ") + t.refusal->error.what());
+                                                    std::vector<double>(axes.size(), 0.0),
+                                                    0,
+                                                    {}});
+    if (!t.ok())
+      throw LocatedError(path, 0, "",
+                         std::string("its travel does not fit: ") + t.refusal->error.what());
     m.stand_s += t.duration_s;
     m.names.push_back(in->plan.name);
   }
@@ -173,8 +178,9 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
       r.gyroscope = m.gyro.has_value();
     }
     if (!m.names.empty()) {
-      for (auto [wanted, have, triad] : {std::tuple{r.accelerometer, m.acc.has_value(), "accelerometer"},
-                                         std::tuple{r.gyroscope, m.gyro.has_value(), "gyroscope"}})
+      for (auto [wanted, have, triad] :
+           {std::tuple{r.accelerometer, m.acc.has_value(), "accelerometer"},
+            std::tuple{r.gyroscope, m.gyro.has_value(), "gyroscope"}})
         if (wanted && !have) {
           std::cerr << "standcal: no --match plan calibrates the " << triad
                     << ": nothing to match for it (add such a plan, or leave it out of "
@@ -222,7 +228,8 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
       how << " (the matched plans: " << static_cast<long>(std::lround(m.duration_s)) << " s and "
           << static_cast<long>(std::lround(m.stand_s)) << " s)";
     how << ".\n";
-    if (r.accelerometer) how << sigma_line("accelerometer", d.check.accelerometer, r.acc_targets) << "\n";
+    if (r.accelerometer)
+      how << sigma_line("accelerometer", d.check.accelerometer, r.acc_targets) << "\n";
     if (r.gyroscope) how << sigma_line("gyroscope", d.check.gyroscope, r.gyro_targets) << "\n";
     how << "Check it on the stand with: standcal plan-check " << args->out << " --config "
         << args->config;
@@ -231,7 +238,8 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
     // What is written must be what was designed: read it back as any plan is read.
     const plans::Plan back = plans::parse_plan(text, args->out);
     const auto problems = plans::validate_plan_against_stand(back, stand);
-    const auto recheck = plans::check_plan(back, config::make_stand_chain(stand), stand.site, noise);
+    const auto recheck =
+        plans::check_plan(back, config::make_stand_chain(stand), stand.site, noise);
     if (!problems.empty() || !recheck.ok() ||
         recheck.accelerometer.sigma != d.check.accelerometer.sigma ||
         recheck.gyroscope.sigma != d.check.gyroscope.sigma) {
@@ -255,8 +263,9 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
           {"calibrate", plans::calibrated_triads_json(d.plan)},
           {"accelerometer", plans::triad_check_json(d.check.accelerometer, r.accelerometer)},
           {"gyroscope", plans::triad_check_json(d.check.gyroscope, r.gyroscope)},
-          {"targets", {{"accelerometer", targets_json(r.acc_targets)},
-                       {"gyroscope", targets_json(r.gyro_targets)}}}};
+          {"targets",
+           {{"accelerometer", targets_json(r.acc_targets)},
+            {"gyroscope", targets_json(r.gyro_targets)}}}};
       if (!m.names.empty())
         j["matched"] = {{"plans", m.names}, {"duration_s", m.duration_s}, {"stand_s", m.stand_s}};
       std::cout << j.dump(2) << "\n";
@@ -267,8 +276,11 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
         std::printf("the matched plans together: %.0f s and %.0f s (%.2f and %.2f of theirs)\n",
                     m.duration_s, m.stand_s, d.duration_s / m.duration_s,
                     d.travel.duration_s / m.stand_s);
-      if (r.accelerometer) std::printf("%s\n", sigma_line("accelerometer", d.check.accelerometer, r.acc_targets).c_str());
-      if (r.gyroscope) std::printf("%s\n", sigma_line("gyroscope", d.check.gyroscope, r.gyro_targets).c_str());
+      if (r.accelerometer)
+        std::printf("%s\n",
+                    sigma_line("accelerometer", d.check.accelerometer, r.acc_targets).c_str());
+      if (r.gyroscope)
+        std::printf("%s\n", sigma_line("gyroscope", d.check.gyroscope, r.gyro_targets).c_str());
     }
     exit_code = 0;
   });
