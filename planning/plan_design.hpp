@@ -17,10 +17,13 @@
 //
 // Search.
 //   Accelerometer (static steps): for every count N of attitudes from 9 up, a Fedorov
-//   exchange picks the N attitudes that minimise the trace of the target-normalised
-//   covariance at unit dwell (A-optimality); the per-step dwells then follow from a
-//   multiplicative A-optimal weight iteration scaled until the worst parameter meets its
-//   target (never below kMinDesignDwellS). The N whose plan is shortest, moves included, wins.
+//   exchange picks the N attitudes that minimise the worst target-normalised variance at unit
+//   dwell (minimax variance: a match is per parameter, and the A-criterion's sum let single
+//   parameters lag, costing about a tenth more dwell on the reference stand); the dwells then
+//   follow from equal weights or a multiplicative iteration on Σ diag^16, the shorter, scaled
+//   until the worst parameter meets its target (never below kMinDesignDwellS). The
+//   accelerometer designs of the few shortest N are each completed by the gyroscope's; the
+//   shortest whole plan, moves included, wins.
 //   Gyroscope (rate steps, and static rows as far as the core uses them): greedy, each step
 //   the candidate that removes the most target excess Σ max(diag, 1) per second it costs
 //   (settling, spin-up, revolutions, braking), until every target is met; then every step

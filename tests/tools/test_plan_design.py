@@ -80,7 +80,7 @@ def case_match_shipped(tmp):
           "with moves %.0f s ≤ 0.7 × %.0f s (ratio %.3f)" % (designed["travel"]["duration_s"], total_moves,
                                                          designed["travel"]["duration_s"] / total_moves))
     text = open(out).read()
-    check(re.search(r"^# Designed by standcal plan-design", text, re.M) is not None, "header says how it was made")
+    check(re.search(r"^# Designed by `standcal plan-design`", text, re.M) is not None, "header says how it was made")
     check("accelerometer = {bias = 0.05" in text and "gyroscope = {bias = 0.02" in text,
           "the shipped plans' [limits] are carried over")
     out2 = os.path.join(tmp, "again.toml")

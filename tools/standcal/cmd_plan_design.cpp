@@ -206,8 +206,8 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
     const plans::DesignResult& d = std::get<plans::DesignResult>(designed);
 
     std::ostringstream how;
-    how << "Designed by standcal plan-design (" << version_line("standcal") << ") for the stand of "
-        << args->config << ".\n";
+    how << "Designed by `standcal plan-design` (" << version_line("standcal")
+        << ") for the stand of " << args->config << ".\n";
     if (!m.names.empty()) {
       how << "Request: every expected 1σ at most the smallest of the plans";
       for (const auto& n : m.names) how << " \"" << n << "\"";
@@ -218,7 +218,7 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
       how << "Request: the smallest worst normalised 1σ in " << *r.budget_s
           << " s of stand time.\n";
     }
-    how << "Method: A-optimal exchange over " << d.candidates
+    how << "Method: minimax-variance exchange and greedy spins over " << d.candidates
         << " candidate steps (docs/plans.md, \"Designing a plan\"); noise "
         << noise.acc_mps2_per_rthz << " m/s²/√Hz, " << noise.gyro_radps_per_rthz << " rad/s/√Hz.\n";
     how << "plan-check expects: " << d.plan.steps.size() << " steps, "
