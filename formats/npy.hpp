@@ -78,10 +78,11 @@ class MappedNpy {
 };
 
 // The rows of a float64 NPY file read in order, a chunk at a time, with pread into one
-// reused buffer. For one sequential pass over a large file (standcal allan) this is the
-// cheap way on a VM: first touches of a fresh memory map cost a page-table update and often
-// a fault every 4 KB (measured: 560 MB in ~400 ms mapped, ~100 ms read in 4 MB chunks), and
-// only the chunk is resident. Non-copyable; closes the file on destruction.
+// reused buffer: only the chunk is resident, at the price of a copy of every byte (560 MB
+// read in 4 MB chunks: 70–100 ms on the 2-core VM). A memory map of a file already in the page
+// cache costs less where the kernel keeps it in large folios (the same 560 MB faulted in
+// through MappedNpy: ~11 ms), which is what standcal allan uses now. Non-copyable; closes the
+// file on destruction.
 class NpyFileRows {
  public:
   explicit NpyFileRows(const std::string& path);  // throws calstand::LocatedError

@@ -206,6 +206,45 @@ TEST(Allan, ThreadedRingPassEqualsWholeRecordLoop) {
     }
 }
 
+// The RowReader form (standcal allan: a memory map whose rows it checks and releases as they
+// go) asks for the rows in order, at most 2^16 at a time, uses a request's rows only until the
+// next one (here each lands in one scratch buffer that the next overwrites) and gives the
+// same curves, bit for bit, as the table in memory.
+TEST(Allan, RowReaderUsesEachRequestOnlyUntilTheNext) {
+  const std::size_t rows = 200000;
+  std::vector<double> table(rows * 7);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1e-2);
+  for (std::size_t i = 0; i < rows; ++i) {
+    table[i * 7] = static_cast<double>(i) * 1e-3;
+    for (std::size_t c = 1; c < 7; ++c) table[i * 7 + c] = g(rng) + (c == 3 ? 9.81 : 0.0);
+  }
+  AllanOptions o;
+  o.threads = 2;
+  const auto in_memory =
+      overlapping_adev_columns(table.data(), rows, 7, {1, 2, 3, 4, 5, 6}, 1000.0, o);
+  std::vector<double> scratch;
+  std::size_t next = 0, requests = 0;
+  const RowReader reader = [&](std::size_t first, std::size_t count) {
+    EXPECT_LE(count, std::size_t{1} << 16);
+    EXPECT_TRUE(first == next || first == 0) << first;  // in order; a pass starts at row 0
+    next = first + count;
+    ++requests;
+    scratch.assign(table.begin() + static_cast<std::ptrdiff_t>(first * 7),
+                   table.begin() + static_cast<std::ptrdiff_t>((first + count) * 7));
+    return static_cast<const double*>(scratch.data());
+  };
+  const auto streamed = overlapping_adev_columns(reader, rows, 7, {1, 2, 3, 4, 5, 6}, 1000.0, o);
+  EXPECT_EQ(next, rows);
+  EXPECT_GT(requests, 2u);
+  ASSERT_EQ(streamed.size(), in_memory.size());
+  for (std::size_t c = 0; c < streamed.size(); ++c) {
+    ASSERT_EQ(streamed[c].points.size(), in_memory[c].points.size());
+    for (std::size_t i = 0; i < streamed[c].points.size(); ++i)
+      EXPECT_EQ(streamed[c].points[i].avar, in_memory[c].points[i].avar) << c << " " << i;
+  }
+}
+
 // A non-finite sample found by whichever thread reads it stops the pass with its row and
 // column, and so does an exception from on_rows_done; no thread is left behind.
 TEST(Allan, ThreadedPassStopsOnErrors) {
