@@ -78,11 +78,12 @@ class MappedNpy {
 };
 
 // The rows of a float64 NPY file read in order, a chunk at a time, with pread into one
-// reused buffer: only the chunk is resident, at the price of a copy of every byte (560 MB
-// read in 4 MB chunks: 70–100 ms on the 2-core VM). A memory map of a file already in the page
-// cache costs less where the kernel keeps it in large folios (the same 560 MB faulted in
-// through MappedNpy: ~11 ms), which is what standcal allan uses now. Non-copyable; closes the
-// file on destruction.
+// reused buffer: only the chunk is resident. For one sequential pass over a large file
+// (standcal allan) this measured cheaper than MappedNpy on the 2-core VM even though the map's
+// faults are now cheap (560 MB of page cache in large folios faults in for ~11 ms): the copy
+// (70–100 ms of kernel time) lands in a buffer that stays in cache, while the reader's first
+// reads of mapped rows wait on memory and 4 KB TLB misses, which cost more user time
+// (docs/performance.md). Non-copyable; closes the file on destruction.
 class NpyFileRows {
  public:
   explicit NpyFileRows(const std::string& path);  // throws calstand::LocatedError

@@ -115,9 +115,9 @@ std::vector<AllanCurve> overlapping_adev_columns(
 // from on_rows_done.
 using RowReader = std::function<const double*(std::size_t first, std::size_t count)>;
 
-// The same over a table that is read a chunk at a time (a file read sequentially with
-// formats::NpyFileRows, or a memory map whose rows a caller checks or releases as they go:
-// standcal allan).
+// The same over a table that is read a chunk at a time (a file read sequentially with pread
+// into one buffer, formats::NpyFileRows: standcal allan), or whose rows a caller checks or
+// releases as they go.
 std::vector<AllanCurve> overlapping_adev_columns(
     const RowReader& read, std::size_t rows, std::size_t row_stride,
     const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options = {},

@@ -3,10 +3,9 @@
 //
 // Reads the (N, 7) raw samples (t, acc_x…z, gyro_x…z), derives the sample rate from t,
 // computes the overlapping Allan deviation of each of the six channels and fits the IEEE 952
-// terms. NPY files are mapped (formats::MappedNpy) and read once, in order, while both cores
-// sum; the rows read are released behind the reader, so peak memory is the six channels' rings
-// of cumulative sums (~0.4 of the file for 10⁷ rows, calibration/noise/allan.hpp) and the
-// mapped rows in flight.
+// terms. NPY files are read once, in order, a chunk at a time (formats::NpyFileRows), while
+// both cores sum; peak memory is the six channels' rings of cumulative sums (~0.36 of the
+// file for 10⁷ rows, calibration/noise/allan.hpp) and one chunk.
 // Without --json a readable table goes to stdout; `--json -` prints the document instead.
 // A random walk the recording is too short to resolve is said so on stderr, in the table and
 // in the Kalibr file, which gets an upper bound instead of 0 (random_walk_check.hpp).
@@ -35,25 +34,15 @@
 namespace calstand::standcal {
 namespace {
 
-// The raw samples: an NPY file mapped in place (formats::MappedNpy: the page cache's pages, no
-// copy and no fresh memory — fresh pages are what costs on a VM, docs/performance.md), or a
-// CSV file parsed into memory.
+// The raw samples: an NPY file read a chunk at a time (formats::NpyFileRows), or a CSV file
+// parsed into memory.
 struct Samples {
-  std::unique_ptr<formats::MappedNpy> npy;
+  std::unique_ptr<formats::NpyFileRows> npy;
   formats::SampleTable csv;
   std::size_t rows = 0;
-  std::size_t released = 0;  // rows [0, released) of the map dropped from the resident set
-  // Rows [first, first + count), 7 doubles each.
-  const double* read(std::size_t first, std::size_t) const {
-    return (npy ? npy->data() : csv.data.data()) + first * 7;
-  }
-  // Rows [0, end) will not be read again: their pages leave the resident set.
-  void release(std::size_t end) {
-    if (!npy || end <= released) return;
-    // From a page before: release_rows drops only the whole pages inside its range, and the
-    // page the last range ended in (a page holds 73 rows of 7 doubles) would stay.
-    npy->release_rows(released < 128 ? 0 : released - 128, end);
-    released = end;
+  // Rows [first, first + count), 7 doubles each, valid until the next call.
+  const double* read(std::size_t first, std::size_t count) const {
+    return npy ? npy->read(first, count) : csv.data.data() + first * 7;
   }
 };
 
@@ -68,7 +57,7 @@ Samples load(const std::string& path) {
     s.csv = formats::parse_samples_csv(read_file_or_throw(path), path);
     s.rows = s.csv.rows;
   } else {
-    s.npy = std::make_unique<formats::MappedNpy>(path);
+    s.npy = std::make_unique<formats::NpyFileRows>(path);
     if (s.npy->shape().size() != 2 || s.npy->cols() != 7)
       throw LocatedError(path, 0, "shape",
                          "expected (N, 7): t, acc_x, acc_y, acc_z, gyro_x, gyro_y, gyro_z");
@@ -406,7 +395,7 @@ void add_allan_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--threads", args->threads, "worker threads (default: one per core)")
       ->check(CLI::Range(1, 64));
   cmd->callback([args, &exit_code] {
-    Samples s = load(args->samples);
+    const Samples s = load(args->samples);
     const double rate_from_file = rate_from_t(s, args->samples);
     const double rate_hz = args->rate_hz > 0.0 ? args->rate_hz : rate_from_file;
     noise::AllanOptions options;
@@ -415,8 +404,8 @@ void add_allan_command(CLI::App& app, int& exit_code) {
     options.threads = args->threads;
 
     // Passes over the file, columns_per_pass channels each (default 6: one pass, the file read
-    // once, so that the resident set is the channels' rings of cumulative sums and the rows
-    // between the reader and the last release).
+    // once, a chunk at a time, so that the resident set is the channels' rings of cumulative
+    // sums and one chunk).
     TimeCheck tcheck{&args->samples, 1.0 / rate_from_file};
     const noise::RowReader reader = [&](std::size_t first, std::size_t count) {
       const double* chunk = s.read(first, count);
@@ -426,10 +415,7 @@ void add_allan_command(CLI::App& app, int& exit_code) {
     std::vector<noise::AllanCurve> curves;
     try {
       curves =
-          noise::overlapping_adev_columns(reader, s.rows, 7, {1, 2, 3, 4, 5, 6}, rate_hz, options,
-                                          [&s](std::size_t rows_read, bool last_pass) {
-                                            if (last_pass) s.release(rows_read);
-                                          });
+          noise::overlapping_adev_columns(reader, s.rows, 7, {1, 2, 3, 4, 5, 6}, rate_hz, options);
     } catch (const noise::NonFiniteSample& e) {
       throw LocatedError(args->samples, 0, kChannels[e.column - 1], e.what());
     }
