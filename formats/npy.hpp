@@ -78,10 +78,12 @@ class MappedNpy {
 };
 
 // The rows of a float64 NPY file read in order, a chunk at a time, with pread into one
-// reused buffer. For one sequential pass over a large file (standcal allan) this is the
-// cheap way on a VM: first touches of a fresh memory map cost a page-table update and often
-// a fault every 4 KB (measured: 560 MB in ~400 ms mapped, ~100 ms read in 4 MB chunks), and
-// only the chunk is resident. Non-copyable; closes the file on destruction.
+// reused buffer: only the chunk is resident. For one sequential pass over a large file
+// (standcal allan) this measured cheaper than MappedNpy on the 2-core VM even though the map's
+// faults are now cheap (560 MB of page cache in large folios faults in for ~11 ms): the copy
+// (70–100 ms of kernel time) lands in a buffer that stays in cache, while the reader's first
+// reads of mapped rows wait on memory and 4 KB TLB misses, which cost more user time
+// (docs/performance.md). Non-copyable; closes the file on destruction.
 class NpyFileRows {
  public:
   explicit NpyFileRows(const std::string& path);  // throws calstand::LocatedError
