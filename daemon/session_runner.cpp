@@ -13,8 +13,10 @@
 #include "daemon/clock.hpp"
 #include "daemon/heartbeat_keeper.hpp"
 #include "planning/travel_plan.hpp"
+#include "session/adaptive_dwell.hpp"
 #include "session/program_travel.hpp"
 #include "session/session_result.hpp"
+#include "session/stop_rule.hpp"
 
 namespace calstand::daemon {
 
@@ -111,11 +113,13 @@ nlohmann::json step_summary(const calibration::Position& p) {
 }  // namespace
 
 double estimate_remaining_s(const StepProgram& program, int next,
-                            const std::vector<double>& from_deg, const config::TableConfig& table) {
+                            const std::vector<double>& from_deg, const config::TableConfig& table,
+                            const std::vector<bool>& skipped) {
   std::vector<double> at = from_deg;
   at.resize(table.axes.size(), 0.0);
   double total = 0.0;
   for (size_t i = static_cast<size_t>(std::max(0, next)); i < program.steps.size(); ++i) {
+    if (i < skipped.size() && skipped[i]) continue;
     const ProgramStep& s = program.steps[i];
     double move_s = 0.0;
     for (size_t a = 0; a < table.axes.size(); ++a) {
@@ -161,6 +165,10 @@ void SessionRunner::sleep_poll() {
       std::chrono::milliseconds(std::max(1, config_.table.poll_interval_ms)));
 }
 
+int next_step_index(const calibration::Positions& finished) {
+  return finished.empty() ? 0 : finished.back().index + 1;
+}
+
 SessionUpdate session_update(const SessionJob& job, SessionState state) {
   SessionUpdate u;
   u.id = job.id;
@@ -180,9 +188,7 @@ SessionUpdate SessionRunner::update(SessionState state) const {
 void SessionRunner::publish(SessionState state, const std::string& error,
                             std::optional<std::string> unwritten_record) {
   SessionUpdate u = update(state);
-  u.eta_s = is_terminal(state)
-                ? 0.0
-                : estimate_remaining_s(job_.program, u.step, encoder_deg_, config_.table);
+  u.eta_s = is_terminal(state) ? 0.0 : eta_s();
   u.error = error;
   u.prompt = state == SessionState::waiting ? prompt_ : "";
   u.unwritten_record = std::move(unwritten_record);
@@ -346,7 +352,7 @@ SessionRunner::MaybeHalt SessionRunner::poll(drivers::TableState& state) {
 // The steps still to run, planned from the encoders (a resumed session from where the table
 // stands now, not from where the interrupted run left it).
 SessionRunner::MaybeHalt SessionRunner::plan_travel_from_here() {
-  const int first = static_cast<int>(job_.finished.size());
+  const int first = next_step_index(job_.finished);
   const plans::TravelPlan travel =
       plan_program_travel(job_.program, config_.table, encoder_deg_, first);
   if (travel.refusal)
@@ -485,6 +491,7 @@ SessionRunner::MaybeHalt SessionRunner::settle(double settle_s, bool encoders_st
 }
 
 SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s, bool stop_at_end,
+                                                const std::optional<plans::DwellTarget>& target,
                                                 std::vector<std::vector<double>>& encoder_reads,
                                                 std::vector<drivers::ImuSample>& samples,
                                                 int64_t& t0, int64_t& t1) {
@@ -492,7 +499,14 @@ SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s, bool stop_at_
   drivers::TableState state;
   samples_.begin_recording();
   t0 = monotonic_now_ns();
-  const int64_t end = t0 + static_cast<int64_t>(duration_s * 1e9);
+  int64_t end = t0 + static_cast<int64_t>(duration_s * 1e9);
+  // Adaptive dwell: the samples stamped since t0, judged as they come (each once).
+  DwellMoments judged;
+  int64_t last_judged_ns = t0 - 1;
+  WhiteDensities white;
+  if (config_.imu.noise)
+    white = {config_.imu.noise->acc_density_mps2_per_rthz,
+             config_.imu.noise->gyro_density_radps_per_rthz};
   for (;;) {
     if (auto h = poll(state)) {
       samples_.take_recording();
@@ -501,6 +515,20 @@ SessionRunner::MaybeHalt SessionRunner::acquire(double duration_s, bool stop_at_
     encoder_reads.push_back(encoder_deg_);
     const int64_t now = monotonic_now_ns();
     if (now >= end) break;
+    if (target) {
+      for (const auto& s : samples_.window_since(last_judged_ns + 1)) {
+        if (s.t_ns < t0 || s.t_ns > end) continue;
+        judged.add(s.acc_mps2, s.gyro_radps);
+        last_judged_ns = s.t_ns;
+      }
+      // The dwell ends at the last sample judged, so the step's mean is of exactly the samples
+      // that reached the target.
+      if (dwell_target_reached(*target, judged, static_cast<double>(last_judged_ns - t0) * 1e-9,
+                               white)) {
+        end = last_judged_ns;
+        break;
+      }
+    }
     // Sleep a poll interval, or to the end of the dwell (then one last read): never spin.
     const int64_t poll_ns = int64_t{std::max(1, config_.table.poll_interval_ms)} * 1'000'000;
     std::this_thread::sleep_for(std::chrono::nanoseconds(std::min(poll_ns, end - now)));
@@ -588,8 +616,8 @@ SessionRunner::MaybeHalt SessionRunner::run_step(int index, const ProgramStep& s
     }
     if (auto h = settle(step.settle_s, step.kind == ProgramStep::Kind::static_step)) return h;
   }
-  if (auto h =
-          acquire(duration_s, step.kind == ProgramStep::Kind::rate_step, reads, samples, t0, t1))
+  if (auto h = acquire(duration_s, step.kind == ProgramStep::Kind::rate_step, step.dwell_target,
+                       reads, samples, t0, t1))
     return h;
 
   // Encoder angles: the mean of the reads during the dwell; on a rate step the spinning axis
@@ -672,13 +700,33 @@ SessionState SessionRunner::finish(const Halt& halt) {
   return halt.state;
 }
 
+std::vector<bool> SessionRunner::skip_mask() const {
+  std::vector<bool> mask(job_.program.steps.size(), false);
+  if (!live_) return mask;
+  const TriadProgress acc{job_.program.calibrate_accelerometer, live_->has_accelerometer_targets(),
+                          live_->accelerometer_met()};
+  const TriadProgress gyro{job_.program.calibrate_gyroscope, live_->has_gyroscope_targets(),
+                           live_->gyroscope_met()};
+  for (size_t i = 0; i < mask.size(); ++i)
+    mask[i] = skip_step(step_triads(job_.program.steps[i], job_.program.calibrate_accelerometer,
+                                    job_.program.calibrate_gyroscope),
+                        acc, gyro);
+  return mask;
+}
+
+double SessionRunner::eta_s() const {
+  return estimate_remaining_s(job_.program, current_step_, encoder_deg_, config_.table,
+                              skip_mask());
+}
+
 SessionRunner::MaybeHalt SessionRunner::run_steps(bool& stopped_early) {
   const std::vector<std::string> names = chain_.axis_names();
-  for (size_t i = job_.finished.size(); i < job_.program.steps.size(); ++i) {
-    if (live_ && live_->targets_met()) {
-      stopped_early = true;
-      return std::nullopt;
-    }
+  for (size_t i = static_cast<size_t>(next_step_index(job_.finished));
+       i < job_.program.steps.size(); ++i) {
+    current_step_ = static_cast<int>(i);
+    // Asked before every step, not once: a triad meets its targets after some step, and the
+    // other triad's steps still run (session/stop_rule.hpp).
+    if (skip_mask()[i]) continue;
     calibration::Position p;
     std::vector<drivers::ImuSample> samples;
     if (auto h = run_step(static_cast<int>(i), job_.program.steps[i], p, samples)) return h;
@@ -688,20 +736,41 @@ SessionRunner::MaybeHalt SessionRunner::run_steps(bool& stopped_early) {
       return Halt{SessionState::failed, "storage: " + ok.error().message};
     job_.finished = std::move(all);
     add_to_live(p);
+    current_step_ = static_cast<int>(i) + 1;
     SessionUpdate u = update(SessionState::acquiring);
-    u.eta_s = estimate_remaining_s(job_.program, u.step, encoder_deg_, config_.table);
+    u.eta_s = eta_s();
     u.step_row = step_summary(p);
     publish_(u);
   }
+  current_step_ = static_cast<int>(job_.program.steps.size());
+  // Every plan step without a row was skipped, by this run or by the one a resume continues.
+  std::vector<bool> taken(job_.program.steps.size(), false);
+  for (const auto& p : job_.finished)
+    if (p.index >= 0 && static_cast<size_t>(p.index) < taken.size())
+      taken[static_cast<size_t>(p.index)] = true;
+  skipped_.clear();
+  for (size_t i = 0; i < taken.size(); ++i)
+    if (!taken[i]) skipped_.push_back(static_cast<int>(i));
+  stopped_early = !skipped_.empty();
   return std::nullopt;
 }
 
 nlohmann::json SessionRunner::early_stop_json() const {
   const int taken = static_cast<int>(job_.finished.size());
-  return {{"after_steps", taken},
-          {"steps_skipped", static_cast<int>(job_.program.steps.size()) - taken},
-          {"reason", "every live accelerometer sigma is below its [stop_early] target"},
-          {"targets", live_json_.value("targets", nlohmann::json::object())}};
+  std::string met;
+  if (live_ && live_->has_accelerometer_targets() && live_->accelerometer_met())
+    met = "accelerometer";
+  if (live_ && live_->has_gyroscope_targets() && live_->gyroscope_met())
+    met += std::string(met.empty() ? "" : " and ") + "gyroscope";
+  nlohmann::json j = {{"after_steps", taken},
+                      {"steps_skipped", static_cast<int>(skipped_.size())},
+                      {"skipped", skipped_},
+                      {"reason", "every live " + (met.empty() ? std::string("targeted") : met) +
+                                     " sigma is below its [stop_early] target"},
+                      {"targets", live_json_.value("targets", nlohmann::json::object())}};
+  if (live_json_.contains("gyroscope_targets"))
+    j["gyroscope_targets"] = live_json_["gyroscope_targets"];
+  return j;
 }
 
 SessionRunner::MaybeHalt SessionRunner::solve_and_record(const nlohmann::json& early) {
@@ -734,10 +803,12 @@ SessionState SessionRunner::run(SessionJob job) {
   consecutive_read_errors_ = 0;
   live_json_ = nullptr;
   live_.reset();
+  skipped_.clear();
+  current_step_ = next_step_index(job_.finished);
   try {
     if (job_.program.calibrate_accelerometer || job_.program.calibrate_gyroscope) {
       live_.emplace(config_, job_.program.stop_early, job_.program.calibrate_accelerometer,
-                    job_.program.calibrate_gyroscope);
+                    job_.program.calibrate_gyroscope, job_.program.stop_early_gyroscope);
       for (const auto& p : job_.finished) add_to_live(p);  // a resumed session: the rows on disk
     }
     if (auto h = preflight()) return finish(*h);
@@ -746,8 +817,8 @@ SessionState SessionRunner::run(SessionJob job) {
     nlohmann::json early;  // null unless the session stopped early
     if (stopped_early) {
       early = early_stop_json();
-      spdlog::info("session {}: stopping early after {} of {} steps", job_.id, job_.finished.size(),
-                   job_.program.steps.size());
+      spdlog::info("session {}: stopped early: {} of {} steps taken, {} skipped", job_.id,
+                   job_.finished.size(), job_.program.steps.size(), skipped_.size());
     }
     if (auto h = check_flags()) return finish(*h);
     publish(SessionState::solving);

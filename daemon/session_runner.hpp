@@ -7,9 +7,13 @@
 // window means steady), acquire for the dwell (whole revolutions on a rate step) while reading
 // the encoders, then write the step durably before the next move. Prompt steps wait for
 // confirm. After each finished step the live accelerometer estimate (live_estimate.hpp) takes
-// the step and goes out with every later update; a plan's [stop_early] ends the session
-// (`done`, remaining steps skipped, "stopped_early" in result.json and record.json) once its
-// targets are met. At the end: solve the steps taken, judge, write result.json and record.json.
+// the step and goes out with every later update; a plan's [stop_early] skips the steps of a
+// triad whose live estimate meets its targets (session/stop_rule.hpp: order-aware, no triad is
+// starved) and ends the session (`done`, "stopped_early" in result.json and record.json) once
+// no step is left to run. With dwell_target a static step's dwell ends once its mean's sigma
+// reaches the target (session/adaptive_dwell.hpp), at the latest after dwell_s; positions.csv
+// records the dwell taken (t_start, t_end, samples). At the end: solve the steps taken, judge,
+// write result.json and record.json.
 // Every wait polls the table at poll_interval_ms and checks abort, interrupt (SIGTERM), the
 // fault bits, the interlock, the table link, the IMU stream and the travel guard; any of
 // them stops the table (stop_all) before the session leaves the step. The heartbeat has its
@@ -100,7 +104,9 @@ class SessionRunner {
   MaybeHalt move_to(const std::vector<std::optional<double>>& target_deg);
   MaybeHalt spin(int axis, double rate_dps);
   MaybeHalt settle(double settle_s, bool encoders_still);
+  // duration_s: the dwell, or with `target` the longest dwell (adaptive, adaptive_dwell.hpp).
   MaybeHalt acquire(double duration_s, bool stop_at_end,
+                    const std::optional<plans::DwellTarget>& target,
                     std::vector<std::vector<double>>& encoder_reads,
                     std::vector<drivers::ImuSample>& samples, int64_t& t0, int64_t& t1);
   MaybeHalt wait_confirm(const std::string& prompt);
@@ -117,7 +123,9 @@ class SessionRunner {
   void stop_table(const std::string& why);
   void publish(SessionState state, const std::string& error = {},
                std::optional<std::string> unwritten_record = std::nullopt);
-  double eta_s(int next_step) const;
+  double eta_s() const;  // from current_step_, skipping what the stop rule skips now
+  // Per plan step, whether the stop rule (session/stop_rule.hpp) skips it now.
+  std::vector<bool> skip_mask() const;
   SessionUpdate update(SessionState state) const;  // session_update plus the live estimate
   SessionState finish(const Halt& halt);
   void add_to_live(const calibration::Position& p);
@@ -157,12 +165,19 @@ class SessionRunner {
   TableSnapshot table_snapshot_;
   std::optional<LiveEstimate> live_;
   nlohmann::json live_json_;  // live_->to_json() after the last step added
+  int current_step_ = 0;      // the plan step running or next
+  std::vector<int> skipped_;  // plan steps the stop rule skipped, in order
 };
 
 // Seconds the rest of the program (from step `next`) should take on this stand, moving to the
 // planned targets at each axis's max_rate_dps and max_accel_dps2 from `from_deg`, spins with
-// their spin-up and braking; prompt steps count only their move, settle and dwell.
+// their spin-up and braking; prompt steps count only their move, settle and dwell (a dwell
+// with dwell_target its longest). Steps marked in `skipped` are not counted.
 double estimate_remaining_s(const StepProgram& program, int next,
-                            const std::vector<double>& from_deg, const config::TableConfig& table);
+                            const std::vector<double>& from_deg, const config::TableConfig& table,
+                            const std::vector<bool>& skipped = {});
+
+// The plan step after the last one on disk (an early stop may have skipped some before it).
+int next_step_index(const calibration::Positions& finished);
 
 }  // namespace calstand::daemon

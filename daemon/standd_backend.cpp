@@ -16,6 +16,7 @@
 #include "api/server/prometheus.hpp"
 #include "common/durable_file.hpp"
 #include "daemon/clock.hpp"
+#include "daemon/session_runner.hpp"
 #include "session/plan_admission.hpp"
 #include "session/plan_summary.hpp"
 #include "session/session_result.hpp"
@@ -516,7 +517,7 @@ ApiReply StanddBackend::session_action(const std::string& id, std::string_view a
     auto positions = dir.read_positions();
     if (!positions) return ApiReply::error(500, positions.error().message);
     Admission a = admit_plan_text(*text, dir.path() + "/plan.toml", config_, chain_,
-                                  travel_start(static_cast<int>(positions->size())));
+                                  travel_start(next_step_index(*positions)));
     if (!a.plan) return ApiReply::error(a.refusal.status, a.refusal.message);
     v.row.state = SessionState::queued;
     v.row.step = static_cast<int>(positions->size());

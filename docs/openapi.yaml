@@ -985,37 +985,53 @@ components:
     LiveEstimate:
       description: >-
         The live estimate after the steps so far (docs/noise-and-ekf.md). Open to more keys
-        (another triad's estimate may be added).
+        (another triad's estimate may be added). `accelerometer` and `gyroscope` each appear
+        once that triad has an estimate; the target keys only for a triad the plan's
+        `[stop_early]` gives targets (docs/plans.md, "Stopping early").
       type: object
-      required: [steps, method, accelerometer]
+      required: [steps, method]
       properties:
-        steps: {type: integer, minimum: 1, description: Steps the estimate includes.}
+        steps: {type: integer, minimum: 0, description: Static steps the accelerometer filter includes.}
         method: {type: string, description: '`ekf`.'}
         accelerometer: {$ref: '#/components/schemas/LiveTriad'}
         targets:
-          description: The plan's `[stop_early]` sigma targets, by parameter.
+          description: The plan's `[stop_early] accelerometer` sigma targets, by parameter group.
           type: object
-        worst:
-          description: The parameter furthest from its target.
+        worst: {$ref: '#/components/schemas/LiveWorst'}
+        targets_met: {type: boolean, description: Every accelerometer sigma with a target is below it (rank 9).}
+        gyroscope: {$ref: '#/components/schemas/LiveTriad'}
+        gyroscope_steps: {type: integer, minimum: 0, description: Rate steps the gyroscope re-solve includes.}
+        gyroscope_method: {type: string, description: '`nonlinear`.'}
+        gyroscope_targets:
+          description: The plan's `[stop_early] gyroscope` sigma targets, by parameter group.
           type: object
-          required: [parameter, sigma, target, ratio]
-          properties:
-            parameter: {type: string}
-            sigma: {type: number}
-            target: {type: number}
-            ratio: {type: number, description: sigma / target.}
-        targets_met: {type: boolean}
+        gyroscope_worst: {$ref: '#/components/schemas/LiveWorst'}
+        gyroscope_targets_met: {type: boolean, description: Every gyroscope sigma with a target is below it (a re-solve at rank 9).}
+
+    LiveWorst:
+      description: The parameter furthest from its target.
+      type: object
+      required: [parameter, sigma, target, ratio]
+      properties:
+        parameter: {type: string}
+        sigma: {type: number}
+        target: {type: number}
+        ratio: {type: number, description: sigma / target.}
 
     StoppedEarly:
-      description: The plan's `[stop_early]` ended the session before its last step.
+      description: >-
+        The plan's `[stop_early]` skipped steps: every triad they inform had met its targets
+        (docs/plans.md, "Stopping early").
       type: object
       required: [after_steps, steps_skipped, reason, targets]
       additionalProperties: false
       properties:
-        after_steps: {type: integer, minimum: 0}
+        after_steps: {type: integer, minimum: 0, description: Steps taken.}
         steps_skipped: {type: integer, minimum: 0}
+        skipped: {type: array, items: {type: integer, minimum: 0}, description: The skipped steps' indices (0-based).}
         reason: {type: string}
-        targets: {type: object}
+        targets: {type: object, description: The accelerometer's targets (empty without).}
+        gyroscope_targets: {type: object, description: The gyroscope's targets, when it has any.}
 
     SessionState:
       type: string

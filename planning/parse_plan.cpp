@@ -35,14 +35,9 @@ std::optional<TriadLimits> read_limits(TomlTable& t, std::string_view key) {
   return out;
 }
 
-// [stop_early] accelerometer = {bias, scale_error, nonorthogonality}: 1σ targets, at least one.
-TriadLimits read_stop_early(TomlTable& root, const Plan& p) {
-  auto s = root.table("stop_early");
-  auto a = s->table("accelerometer");
-  if (!a)
-    s->fail("accelerometer",
-            "is required: the 1σ targets of the live accelerometer estimate "
-            "({bias, scale_error, nonorthogonality}, SI)");
+// One triad of [stop_early]: {bias, scale_error, nonorthogonality}, 1σ targets, at least one.
+TriadLimits read_triad_targets(TomlTable& s, std::string_view triad) {
+  auto a = s.table(triad);
   TriadLimits out;
   out.bias = a->number("bias");
   out.scale_error = a->number("scale_error");
@@ -56,13 +51,69 @@ TriadLimits read_stop_early(TomlTable& root, const Plan& p) {
   }
   a->finish();
   if (!out.bias && !out.scale_error && !out.nonorthogonality)
-    s->fail("accelerometer", "needs at least one of bias, scale_error, nonorthogonality");
-  s->finish();
-  if (p.calibrate_gyroscope)
-    root.fail("stop_early",
-              "the live estimate covers the accelerometer only: a plan that stops "
-              "early must set calibrate = [\"accelerometer\"]");
+    s.fail(triad, "needs at least one of bias, scale_error, nonorthogonality");
   return out;
+}
+
+// [stop_early] accelerometer = {…}, gyroscope = {…}: each only for a triad the plan calibrates
+// and has steps for (the accelerometer's live filter takes static and prompt steps, the
+// gyroscope's re-solve runs after rate steps).
+void read_stop_early(TomlTable& root, Plan& p) {
+  auto s = root.table("stop_early");
+  const bool acc = s->has("accelerometer"), gyro = s->has("gyroscope");
+  if (!acc && !gyro)
+    s->fail("accelerometer",
+            "is required, or gyroscope: the 1σ targets of a live estimate "
+            "({bias, scale_error, nonorthogonality}, SI)");
+  if (acc) {
+    p.stop_early = read_triad_targets(*s, "accelerometer");
+    if (!p.calibrate_accelerometer)
+      s->fail("accelerometer",
+              "the plan does not calibrate the accelerometer (calibrate = [...]): "
+              "there is no estimate to stop on");
+  }
+  if (gyro) {
+    p.stop_early_gyroscope = read_triad_targets(*s, "gyroscope");
+    if (!p.calibrate_gyroscope)
+      s->fail("gyroscope",
+              "the plan does not calibrate the gyroscope (calibrate = [...]): "
+              "there is no estimate to stop on");
+    if (std::none_of(p.steps.begin(), p.steps.end(),
+                     [](const PlanStep& st) { return st.kind == StepKind::rate_step; }))
+      s->fail("gyroscope",
+              "acts on rate steps (the live gyroscope estimate is re-solved after each), "
+              "and the plan has none");
+  }
+  s->finish();
+}
+
+// dwell_target = {acc_mps2, gyro_radps, min_s}: at least one target, each finite and > 0, for
+// a triad the plan calibrates; min_s within the plan's dwell_s (the bound it shortens).
+DwellTarget read_dwell_target(TomlTable& root, const Plan& p) {
+  auto t = root.table("dwell_target");
+  DwellTarget d;
+  d.acc_mps2 = t->number("acc_mps2");
+  d.gyro_radps = t->number("gyro_radps");
+  for (const char* k : {"acc_mps2", "gyro_radps"}) {
+    const auto& v = std::string_view(k) == "acc_mps2" ? d.acc_mps2 : d.gyro_radps;
+    if (v && !(*v > 0 && std::isfinite(*v)))
+      t->fail(k, "must be a finite 1σ of a step's mean greater than 0");
+  }
+  if (auto m = t->number("min_s")) {
+    if (!(*m > 0 && std::isfinite(*m)))
+      t->fail("min_s", "must be a finite time greater than 0 (the scatter is not trusted before)");
+    if (*m > p.dwell_s)
+      t->fail("min_s", "is longer than the plan's dwell_s, the longest a dwell may take");
+    d.min_s = *m;
+  }
+  t->finish();  // an unknown key (a typo of a target's name) before "needs a target"
+  if (!d.acc_mps2 && !d.gyro_radps)
+    root.fail("dwell_target", "needs acc_mps2 or gyro_radps (the 1σ a step's mean must reach)");
+  if (d.acc_mps2 && !p.calibrate_accelerometer)
+    t->fail("acc_mps2", "the plan does not calibrate the accelerometer (calibrate = [...])");
+  if (d.gyro_radps && !p.calibrate_gyroscope)
+    t->fail("gyro_radps", "the plan does not calibrate the gyroscope (calibrate = [...])");
+  return d;
 }
 
 std::map<std::string, double> read_angle_map(TomlTable& step, std::string_view key) {
@@ -162,9 +213,11 @@ Plan parse_plan(std::string_view toml_text, const std::string& source_name) {
     p.limits.gyroscope = read_limits(*l, "gyroscope");
     l->finish();
   }
-  if (root.has("stop_early")) p.stop_early = read_stop_early(root, p);
   for (auto& st : root.tables("step")) p.steps.push_back(read_step(st));
   if (p.steps.empty()) root.fail("step", "a plan needs at least one [[step]]");
+  // After the steps: a gyroscope target needs rate steps to act on.
+  if (root.has("stop_early")) read_stop_early(root, p);
+  if (root.has("dwell_target")) p.dwell_target = read_dwell_target(root, p);
   if (std::all_of(p.steps.begin(), p.steps.end(), [](const PlanStep& s) { return s.allan_record; }))
     root.fail("step",
               "every step is a noise recording (record = \"allan\"): a plan also needs "

@@ -16,10 +16,16 @@
 //   A static step with `record = "allan"` is a noise recording: a (long) dwell whose raw samples
 //   are kept as samples/NNN.npy for `standcal allan`, left out of the calibration solve and of
 //   the live estimate (docs/noise-and-ekf.md).
-// [stop_early] accelerometer = {bias, scale_error, nonorthogonality}: 1σ targets (SI) of the
-//   live (Kalman) accelerometer estimate; once every sigma with a target is below it, the
-//   session ends `done` with the remaining steps skipped. Only with calibrate = ["accelerometer"]
-//   (the live estimate covers the accelerometer only; skipped rate steps would starve the gyro).
+// [stop_early] accelerometer = {…}, gyroscope = {…} (bias, scale_error, nonorthogonality): 1σ
+//   targets (SI) of the live estimates (the accelerometer's Kalman filter, the gyroscope's
+//   re-solve after each rate step). Order-aware (docs/plans.md, session/stop_rule.hpp): a step
+//   is skipped only once every triad it informs has met its targets — static and prompt steps
+//   the accelerometer, rate steps the gyroscope — so no triad is starved; a calibrated triad
+//   without targets has every one of its steps run.
+// dwell_target = {acc_mps2, gyro_radps, min_s}: adaptive dwell of static and prompt steps; a
+//   step ends once the 1σ of its mean (sample scatter sd/√n, or the [imu.noise] density's N/√T
+//   when that is larger) is at most the target on every axis, after at least min_s and
+//   kMinDwellSamples samples, and at the latest after its dwell_s.
 // Times are seconds, angles degrees, rates deg/s. Limits are absolute, SI (m/s², rad/s, 1).
 
 #include <Eigen/Core>
@@ -58,6 +64,18 @@ struct PlanLimits {
   std::optional<TriadLimits> gyroscope;
 };
 
+// Adaptive dwell (dwell_target): 1σ targets of a static step's mean, per axis.
+struct DwellTarget {
+  std::optional<double> acc_mps2;    // m/s²
+  std::optional<double> gyro_radps;  // rad/s
+  double min_s = 1.0;                // the scatter is not trusted before this much dwell
+};
+
+// Below this many samples a dwell's scatter is not trusted whatever min_s says: the sd of n
+// samples is itself off by ~1/√(2n) (5 % at 200), and a stop on the first crossing of a noisy
+// sd/√n favours the samples that happened to scatter little.
+inline constexpr int kMinDwellSamples = 200;
+
 struct Plan {
   std::string source_name;       // for messages
   std::size_t source_bytes = 0;  // size of the text it was parsed from (plan_limits.hpp)
@@ -70,10 +88,22 @@ struct Plan {
   bool calibrate_gyroscope = true;
   PlanLimits limits;
   std::optional<TriadLimits> stop_early;  // [stop_early] accelerometer = {…}: 1σ targets
+  // [stop_early] gyroscope = {…}: 1σ targets of the live gyroscope re-solve. A field of its own
+  // beside the accelerometer's (not a struct of both) so that code reading stop_early keeps
+  // its meaning.
+  std::optional<TriadLimits> stop_early_gyroscope;
+  std::optional<DwellTarget> dwell_target;  // adaptive dwell; nullopt: every dwell is dwell_s
   std::vector<PlanStep> steps;
 
   double settle_for(const PlanStep& s) const { return s.settle_s.value_or(settle_s); }
   double dwell_for(const PlanStep& s) const { return s.dwell_s.value_or(dwell_s); }
+  bool has_stop_early() const { return stop_early || stop_early_gyroscope; }
+  // The adaptive dwell of a step: static and prompt steps that are not noise recordings (a
+  // recording is asked for its length; a rate step lasts whole revolutions).
+  std::optional<DwellTarget> dwell_target_for(const PlanStep& s) const {
+    if (s.kind == StepKind::rate_step || s.allan_record) return std::nullopt;
+    return dwell_target;
+  }
 };
 
 // Throws calstand::LocatedError "SOURCE:LINE: key: what" on any problem, unknown keys
@@ -81,7 +111,7 @@ struct Plan {
 Plan parse_plan(std::string_view toml_text, const std::string& source_name);
 
 // Seconds a step takes at the table (settle + dwell, or settle + revolutions at the rate),
-// not counting the move or an operator.
+// not counting the move or an operator. With dwell_target this is the longest it may take.
 double step_duration_s(const Plan& plan, const PlanStep& step);
 
 }  // namespace calstand::plans

@@ -12,7 +12,7 @@ namespace calstand::daemon {
 
 LiveEstimate::LiveEstimate(const config::StandConfig& config,
                            const std::optional<plans::TriadLimits>& targets, bool accelerometer,
-                           bool gyroscope)
+                           bool gyroscope, const std::optional<plans::TriadLimits>& gyro_targets)
     : accelerometer_(accelerometer), gyroscope_(gyroscope), site_(config.site) {
   options_.gravity_mps2 = calibration::site_gravity_mps2(config.site);
   options_.sample_rate_hz = 1.0;  // add_mean only: the rate is not used
@@ -23,7 +23,38 @@ LiveEstimate::LiveEstimate(const config::StandConfig& config,
     targets_json_[std::string(group.name)] = *group.value;
     for (int i = group.first; i < group.end; ++i) target_vec_(i) = *group.value;
   }
+  for (const LimitGroup& group : limit_groups(gyro_targets.value_or(plans::TriadLimits{}))) {
+    if (!group.value) continue;
+    gyro_targets_json_[std::string(group.name)] = *group.value;
+    for (int i = group.first; i < group.end; ++i) gyro_target_vec_(i) = *group.value;
+  }
 }
+
+namespace {
+
+// The parameter furthest from its target (sigma / target), or null when none has a target.
+nlohmann::json worst_of(const calibration::Vector9d& sigma, const calibration::Vector9d& target) {
+  int worst = -1;
+  double ratio = 0.0;
+  for (int i = 0; i < 9; ++i)
+    if (target(i) > 0.0 && (worst < 0 || sigma(i) / target(i) > ratio)) {
+      ratio = sigma(i) / target(i);
+      worst = i;
+    }
+  if (worst < 0) return nullptr;
+  return {{"parameter", calibration::kParameterNames[static_cast<size_t>(worst)]},
+          {"sigma", sigma(worst)},
+          {"target", target(worst)},
+          {"ratio", ratio}};
+}
+
+bool all_below(const calibration::Vector9d& sigma, const calibration::Vector9d& target) {
+  for (int i = 0; i < 9; ++i)
+    if (target(i) > 0.0 && !(sigma(i) < target(i))) return false;
+  return true;
+}
+
+}  // namespace
 
 bool LiveEstimate::add(const calibration::Position& p, std::string* why_not) {
   if (p.kind == calibration::StepKind::rate_step) {
@@ -56,6 +87,7 @@ void LiveEstimate::resolve_gyroscope() {
     const calibration::TriadEstimate g = calibration::calibrate(rows_, opt).gyroscope;
     if (!g.identifiable || g.rank < 9) return;
     gyro_json_ = formats::triad_to_json(g);
+    gyro_sigma_ = g.sigma;
     gyro_json_.erase("compensation");
     gyro_json_.erase("outlier_rows");
   } catch (const std::exception&) {
@@ -92,9 +124,15 @@ bool LiveEstimate::add_static(const calibration::Position& p, std::string* why_n
   return true;
 }
 
-bool LiveEstimate::targets_met() const {
+bool LiveEstimate::accelerometer_met() const {
   if (!ekf_ || targets_json_.is_null()) return false;
   return ekf_->estimate().rank == 9 && ekf_->sigma_below(target_vec_);
+}
+
+// gyro_json_ is set only by a re-solve at rank 9, so its sigmas are the data's, never a prior's.
+bool LiveEstimate::gyroscope_met() const {
+  if (gyro_json_.is_null() || gyro_targets_json_.is_null()) return false;
+  return all_below(gyro_sigma_, gyro_target_vec_);
 }
 
 nlohmann::json LiveEstimate::to_json() const {
@@ -106,6 +144,11 @@ nlohmann::json LiveEstimate::to_json() const {
     j["gyroscope_steps"] = rate_steps_;
     j["gyroscope_method"] = "nonlinear";
   }
+  if (!gyro_targets_json_.is_null()) {
+    j["gyroscope_targets"] = gyro_targets_json_;
+    if (!gyro_json_.is_null()) j["gyroscope_worst"] = worst_of(gyro_sigma_, gyro_target_vec_);
+    j["gyroscope_targets_met"] = gyroscope_met();
+  }
   if (!have_acc) return j;
   const calibration::TriadEstimate e = ekf_->estimate();
   nlohmann::json acc = formats::triad_to_json(e);
@@ -115,19 +158,8 @@ nlohmann::json LiveEstimate::to_json() const {
   j["accelerometer"] = acc;
   if (!targets_json_.is_null()) {
     j["targets"] = targets_json_;
-    int worst = -1;
-    double ratio = 0.0;
-    for (int i = 0; i < 9; ++i)
-      if (target_vec_(i) > 0.0 && e.sigma(i) / target_vec_(i) > ratio) {
-        ratio = e.sigma(i) / target_vec_(i);
-        worst = i;
-      }
-    if (worst >= 0)
-      j["worst"] = {{"parameter", calibration::kParameterNames[static_cast<size_t>(worst)]},
-                    {"sigma", e.sigma(worst)},
-                    {"target", target_vec_(worst)},
-                    {"ratio", ratio}};
-    j["targets_met"] = targets_met();
+    if (auto w = worst_of(e.sigma, target_vec_); !w.is_null()) j["worst"] = w;
+    j["targets_met"] = accelerometer_met();
   }
   return j;
 }

@@ -20,8 +20,10 @@
 // noise the rows state (or their residual variance), not a filter's guess; shown once the
 // gyroscope reaches rank 9 (docs/noise-and-ekf.md, "The live gyroscope estimate").
 //
-// Early stop ([stop_early] of the plan): targets_met() once the filter has information on all
-// 9 parameters (rank 9: the prior alone never counts) and every sigma with a target is below it.
+// Early stop ([stop_early] of the plan): accelerometer_met() once the filter has information on
+// all 9 parameters (rank 9: the prior alone never counts) and every sigma with a target is below
+// it; gyroscope_met() once the last re-solve reached rank 9 with every targeted sigma below its
+// target. Which steps that skips is session/stop_rule.hpp's.
 
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -37,9 +39,11 @@ namespace calstand::daemon {
 
 class LiveEstimate {
  public:
-  // targets: the plan's [stop_early] 1σ targets (SI); nullopt or none set: no early stop.
+  // targets, gyro_targets: the plan's [stop_early] 1σ targets (SI) of each triad; nullopt or
+  // none set: that triad never counts as met.
   LiveEstimate(const config::StandConfig& config, const std::optional<plans::TriadLimits>& targets,
-               bool accelerometer = true, bool gyroscope = false);
+               bool accelerometer = true, bool gyroscope = false,
+               const std::optional<plans::TriadLimits>& gyro_targets = std::nullopt);
 
   // Adds a finished step: a static or prompt step to the accelerometer filter, a rate step (with
   // `gyroscope`) to the re-solve. Returns false, and leaves the estimate as it was, for a step
@@ -47,11 +51,17 @@ class LiveEstimate {
   bool add(const calibration::Position& p, std::string* why_not = nullptr);
 
   int steps() const { return ekf_ ? ekf_->steps() : 0; }
-  bool targets_met() const;
+  bool has_accelerometer_targets() const { return !targets_json_.is_null(); }
+  bool has_gyroscope_targets() const { return !gyro_targets_json_.is_null(); }
+  bool accelerometer_met() const;
+  bool gyroscope_met() const;
   // {"steps", "accelerometer": {result.json's triad keys}, "targets", "worst": {parameter,
   //  sigma, target, ratio}, "targets_met", "gyroscope": {the same triad keys},
-  //  "gyroscope_steps" (rate steps so far), "gyroscope_method": "nonlinear"}; null before the
-  //  first step; "accelerometer" and "gyroscope" each only once there is an estimate.
+  //  "gyroscope_steps" (rate steps so far), "gyroscope_method": "nonlinear",
+  //  "gyroscope_targets", "gyroscope_worst", "gyroscope_targets_met"}; null before the first
+  //  step; "accelerometer" and "gyroscope" each only once there is an estimate, the target keys
+  //  only for a triad with targets (the accelerometer's keep their names from before the
+  //  gyroscope had any).
   nlohmann::json to_json() const;
 
  private:
@@ -65,6 +75,9 @@ class LiveEstimate {
   calibration::Positions rows_;  // every row added (the re-solve's input)
   int rate_steps_ = 0;
   nlohmann::json gyro_json_;  // the last re-solve at rank 9; null: none yet
+  calibration::Vector9d gyro_sigma_ = calibration::Vector9d::Zero();  // of gyro_json_
+  nlohmann::json gyro_targets_json_;
+  calibration::Vector9d gyro_target_vec_ = calibration::Vector9d::Zero();
 
   bool add_static(const calibration::Position& p, std::string* why_not);
   void resolve_gyroscope();

@@ -99,6 +99,7 @@ StepProgram program_of(const plans::Plan& plan, const std::vector<plans::Nominal
   p.calibrate_gyroscope = plan.calibrate_gyroscope;
   p.limits = plan.limits;
   p.stop_early = plan.stop_early;
+  p.stop_early_gyroscope = plan.stop_early_gyroscope;
   for (size_t i = 0; i < plan.steps.size(); ++i) {
     const plans::PlanStep& s = plan.steps[i];
     ProgramStep st;
@@ -113,6 +114,7 @@ StepProgram program_of(const plans::Plan& plan, const std::vector<plans::Nominal
     st.prompt = s.prompt;
     st.settle_s = plan.settle_for(s);
     st.dwell_s = plan.dwell_for(s);
+    st.dwell_target = plan.dwell_target_for(s);
     st.allan_record = s.allan_record;
     st.line = s.line;
     st.mount_ek_deg = nominal[i].remount_ek_deg.value_or(Eigen::Vector3d(

@@ -28,7 +28,9 @@ struct ProgramStep {
   double revolutions = 0.0;
   std::string prompt;     // prompt steps
   double settle_s = 2.0;  // the plan's value or the step's override
-  double dwell_s = 10.0;  // static and prompt steps
+  double dwell_s = 10.0;  // static and prompt steps; with dwell_target the longest dwell
+  // Adaptive dwell (plan.hpp): the step ends once its mean's 1σ reaches these targets.
+  std::optional<plans::DwellTarget> dwell_target;
   Eigen::Vector3d mount_ek_deg =
       Eigen::Vector3d::Zero();  // IMU mount in force (prompts may change it)
   bool allan_record = false;  // record = "allan": samples kept, left out of solve and live estimate
@@ -61,8 +63,10 @@ struct StepProgram {
   plans::PlanLimits limits;  // absolute limits per triad
   bool calibrate_accelerometer = true;
   bool calibrate_gyroscope = true;
-  // [stop_early]: 1σ targets of the live accelerometer estimate. None set: every step runs.
+  // [stop_early]: 1σ targets of the live accelerometer and gyroscope estimates. None set:
+  // every step runs; otherwise session/stop_rule.hpp decides which steps are skipped.
   std::optional<plans::TriadLimits> stop_early;
+  std::optional<plans::TriadLimits> stop_early_gyroscope;
 };
 
 }  // namespace calstand::daemon

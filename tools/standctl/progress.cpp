@@ -127,26 +127,33 @@ std::string worst_sigmas(const std::vector<LiveParam>& params, const char* triad
   return out;
 }
 
+// "worst σ PARAM S / target T (×R)[, targets met]" from a live estimate's worst/targets_met
+// pair (the accelerometer's keys, or the gyroscope's with the gyroscope_ prefix).
+std::string worst_text(const nlohmann::json& worst, bool met) {
+  std::string line = "worst σ " + worst.value("parameter", "?") + " " +
+                     sci(worst.value("sigma", 0.0)) + " / target " +
+                     sci(worst.value("target", 0.0)) + " (×" + sci(worst.value("ratio", 0.0)) + ")";
+  if (met) line += ", targets met";
+  return line;
+}
+
 std::string accelerometer_summary(const nlohmann::json& live) {
   const auto params = live_params(live, "accelerometer");
   if (params.empty()) return "";
   const std::string head = "live: " + std::to_string(live.value("steps", 0)) + " steps";
-  if (live.contains("worst") && live["worst"].is_object()) {
-    const auto& w = live["worst"];
-    std::string line = head + ", worst σ " + w.value("parameter", "?") + " " +
-                       sci(w.value("sigma", 0.0)) + " / target " + sci(w.value("target", 0.0)) +
-                       " (×" + sci(w.value("ratio", 0.0)) + ")";
-    if (live.value("targets_met", false)) line += ", targets met";
-    return line;
-  }
+  if (live.contains("worst") && live["worst"].is_object())
+    return head + ", " + worst_text(live["worst"], live.value("targets_met", false));
   return head + ", " + worst_sigmas(params, "accelerometer");
 }
 
 std::string gyroscope_summary(const nlohmann::json& live) {
   const auto params = live_params(live, "gyroscope");
   if (params.empty()) return "";
-  return "live gyroscope: " + std::to_string(live.value("gyroscope_steps", 0)) + " rate steps, " +
-         worst_sigmas(params, "gyroscope");
+  const std::string head =
+      "live gyroscope: " + std::to_string(live.value("gyroscope_steps", 0)) + " rate steps, ";
+  if (live.contains("gyroscope_worst") && live["gyroscope_worst"].is_object())
+    return head + worst_text(live["gyroscope_worst"], live.value("gyroscope_targets_met", false));
+  return head + worst_sigmas(params, "gyroscope");
 }
 
 std::string with_unit(double si, const LiveUnit& u) {
@@ -163,14 +170,15 @@ std::string live_summary(const nlohmann::json& live) {
 
 std::vector<std::vector<std::string>> live_rows(const nlohmann::json& live) {
   std::vector<std::vector<std::string>> rows;
-  const nlohmann::json targets =
-      live.is_object() ? live.value("targets", nlohmann::json::object()) : nlohmann::json::object();
   for (const char* triad : {"accelerometer", "gyroscope"}) {
-    // [stop_early] targets are the accelerometer's (planning/plan.hpp).
-    const bool targeted = std::string(triad) == "accelerometer";
+    // The accelerometer's [stop_early] targets are under "targets" (their name from before the
+    // gyroscope had any), the gyroscope's under "gyroscope_targets".
+    const char* key = std::string(triad) == "accelerometer" ? "targets" : "gyroscope_targets";
+    const nlohmann::json targets =
+        live.is_object() ? live.value(key, nlohmann::json::object()) : nlohmann::json::object();
     for (const auto& p : live_params(live, triad)) {
       const LiveUnit u = live_unit(triad, p.group);
-      const bool has_target = targeted && targets.contains(p.group) && targets[p.group].is_number();
+      const bool has_target = targets.contains(p.group) && targets[p.group].is_number();
       const std::string target = has_target
                                      ? with_unit(targets[p.group].get<double>(), u) +
                                            (p.sigma < targets[p.group].get<double>() ? " ok" : "")
