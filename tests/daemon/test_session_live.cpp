@@ -1,7 +1,8 @@
 // The live estimate of a running session (issue 7 item 5): the accelerometer Kalman filter
 // after every finished step in GET /v1/sessions/{id} and each SSE `step` event; the plan's
-// [stop_early] ending a session once its targets are met; record = "allan" noise recordings
-// kept as samples/NNN.npy, left out of the solve, served by GET …/samples/{n}.npy.
+// [stop_early] ending a session once its targets are met (both triads, order-aware: issue 14);
+// dwell_target shortening the dwells; record = "allan" noise recordings kept as
+// samples/NNN.npy, left out of the solve, served by GET …/samples/{n}.npy.
 // Against the in-process fakes of rig.hpp (200 Hz, noise 3e-3 m/s² per sample).
 
 #include <gtest/gtest.h>
@@ -14,6 +15,7 @@
 #include "api/server/router.hpp"
 #include "calibration/triad_estimate.hpp"
 #include "formats/npy.hpp"
+#include "formats/positions_csv.hpp"
 #include "rig.hpp"
 #include "tools/standctl/progress.hpp"
 
@@ -270,6 +272,122 @@ TEST(SessionEngineLive, GyroscopeEstimateAfterTheRateStepsIsHonestAboutItsSigma)
   }
   EXPECT_EQ(acc_lines, 12);
   EXPECT_EQ(gyro_lines, 36 - first);
+}
+
+// The largest sigma of each group (bias, scale_error, nonorthogonality) of a live triad.
+std::array<double, 3> group_max(const nlohmann::json& triad) {
+  const auto s = values(triad["sigma"]);
+  return {std::max({s[0], s[1], s[2]}), std::max({s[3], s[4], s[5]}), std::max({s[6], s[7], s[8]})};
+}
+
+// The plan steps that left a row in positions.csv.
+std::vector<int> rows_taken(const std::string& dir) {
+  std::vector<int> out;
+  for (const auto& p : formats::parse_positions_csv(read_text(dir + "/positions.csv"), "p.csv"))
+    out.push_back(p.index);
+  return out;
+}
+
+// Both triads with targets (issue 14): the static steps stop once the accelerometer meets its
+// targets, the rate steps still run until the gyroscope meets its own, then the session ends.
+// The gyroscope's largest sigmas (bias, scale, pair) of this plan after each rate step from
+// rank 9 on, measured: 11 rate steps 1.38e-5 3.9e-6 4.9e-6; 12: 1.03e-5 2.6e-6 4.6e-6; 24:
+// 7.6e-6 1.8e-6 3.3e-6. As above, the stop is checked against the trace, not a fixed step.
+TEST(SessionEngineLive, StopEarlyForBothTriadsRunsEachTriadsStepsUntilItsTargetsAreMet) {
+  Rig rig;
+  std::string plan = static_and_rate_plan();
+  plan.replace(plan.find("\n[[step]]"), 1,
+               "\n" + std::string(kEarlyTargets) +
+                   "\ngyroscope = {bias = 1.2e-5, scale_error = 3.2e-6, "
+                   "nonorthogonality = 5.5e-6}\n");
+  rig.write_plan("both", plan);
+  const std::string id = rig.create({{"plan", "both"}});
+  auto ev = follow(rig, id);
+  const auto j = rig.run_to_end(id, 300.0);
+  rig.io_.run_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(j["state"], "done") << j.dump();
+  const std::string dir = rig.session_path(id);
+  const std::vector<int> taken = rows_taken(dir);
+  ASSERT_EQ(ev.live.size(), taken.size());
+  // The accelerometer met its targets after static step k_acc, the gyroscope after the last
+  // step taken: targets_met flips once and stays, gyroscope_targets_met only at the end.
+  size_t k_acc = ev.live.size();
+  for (size_t k = 0; k < ev.live.size(); ++k) {
+    if (ev.live[k].value("targets_met", false) && k_acc == ev.live.size()) k_acc = k;
+    EXPECT_EQ(ev.live[k].value("targets_met", false), k >= k_acc) << k;
+    EXPECT_EQ(ev.live[k].value("gyroscope_targets_met", false), k + 1 == ev.live.size()) << k;
+  }
+  ASSERT_LT(k_acc, 12u) << "the accelerometer's targets were met within the static steps";
+  // Rows: the static steps up to k_acc, then rate steps from 12 on without a gap, and fewer
+  // than all 24 of them.
+  for (size_t k = 0; k <= k_acc; ++k) EXPECT_EQ(taken[k], static_cast<int>(k));
+  ASSERT_GT(taken.size(), k_acc + 1);
+  for (size_t k = k_acc + 1; k < taken.size(); ++k)
+    EXPECT_EQ(taken[k], 12 + static_cast<int>(k - k_acc - 1)) << k;
+  EXPECT_LT(taken.back(), 35);
+  EXPECT_GE(taken.back(), 22);  // rank 9 needs 11 rate steps here
+
+  ASSERT_TRUE(j.contains("stopped_early")) << j.dump();
+  const auto result = nlohmann::json::parse(read_text(dir + "/result.json"));
+  const auto& early = result["stopped_early"];
+  EXPECT_EQ(early["after_steps"], static_cast<int>(taken.size()));
+  EXPECT_EQ(early["steps_skipped"], 36 - static_cast<int>(taken.size()));
+  EXPECT_EQ(early["skipped"].size(), 36 - taken.size());
+  EXPECT_EQ(early["skipped"][0], static_cast<int>(k_acc) + 1);
+  EXPECT_NE(early["reason"].get<std::string>().find("accelerometer and gyroscope"),
+            std::string::npos)
+      << early.dump();
+  EXPECT_DOUBLE_EQ(early["gyroscope_targets"]["bias"], 1.2e-5);
+  // The result meets the targets: the gyroscope's final solve is the last live re-solve; the
+  // accelerometer's batch sigma (the fake's scatter) is below the filter's ([imu.noise]).
+  const auto g = group_max(result["gyroscope"]);
+  EXPECT_LT(g[0], 1.2e-5);
+  EXPECT_LT(g[1], 3.2e-6);
+  EXPECT_LT(g[2], 5.5e-6);
+  const auto a = group_max(result["accelerometer"]);
+  EXPECT_LT(a[0], 1.2e-3);
+  EXPECT_LT(a[1], 1.7e-4);
+  EXPECT_LT(a[2], 2.2e-4);
+  const auto record = nlohmann::json::parse(read_text(dir + "/record.json"));
+  EXPECT_EQ(record["steps_done"], static_cast<int>(taken.size()));
+  EXPECT_EQ(record["stopped_early"]["steps_skipped"], 36 - static_cast<int>(taken.size()));
+  // standctl: the gyroscope's line names its worst sigma against its target.
+  const std::string line = standctl::live_summary(ev.live.back());
+  EXPECT_NE(line.find("live gyroscope: "), std::string::npos) << line;
+  EXPECT_NE(line.find("targets met"), std::string::npos) << line;
+  size_t ok_rows = 0;
+  for (const auto& r : standctl::live_rows(ev.live.back()))
+    ok_rows += r[0].rfind("gyroscope.", 0) == 0 && r[3].find(" ok") != std::string::npos;
+  EXPECT_EQ(ok_rows, 9u);
+}
+
+// Adaptive dwell (issue 14): without [imu.noise] the step's own scatter decides. The fake's
+// 3e-3 m/s² per sample at 200 Hz reaches 3e-4 after 100 samples, so the 200-sample minimum
+// (1 s) ends each step, well before its dwell_s of 2.5 s.
+TEST(SessionEngineLive, AdaptiveDwellEndsAStepOnceItsMeanReachesTheTarget) {
+  Rig rig({}, {}, default_truth(), {}, [](config::StandConfig& c) { c.imu.noise.reset(); });
+  rig.write_plan("adaptive",
+                 static_plan("adaptive", 2.5, "dwell_target = {acc_mps2 = 3e-4, min_s = 0.5}"));
+  const std::string id = rig.create({{"plan", "adaptive"}});
+  const auto j = rig.run_to_end(id, 120.0);
+  ASSERT_EQ(j["state"], "done") << j.dump();
+  const auto rows = formats::parse_positions_csv(read_text(rig.session_path(id) + "/positions.csv"),
+                                                 "positions.csv");
+  ASSERT_EQ(rows.size(), 12u);
+  for (const auto& p : rows) {
+    const double dwell = p.t_end_s - p.t_start_s;
+    EXPECT_LT(dwell, 2.0) << p.index;  // shortened
+    EXPECT_GE(dwell, 0.5) << p.index;  // min_s
+    EXPECT_GE(p.samples, calstand::plans::kMinDwellSamples) << p.index;
+    // The row states the dwell it took: its scatter over its sample count meets the target.
+    ASSERT_TRUE(p.acc_std_mps2);
+    EXPECT_LE(p.acc_std_mps2->maxCoeff() / std::sqrt(p.samples), 3e-4) << p.index;
+  }
+  const auto result = nlohmann::json::parse(read_text(rig.session_path(id) + "/result.json"));
+  const auto truth = truth_of(default_truth().acc);
+  const auto v = values(result["accelerometer"]), s = values(result["accelerometer"]["sigma"]);
+  for (int i = 0; i < 9; ++i)
+    EXPECT_LE(std::abs(v[i] - truth[i]), 4 * s[i]) << calibration::kParameterNames[i];
 }
 
 TEST(SessionEngineLive, AllanRecordingIsKeptServedAndLeftOutOfTheSolve) {
