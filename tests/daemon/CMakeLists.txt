@@ -111,3 +111,17 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
             --standctl $<TARGET_FILE:standctl> --source ${PROJECT_SOURCE_DIR})
   set_tests_properties(standd_e2e_live_terminal PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
 endif()
+
+# Issue 14, adaptive stopping: [stop_early] for both triads (the order-aware rule: each triad's
+# steps run until it meets its targets) and dwell_target, the real standd against sim_stand.
+# About two minutes each. `e2e_adaptive.py … measure` (not a ctest: ~7 minutes) measures the
+# stand time saved (docs/plans.md, "Stopping early").
+if(TARGET standd AND TARGET sim_stand AND TARGET standcal)
+  foreach(_case stop_early_both adaptive_dwell)
+    add_test(NAME standd_e2e_adaptive_${_case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_adaptive.py
+              --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+              --standcal $<TARGET_FILE:standcal> --source ${PROJECT_SOURCE_DIR} ${_case})
+    set_tests_properties(standd_e2e_adaptive_${_case} PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
+  endforeach()
+endif()
