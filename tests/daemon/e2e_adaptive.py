@@ -13,9 +13,10 @@ Cases:
   adaptive_dwell   the 12 static attitudes with dwell_s = 4 and dwell_target: every row's dwell
                    (t_end - t_start) ends near (N/target)^2 = 1.5 s, not 4 s, and its scatter over
                    its sample count meets the target; the result is within 4 sigma of the truth.
-  measure          the stand time to reach the targets (docs/plans.md, "Stopping early"): the
-                   fixed plan, the same with [stop_early], and with dwell_target too, each
-                   session in its own sim_stand and standd, run side by side; prints a table.
+  measure [V...]   the stand time to reach the targets (docs/plans.md, "Stopping early"): the
+                   variants V of VARIANTS (default: the fixed plan, the same with [stop_early],
+                   and with dwell_target too), each session in its own sim_stand and standd,
+                   run side by side; prints a table, the first variant the reference.
 
 Reuses the Sim and Standd harness of e2e_standd.py. Exit status 0 = pass.
 """
@@ -183,17 +184,31 @@ def case_adaptive_dwell():
     print("  accelerometer: worst error %.2f sigma" % E.within_sigma(result, truth, "accelerometer"))
 
 
+# The measured variants: (dwell_s, [stop_early], dwell_target's acc_mps2 as N/sqrt(seconds)).
+# The targets are 1.5x plan-check's sigma of the 4 s fixed plan for every variant.
+VARIANTS = {
+    "fixed": (4.0, False, None),
+    "stop_early": (4.0, True, None),
+    "stop_early_dwell": (4.0, True, 2.0),
+    # A plan whose dwell_s was sized for a noisier (or unknown) sensor: 8 s.
+    "fixed8": (8.0, False, None),
+    "fixed8_dwell": (8.0, False, 4.0),
+    "fixed8_stop_early_dwell": (8.0, True, 4.0),
+}
+
+
 def measure_one(variant, out_path):
     static = two_axis_24_attitudes()
     _, rate = demo_steps()
     fixed = write_plan("m-fixed", plan_text("m-fixed", static, rate + rate, 1.0, 4.0))
     expected = expected_sigma(fixed, write_check_config())
     targets = {t: {g: 1.5 * v for g, v in groups.items()} for t, groups in expected.items()}
-    head = {"fixed": "", "stop_early": targets_head(targets),
-            "stop_early_dwell": targets_head(targets) + "\n" +
-            "dwell_target = {acc_mps2 = %.6g}" % (6.0e-4 / math.sqrt(2.0))}[variant]
+    dwell_s, early, dwell_t = VARIANTS[variant]
+    # dwell_target before [stop_early]: a key after a table header belongs to that table.
+    head = ("dwell_target = {acc_mps2 = %.6g}\n" % (6.0e-4 / math.sqrt(dwell_t)) if dwell_t
+            else "") + (targets_head(targets) if early else "")
     name = "m-" + variant.replace("_", "-")
-    write_plan(name, plan_text(name, static, rate + rate, 1.0, 4.0, head))
+    write_plan(name, plan_text(name, static, rate + rate, 1.0, dwell_s, head))
     s, result, rows, truth, wall = run_session(name)
     dwells = [float(r["t_end"]) - float(r["t_start"]) for r in rows if r["kind"] == "static"]
     out = {"variant": variant, "stand_s": wall, "steps": len(rows),
@@ -206,8 +221,10 @@ def measure_one(variant, out_path):
 
 
 def case_measure():
+    """Runs the variants named after the case (default: the three 4 s ones) side by side."""
+    names = E.ARGS.rest or ["fixed", "stop_early", "stop_early_dwell"]
     procs, outs = [], []
-    for variant in ("fixed", "stop_early", "stop_early_dwell"):
+    for variant in names:
         out = os.path.join(E.TMP, variant + ".json")
         outs.append(out)
         procs.append(subprocess.Popen([sys.executable, __file__, "--standd", E.ARGS.standd,

@@ -390,6 +390,33 @@ TEST(SessionEngineLive, AdaptiveDwellEndsAStepOnceItsMeanReachesTheTarget) {
     EXPECT_LE(std::abs(v[i] - truth[i]), 4 * s[i]) << calibration::kParameterNames[i];
 }
 
+// Admission refuses nonsense targets with the plan file's line, before anything moves; a
+// target of a triad the plan does not calibrate, or a gyroscope target without rate steps, is
+// nonsense too. The stand stays free for the next session.
+TEST(SessionEngineLive, AdmissionRefusesNonsenseTargetsWithTheirLine) {
+  Rig rig;
+  const struct {
+    std::string extra, where;
+  } cases[] = {
+      {"[stop_early]\naccelerometer = {bias = -1e-3}",
+       "bad0.toml:6: stop_early.accelerometer.bias"},
+      {"[stop_early]\ngyroscope = {bias = 1e-5}", "bad1.toml:6: stop_early.gyroscope"},
+      {"dwell_target = {acc_mps2 = 0}", "bad2.toml:5: dwell_target.acc_mps2"},
+      {"dwell_target = {gyro_radps = 1e-5}", "bad3.toml:5: dwell_target.gyro_radps"},
+  };
+  int n = 0;
+  for (const auto& c : cases) {
+    const std::string name = "bad" + std::to_string(n++);
+    rig.write_plan(name, static_plan(name, 0.3, c.extra));
+    const ApiReply r = rig.backend_->create_session({{"plan", name}});
+    EXPECT_EQ(r.status, 400) << r.body;
+    EXPECT_NE(r.body.find(c.where), std::string::npos) << r.body;
+  }
+  rig.write_plan("good", static_plan("good", 0.3, "dwell_target = {acc_mps2 = 1e-3, min_s = 0.1}"));
+  const std::string id = rig.create({{"plan", "good"}});
+  EXPECT_EQ(rig.run_to_end(id)["state"], "done");
+}
+
 TEST(SessionEngineLive, AllanRecordingIsKeptServedAndLeftOutOfTheSolve) {
   Rig rig;
   rig.write_plan("noise", static_plan("noise", 0.2, "",
