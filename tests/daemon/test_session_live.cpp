@@ -390,6 +390,44 @@ TEST(SessionEngineLive, AdaptiveDwellEndsAStepOnceItsMeanReachesTheTarget) {
     EXPECT_LE(std::abs(v[i] - truth[i]), 4 * s[i]) << calibration::kParameterNames[i];
 }
 
+// Skipped steps leave no row, so a resumed session must continue after the last row's plan
+// index, not at the row count (which would run a step again or one the rule skipped). Both
+// triads, accelerometer targets only: a static step is skipped once they are met, every rate
+// step runs (the gyroscope has no targets); SIGTERM during the rate steps, restart, resume.
+TEST(SessionEngineLive, AResumedSessionContinuesAfterTheLastRowNotAtTheRowCount) {
+  const std::string state_dir = Rig::make_temp_dir();
+  std::string plan = static_and_rate_plan();
+  plan.replace(plan.find("\n[[step]]"), 1, "\n" + std::string(kEarlyTargets) + "\n");
+  std::string id;
+  std::vector<int> before;
+  {
+    Rig rig({}, {}, default_truth(), state_dir);
+    rig.write_plan("both", plan);
+    id = rig.create({{"plan", "both"}});
+    rig.run_until(
+        id, [](const nlohmann::json& j) { return j["step"] >= 15; }, 200.0);
+    rig.shutdown();
+    ASSERT_EQ(rig.session(id)["state"], "interrupted");
+    before = rows_taken(rig.session_path(id));
+  }
+  // The accelerometer met its targets before the 12th static step (as in the test above), so
+  // a static step has no row: the next plan index is beyond the row count.
+  ASSERT_GE(before.size(), 15u);
+  ASSERT_GT(before.back() + 1, static_cast<int>(before.size())) << "no step was skipped";
+  Rig rig({}, {}, default_truth(), state_dir);
+  ASSERT_EQ(rig.backend_->session_action(id, "resume").status, 202);
+  const auto j = rig.run_to_end(id, 300.0);
+  ASSERT_EQ(j["state"], "done") << j.dump();
+  const std::vector<int> after = rows_taken(rig.session_path(id));
+  // Every rate step once (12..35), no index twice, the rows before the restart kept.
+  ASSERT_GE(after.size(), before.size());
+  EXPECT_TRUE(std::equal(before.begin(), before.end(), after.begin()));
+  for (size_t k = 1; k < after.size(); ++k) EXPECT_LT(after[k - 1], after[k]) << k;
+  EXPECT_EQ(std::count_if(after.begin(), after.end(), [](int i) { return i >= 12; }), 24);
+  const auto result = nlohmann::json::parse(read_text(rig.session_path(id) + "/result.json"));
+  EXPECT_EQ(result["stopped_early"]["steps_skipped"], 36 - static_cast<int>(after.size()));
+}
+
 // Admission refuses nonsense targets with the plan file's line, before anything moves; a
 // target of a triad the plan does not calibrate, or a gyroscope target without rate steps, is
 // nonsense too. The stand stays free for the next session.
