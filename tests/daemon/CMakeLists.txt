@@ -1,9 +1,10 @@
 # standd's engine against in-process fakes (no sockets), and the real binaries end to end.
 # The engine, storage, the live Kalman estimate with [stop_early], the motion envelope and
-# latched faults, disk full and damaged records: one executable.
+# latched faults, disk full and damaged records, the early-stop rule and the adaptive dwell:
+# one executable.
 calstand_test(test_daemon
   SOURCES test_session_engine.cpp test_storage.cpp test_session_live.cpp test_stand_safety.cpp
-          test_storage_faults.cpp test_plans_api.cpp
+          test_storage_faults.cpp test_plans_api.cpp test_stop_rule.cpp
   DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning)
 # PlansApi.OverHttp… runs the standctl binary against the in-process server.
 add_dependencies(test_daemon standctl)
@@ -109,4 +110,18 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
             --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
             --standctl $<TARGET_FILE:standctl> --source ${PROJECT_SOURCE_DIR})
   set_tests_properties(standd_e2e_live_terminal PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
+endif()
+
+# Issue 14, adaptive stopping: [stop_early] for both triads (the order-aware rule: each triad's
+# steps run until it meets its targets) and dwell_target, the real standd against sim_stand.
+# About two minutes each. `e2e_adaptive.py … measure` (not a ctest: ~7 minutes) measures the
+# stand time saved (docs/plans.md, "Stopping early").
+if(TARGET standd AND TARGET sim_stand AND TARGET standcal)
+  foreach(_case stop_early_both adaptive_dwell)
+    add_test(NAME standd_e2e_adaptive_${_case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_adaptive.py
+              --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+              --standcal $<TARGET_FILE:standcal> --source ${PROJECT_SOURCE_DIR} ${_case})
+    set_tests_properties(standd_e2e_adaptive_${_case} PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
+  endforeach()
 endif()
