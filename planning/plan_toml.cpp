@@ -79,6 +79,16 @@ std::string plan_to_toml(const Plan& plan, const std::string& header_comment) {
     out << "\"accelerometer\"" << (plan.calibrate_gyroscope ? ", " : "");
   if (plan.calibrate_gyroscope) out << "\"gyroscope\"";
   out << "]\n";
+  if (plan.dwell_target) {  // a root key: before the first table
+    std::string t;
+    auto add = [&](const char* name, double v) {
+      t += std::string(t.empty() ? "" : ", ") + name + " = " + real(v);
+    };
+    if (plan.dwell_target->acc_mps2) add("acc_mps2", *plan.dwell_target->acc_mps2);
+    if (plan.dwell_target->gyro_radps) add("gyro_radps", *plan.dwell_target->gyro_radps);
+    add("min_s", plan.dwell_target->min_s);
+    out << "dwell_target = {" << t << "}\n";
+  }
   if (plan.limits.accelerometer || plan.limits.gyroscope) {
     out << "\n[limits]\n";
     if (plan.limits.accelerometer)
@@ -86,8 +96,12 @@ std::string plan_to_toml(const Plan& plan, const std::string& header_comment) {
     if (plan.limits.gyroscope)
       out << "gyroscope = " << triad_limits(*plan.limits.gyroscope) << "\n";
   }
-  if (plan.stop_early)
-    out << "\n[stop_early]\naccelerometer = " << triad_limits(*plan.stop_early) << "\n";
+  if (plan.has_stop_early()) {
+    out << "\n[stop_early]\n";
+    if (plan.stop_early) out << "accelerometer = " << triad_limits(*plan.stop_early) << "\n";
+    if (plan.stop_early_gyroscope)
+      out << "gyroscope = " << triad_limits(*plan.stop_early_gyroscope) << "\n";
+  }
   for (const PlanStep& s : plan.steps) {
     out << "\n[[step]]\n";
     if (s.kind == StepKind::prompt) out << "prompt = " << quoted(s.prompt) << "\n";

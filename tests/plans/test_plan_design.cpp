@@ -43,6 +43,21 @@ void expect_same_plan(const plans::Plan& a, const plans::Plan& b) {
     EXPECT_EQ(a.limits.accelerometer->nonorthogonality, b.limits.accelerometer->nonorthogonality);
   }
   EXPECT_EQ(a.stop_early.has_value(), b.stop_early.has_value());
+  if (a.stop_early && b.stop_early) {
+    EXPECT_EQ(a.stop_early->bias, b.stop_early->bias);
+    EXPECT_EQ(a.stop_early->scale_error, b.stop_early->scale_error);
+  }
+  EXPECT_EQ(a.stop_early_gyroscope.has_value(), b.stop_early_gyroscope.has_value());
+  if (a.stop_early_gyroscope && b.stop_early_gyroscope) {
+    EXPECT_EQ(a.stop_early_gyroscope->bias, b.stop_early_gyroscope->bias);
+    EXPECT_EQ(a.stop_early_gyroscope->nonorthogonality, b.stop_early_gyroscope->nonorthogonality);
+  }
+  EXPECT_EQ(a.dwell_target.has_value(), b.dwell_target.has_value());
+  if (a.dwell_target && b.dwell_target) {
+    EXPECT_EQ(a.dwell_target->acc_mps2, b.dwell_target->acc_mps2);
+    EXPECT_EQ(a.dwell_target->gyro_radps, b.dwell_target->gyro_radps);
+    EXPECT_EQ(a.dwell_target->min_s, b.dwell_target->min_s);
+  }
   ASSERT_EQ(a.steps.size(), b.steps.size());
   for (size_t i = 0; i < a.steps.size(); ++i) {
     SCOPED_TRACE("step " + std::to_string(i + 1));
@@ -73,6 +88,26 @@ TEST(PlanToml, EveryShippedPlanReadsBackUnchanged) {
     expect_same_plan(plans::parse_plan(plans::plan_to_toml(p, "a header\n\nof two lines"), name),
                      p);
   }
+}
+
+TEST(PlanToml, StopEarlyForBothTriadsAndTheAdaptiveDwellReadBack) {
+  const std::string text = R"(name = "adaptive"
+dwell_s = 8.0
+calibrate = ["accelerometer", "gyroscope"]
+dwell_target = {acc_mps2 = 1e-4, gyro_radps = 2.5e-5, min_s = 1.5}
+[stop_early]
+accelerometer = {bias = 1e-3, nonorthogonality = 2e-4}
+gyroscope = {scale_error = 3e-4}
+[[step]]
+angles_deg = {outer = 0.0, inner = 0.0}
+[[step]]
+angles_deg = {inner = 0.0}
+rate_dps = {outer = 60.0}
+revolutions = 1
+)";
+  const plans::Plan p = plans::parse_plan(text, "adaptive.toml");
+  ASSERT_TRUE(p.stop_early_gyroscope && p.dwell_target);
+  expect_same_plan(plans::parse_plan(plans::plan_to_toml(p), "again.toml"), p);
 }
 
 TEST(PlanToml, WritesWhatTomlCannotTakeBare) {
