@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "common/located_error.hpp"
 #include "planning/plan.hpp"
@@ -19,6 +20,22 @@ std::string plan(const std::string& head, const std::string& step_extra = "") {
   return "name = \"p\"\ncalibrate = [\"accelerometer\"]\n" + head +
          "\n[[step]]\nangles_deg = {outer = 0, inner = 0}\n" + step_extra +
          "\n[[step]]\nangles_deg = {outer = 90, inner = 0}\n";
+}
+
+// Each text is refused at `line` of p.toml, naming `key` and saying `what`.
+struct ErrorCase {
+  std::string text, key, what;
+  int line;
+};
+
+void expect_errors(const std::vector<ErrorCase>& cases) {
+  for (const auto& c : cases) {
+    const LocatedError e = plan_error_of(c.text);
+    EXPECT_EQ(e.key(), c.key) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), c.line) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("p.toml:", 0), 0u) << e.what();
+  }
 }
 
 TEST(PlanStopEarly, ParsesTheTargets) {
@@ -36,11 +53,7 @@ TEST(PlanStopEarly, ParsesTheTargets) {
 }
 
 TEST(PlanStopEarly, LocatedErrors) {
-  struct Case {
-    std::string text, key, what;
-    int line;
-  };
-  const Case cases[] = {
+  expect_errors({
       {plan("[stop_early]\naccelerometer = {bias = 0}"), "stop_early.accelerometer.bias",
        "greater than 0", 4},
       {plan("[stop_early]\naccelerometer = {bias = -1e-3}"), "stop_early.accelerometer.bias",
@@ -55,14 +68,7 @@ TEST(PlanStopEarly, LocatedErrors) {
       {"name = \"p\"\ncalibrate = [\"gyroscope\"]\n[stop_early]\naccelerometer = {bias = 1e-3}\n"
        "[[step]]\nangles_deg = {inner = 0}\nrate_dps = {outer = 60}\nrevolutions = 1\n",
        "stop_early.accelerometer", "does not calibrate the accelerometer", 4},
-  };
-  for (const auto& c : cases) {
-    const LocatedError e = plan_error_of(c.text);
-    EXPECT_EQ(e.key(), c.key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();
-    EXPECT_EQ(e.line(), c.line) << e.what();
-    EXPECT_EQ(std::string(e.what()).rfind("p.toml:", 0), 0u) << e.what();
-  }
+  });
 }
 
 // Both triads: static steps, then rate steps (both signs: the plan need not be observable to
@@ -96,11 +102,7 @@ TEST(PlanStopEarly, BothTriadsTakeTargets) {
 }
 
 TEST(PlanStopEarly, GyroscopeTargetsLocatedErrors) {
-  struct Case {
-    std::string text, key, what;
-    int line;
-  };
-  const Case cases[] = {
+  expect_errors({
       {both("[stop_early]\ngyroscope = {bias = -1e-5}"), "stop_early.gyroscope.bias",
        "greater than 0", 3},
       {both("[stop_early]\ngyroscope = {scale_error = 0}"), "stop_early.gyroscope.scale_error",
@@ -115,14 +117,7 @@ TEST(PlanStopEarly, GyroscopeTargetsLocatedErrors) {
       {"name = \"p\"\n[stop_early]\ngyroscope = {bias = 1e-5}\n[[step]]\n"
        "angles_deg = {outer = 0, inner = 0}\n",
        "stop_early.gyroscope", "rate steps", 3},
-  };
-  for (const auto& c : cases) {
-    const LocatedError e = plan_error_of(c.text);
-    EXPECT_EQ(e.key(), c.key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();
-    EXPECT_EQ(e.line(), c.line) << e.what();
-    EXPECT_EQ(std::string(e.what()).rfind("p.toml:", 0), 0u) << e.what();
-  }
+  });
 }
 
 TEST(PlanDwellTarget, ParsesAndAppliesToStaticStepsOnly) {
@@ -147,11 +142,7 @@ TEST(PlanDwellTarget, ParsesAndAppliesToStaticStepsOnly) {
 }
 
 TEST(PlanDwellTarget, LocatedErrors) {
-  struct Case {
-    std::string text, key, what;
-    int line;
-  };
-  const Case cases[] = {
+  expect_errors({
       {plan("dwell_target = {acc_mps2 = -1e-4}"), "dwell_target.acc_mps2", "greater than 0", 3},
       {plan("dwell_target = {acc_mps2 = 0}"), "dwell_target.acc_mps2", "greater than 0", 3},
       {plan("dwell_target = {acc_mps2 = inf}"), "dwell_target.acc_mps2", "finite", 3},
@@ -166,14 +157,7 @@ TEST(PlanDwellTarget, LocatedErrors) {
       {"name = \"p\"\ncalibrate = [\"gyroscope\"]\ndwell_target = {acc_mps2 = 1e-4}\n[[step]]\n"
        "angles_deg = {outer = 0, inner = 0}\n",
        "dwell_target.acc_mps2", "does not calibrate the accelerometer", 3},
-  };
-  for (const auto& c : cases) {
-    const LocatedError e = plan_error_of(c.text);
-    EXPECT_EQ(e.key(), c.key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();
-    EXPECT_EQ(e.line(), c.line) << e.what();
-    EXPECT_EQ(std::string(e.what()).rfind("p.toml:", 0), 0u) << e.what();
-  }
+  });
 }
 
 TEST(PlanAllanRecord, StaticStepOnly) {
