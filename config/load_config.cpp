@@ -680,6 +680,7 @@ StandConfig parse_stand_config(std::string_view toml_text, const std::string& so
   read_stand(root, c.stand);
   read_table(root, c.table);
   read_imu(root, c.imu);
+  read_lab(root, c.lab);
   root.finish();
   return c;
 }

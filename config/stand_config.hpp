@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "calibration/reference.hpp"
+#include "config/lab_config.hpp"
 #include "protocol/can_signal_spec.hpp"
 #include "protocol/register_spec.hpp"
 #include "protocol/serial_frame_spec.hpp"
@@ -140,6 +141,7 @@ struct StandConfig {
   StandGeometry stand;
   TableConfig table;
   ImuConfig imu;
+  LabConfig lab;  // [lab]: the lab database (optional)
 };
 
 }  // namespace calstand::config
