@@ -16,7 +16,8 @@ Result<void> PendingWrites::retry(SessionStore& store) {
     ++it;
   }
   for (auto it = rows_.begin(); it != rows_.end();) {
-    auto ok = store.upsert(it->second);
+    const Row& r = it->second;
+    auto ok = r.lab_message ? store.upsert(r.row, *r.lab_message) : store.upsert(r.row);
     if (ok) {
       it = rows_.erase(it);
       continue;

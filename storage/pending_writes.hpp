@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "common/result.hpp"
@@ -19,7 +20,10 @@ namespace calstand::daemon {
 
 class PendingWrites {
  public:
-  void row(const SessionRow& r) { rows_[r.id] = r; }
+  // `lab_message`: the row ends the session and goes to the lab outbox with it (outbox.hpp).
+  void row(const SessionRow& r, std::optional<std::string> lab_message = std::nullopt) {
+    rows_[r.id] = {r, std::move(lab_message)};
+  }
   void row_written(const std::string& id) { rows_.erase(id); }
   void file(const std::string& path, std::string bytes) { files_[path] = std::move(bytes); }
 
@@ -31,7 +35,11 @@ class PendingWrites {
   Result<void> retry(SessionStore& store);
 
  private:
-  std::map<std::string, SessionRow> rows_;
+  struct Row {
+    SessionRow row;
+    std::optional<std::string> lab_message;
+  };
+  std::map<std::string, Row> rows_;
   std::map<std::string, std::string> files_;  // path → bytes
 };
 

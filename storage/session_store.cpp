@@ -5,6 +5,8 @@
 #include <string>
 #include <string_view>
 
+#include "storage/outbox.hpp"
+
 namespace calstand::daemon {
 
 namespace {
@@ -105,6 +107,7 @@ Result<SessionStore> SessionStore::open(const std::string& path) {
       return e;
     }
   }
+  if (auto ok = outbox::create_table(db); !ok) return ok.error();
   return store;
 }
 
@@ -135,6 +138,27 @@ Result<void> SessionStore::upsert(const SessionRow& r) {
   if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "upsert " + r.id);
   return success();
 }
+
+Result<void> SessionStore::exec(const char* sql) {
+  char* msg = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &msg) == SQLITE_OK) return success();
+  Error e{"standd.db: " + std::string(sql) + ": " + std::string(msg ? msg : "error")};
+  sqlite3_free(msg);
+  return e;
+}
+
+Result<void> SessionStore::upsert(const SessionRow& row, const std::string& lab_message) {
+  // IMMEDIATE: the write lock is taken at BEGIN, so a busy database fails here, before any
+  // half of the pair is written.
+  if (auto ok = exec("BEGIN IMMEDIATE;"); !ok) return ok;
+  Result<void> ok = upsert(row);
+  if (ok) ok = outbox::put(db_, row.id, lab_message);
+  if (ok) ok = exec("COMMIT;");
+  if (!ok) (void)exec("ROLLBACK;");
+  return ok;
+}
+
+Result<int64_t> SessionStore::outbox_depth() const { return outbox::depth(db_); }
 
 Result<void> SessionStore::remove(const std::string& id) {
   Statement st(db_, "DELETE FROM sessions WHERE id = ?;");

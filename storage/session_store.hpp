@@ -5,6 +5,8 @@
 // index only says which sessions exist, their state and a summary. Used from the io_context
 // thread only (one connection, no sharing). Mode 0640, its WAL and shared-memory files too
 // (standd's umask 0027; an older, wider file is narrowed at open).
+// The same file holds the lab outbox (storage/outbox.hpp): upsert(row, message) writes a
+// finished session's row and its message for the lab database in one transaction.
 
 #include <sqlite3.h>
 
@@ -42,12 +44,16 @@ class SessionStore {
   ~SessionStore();
 
   Result<void> upsert(const SessionRow& row);
+  // The row and the session's lab outbox message, both or neither (one transaction).
+  Result<void> upsert(const SessionRow& row, const std::string& lab_message);
+  Result<int64_t> outbox_depth() const;
   Result<void> remove(const std::string& id);    // a session refused before it started
   Result<std::vector<SessionRow>> list() const;  // oldest first
   Result<std::optional<SessionRow>> get(const std::string& id) const;
 
  private:
   explicit SessionStore(sqlite3* db) : db_(db) {}
+  Result<void> exec(const char* sql);
   sqlite3* db_;
 };
 

@@ -3,7 +3,7 @@
 # latched faults, disk full and damaged records: one executable.
 calstand_test(test_daemon
   SOURCES test_session_engine.cpp test_storage.cpp test_session_live.cpp test_stand_safety.cpp
-          test_storage_faults.cpp test_plans_api.cpp
+          test_storage_faults.cpp test_plans_api.cpp test_outbox.cpp
   DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning)
 # PlansApi.OverHttp… runs the standctl binary against the in-process server.
 add_dependencies(test_daemon standctl)
