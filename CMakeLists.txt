@@ -59,6 +59,8 @@ pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+# The lab database (docs/lab-database.md): Debian's libpq-dev, a build dependency of standd.
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 
 set(CALSTAND_PLANS_INSTALL_DIR ${CMAKE_INSTALL_FULL_DATADIR}/standd/plans)
 
@@ -118,6 +120,7 @@ add_subdirectory(drivers)
 add_subdirectory(sim_stand)
 add_subdirectory(session)
 add_subdirectory(storage)
+add_subdirectory(lab)
 add_subdirectory(api)
 add_subdirectory(daemon)
 add_subdirectory(tools)

@@ -6,7 +6,7 @@ list(FILTER _daemon_src EXCLUDE REGEX "/main\\.cpp$")
 add_library(calstand_daemon STATIC ${_daemon_src})
 target_include_directories(calstand_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(calstand_daemon PUBLIC calstand_session calstand_storage calstand_http
-  calstand_common calstand_drivers calstand_calibration calstand_noise calstand_planning
+  calstand_lab calstand_common calstand_drivers calstand_calibration calstand_noise calstand_planning
   calstand_formats calstand_config spdlog::spdlog nlohmann_json::nlohmann_json Boost::boost
   PkgConfig::SYSTEMD Threads::Threads)
 

@@ -34,6 +34,7 @@
 #include "daemon/clock.hpp"
 #include "daemon/imu_supervisor.hpp"
 #include "daemon/instance_lock.hpp"
+#include "daemon/lab_delivery.hpp"
 #include "daemon/log_format.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/standd_backend.hpp"
@@ -41,6 +42,7 @@
 #include "daemon/table_worker.hpp"
 #include "drivers/make_drivers.hpp"
 #include "drivers/probe.hpp"
+#include "lab/pg_connection.hpp"
 #include "session/session_result.hpp"
 #include "storage/config_hash.hpp"
 #include "storage/session_store.hpp"
@@ -60,6 +62,18 @@ std::optional<std::string> read_token(const config::StandConfig& cfg) {
   auto token = read_token_file(cfg.daemon.token_file, /*strict=*/true);
   if (!token) throw LocatedError(cfg.source_path, 0, "daemon.token_file", token.error().message);
   return token->token;
+}
+
+// [lab]: the DSN as libpq parses it and the password file as the sender will read it, so that
+// a mistake stops standd at its start, located, rather than every delivery later.
+void check_lab(const config::StandConfig& cfg) {
+  const config::LabConfig& lab = cfg.lab;
+  if (!lab.enabled()) return;
+  if (auto ok = lab::check_dsn(lab.database); !ok)
+    throw LocatedError(cfg.source_path, lab.database_line, "lab.database", ok.error().message);
+  if (!lab.password_file.empty())
+    if (auto t = read_token_file(lab.password_file, /*strict=*/true); !t)
+      throw LocatedError(cfg.source_path, 0, "lab.password_file", t.error().message);
 }
 
 // --probe: refused while a daemon holds the stand (it would take the serial line from under a
@@ -133,6 +147,7 @@ struct Startup {
 bool start_up(const config::StandConfig& cfg, const std::string& config_bytes, Startup& s) {
   try {
     s.token = read_token(cfg);
+    check_lab(cfg);
     s.chain = std::make_unique<calibration::StandChain>(config::make_stand_chain(cfg));
     s.table = drivers::make_table_driver(cfg.table);
     s.imu_source = drivers::make_imu_source(cfg.imu);
@@ -171,7 +186,17 @@ int run_daemon(const config::StandConfig& cfg, const std::string& config_bytes) 
   daemon::SystemdNotifier notifier(io);
   daemon::SampleBuffer samples;
   daemon::StanddBackend backend(io, cfg, *up.chain, *up.store, up.config_sha256);
+  // Before recover(): a session that recovery finds finished goes into the outbox too.
+  std::unique_ptr<daemon::LabDelivery> lab;
+  if (cfg.lab.enabled()) {
+    lab = std::make_unique<daemon::LabDelivery>(cfg.lab, cfg.daemon.state_dir + "/standd.db");
+    backend.attach_lab(lab.get());
+  }
   backend.recover();
+  if (lab) {
+    lab->start();
+    spdlog::info("lab database: {}", cfg.lab.database);
+  }
   backend.set_imu_stall_s(options.imu_stall_s);
   backend.on_status = [&](const std::string& s) { notifier.status(s); };
 

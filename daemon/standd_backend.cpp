@@ -21,6 +21,7 @@
 #include "session/session_result.hpp"
 #include "storage/event_log.hpp"
 #include "storage/free_space.hpp"
+#include "storage/lab_message.hpp"
 #include "storage/plan_files.hpp"
 #include "storage/session_dir.hpp"
 #include "storage/session_recovery.hpp"
@@ -66,13 +67,20 @@ void StanddBackend::attach(TableWorker* worker, const drivers::ImuSource* imu,
 }
 
 Result<void> StanddBackend::save(const View& v) {
-  auto ok = store_.upsert(v.row);
+  // A finished session and its lab outbox message are one write (storage/outbox.hpp).
+  std::optional<std::string> message;
+  if (lab_ && goes_to_lab(v.row.state))
+    message = lab_message(v.row, SessionDir::path_for(config_.daemon.state_dir, v.row.id),
+                          {config_.daemon.station, config_sha256_, software_version()})
+                  .dump();
+  auto ok = message ? store_.upsert(v.row, *message) : store_.upsert(v.row);
   if (ok) {
     pending_.row_written(v.row.id);
+    if (message) lab_->wake();
     return ok;
   }
   spdlog::error("{} (kept, written when the disk allows)", ok.error().message);
-  pending_.row(v.row);
+  pending_.row(v.row, std::move(message));
   retry_pending();
   return ok;
 }
@@ -94,6 +102,7 @@ void StanddBackend::retry_pending() {
         retry_armed_ = false;
         const std::size_t before = pending_.size();
         (void)pending_.retry(store_);
+        if (lab_ && pending_.size() < before) lab_->wake();
         if (pending_.size() < before)
           spdlog::info("storage: {} pending writes done, {} left", before - pending_.size(),
                        pending_.size());
@@ -353,7 +362,18 @@ ApiReply StanddBackend::stand() {
                                 {"modbus_errors", table_.modbus_errors},
                                 {"axis_order", axis_order},
                                 {"axes", axes}}},
-                              {"imu", imu}});
+                              {"imu", imu},
+                              {"lab", lab_json()}});
+}
+
+int64_t StanddBackend::lab_outbox_depth() const {
+  auto depth = store_.outbox_depth();
+  return depth ? *depth : -1;  // -1: standd.db could not be read (its error is logged)
+}
+
+nlohmann::json StanddBackend::lab_json() const {
+  if (!lab_) return nullptr;
+  return lab_status_json(config_.lab, lab_->status(), lab_outbox_depth());
 }
 
 // Travel is planned from where the table was last read (0° where it never was).
@@ -610,6 +630,7 @@ ApiReply StanddBackend::metrics() {
     m.family("standd_imu_reopens_total", "counter", "IMU reopenings since start.");
     m.sample("standd_imu_reopens_total", static_cast<double>(imu_link_->reopens()));
   }
+  if (lab_) add_lab_metrics(m, lab_->status(), lab_outbox_depth());
   return {200, std::string(http::kPrometheusContentType), m.str()};
 }
 

@@ -38,6 +38,7 @@
 #include "calibration/stand_chain.hpp"
 #include "config/stand_config.hpp"
 #include "daemon/imu_supervisor.hpp"
+#include "daemon/lab_delivery.hpp"
 #include "daemon/sample_buffer.hpp"
 #include "daemon/session_control.hpp"
 #include "daemon/table_worker.hpp"
@@ -63,6 +64,9 @@ class StanddBackend final : public ApiBackend {
   void attach(TableWorker* worker, const drivers::ImuSource* imu, const SampleBuffer* samples,
               const ImuSupervisor* imu_link = nullptr);
   void recover();
+  // The lab database's sender (lab_delivery.hpp), when [lab] is configured: a session that
+  // ends goes into the outbox with its row, and /v1/stand and /metrics show the delivery.
+  void attach_lab(LabDelivery* lab) { lab_ = lab; }
   // The IMU counts as streaming while its last sample is younger than this (RunnerOptions).
   void set_imu_stall_s(double s) { imu_stall_s_ = s; }
 
@@ -118,6 +122,8 @@ class StanddBackend final : public ApiBackend {
   std::vector<std::string> stand_problems() const;
   bool imu_streaming() const;
   void add_table_metrics(http::PrometheusText& m) const;
+  nlohmann::json lab_json() const;  // null without [lab]
+  int64_t lab_outbox_depth() const;
   TravelStart travel_start(int first_step) const;
   // The request's "plan" (a name or an inline object) admitted against the stand.
   Admission admit(const nlohmann::json& plan) const;
@@ -142,6 +148,7 @@ class StanddBackend final : public ApiBackend {
   const drivers::ImuSource* imu_ = nullptr;
   const SampleBuffer* samples_ = nullptr;
   const ImuSupervisor* imu_link_ = nullptr;
+  LabDelivery* lab_ = nullptr;
   double imu_stall_s_ = 2.0;
   std::map<std::string, View> sessions_;
   std::list<std::shared_ptr<Subscriber>> subscribers_;
