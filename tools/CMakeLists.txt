@@ -29,4 +29,15 @@ else()
 endif()
 install(TARGETS standcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# standcal history: the lab database needs libpq, which cannot be linked statically, so it is
+# a program of its own that `standcal history` runs (standcal/cmd_history.cpp).
+set(CALSTAND_LIBEXEC_DIR ${CMAKE_INSTALL_FULL_LIBEXECDIR}/calstand)
+target_compile_definitions(standcal PRIVATE CALSTAND_LIBEXEC_DIR="${CALSTAND_LIBEXEC_DIR}")
+file(GLOB _history_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/standcal/history/*.cpp)
+add_executable(standcal-history ${_history_src} ${CMAKE_CURRENT_SOURCE_DIR}/standcal/svg_plot.cpp)
+target_link_libraries(standcal-history PRIVATE calstand_lab calstand_common CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+add_dependencies(standcal standcal-history)
+install(TARGETS standcal-history RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/calstand)
+
 add_subdirectory(standctl)

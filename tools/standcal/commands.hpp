@@ -13,5 +13,6 @@ void add_plan_check_command(CLI::App& app, int& exit_code);
 void add_sensitivity_command(CLI::App& app, int& exit_code);
 void add_attitude_command(CLI::App& app, int& exit_code);
 void add_allan_command(CLI::App& app, int& exit_code);
+void add_history_command(CLI::App& app, int& exit_code);  // runs standcal-history
 
 }  // namespace calstand::standcal

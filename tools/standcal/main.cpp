@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   calstand::standcal::add_sensitivity_command(app, exit_code);
   calstand::standcal::add_attitude_command(app, exit_code);
   calstand::standcal::add_allan_command(app, exit_code);
+  calstand::standcal::add_history_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
