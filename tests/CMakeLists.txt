@@ -1,5 +1,5 @@
 # One folder a module; each registers its GoogleTest executables with calstand_test().
-foreach(dir common calibration noise protocol formats config plans stand drivers sim daemon http tools docs)
+foreach(dir common calibration noise protocol formats config plans stand drivers sim daemon lab http tools docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -35,8 +35,10 @@ RTU_EDIT = (
     'transport = "modbus-rtu"\ndevice = "{tmp}/table-rtu"\nbaud = 115200\nparity = "N"')
 
 
-def sim_text(overrides=None, rtu=False):
-    """config/sim.toml with `key = value` lines replaced (first occurrence of each key)."""
+def sim_text(overrides=None, rtu=False, tmp=None):
+    """config/sim.toml with `key = value` lines replaced (first occurrence of each key); its
+    socket, state and plans in `tmp` (default TMP: one stand per case, unless a case runs two)."""
+    TMP = tmp or globals()["TMP"]
     with open(os.path.join(ARGS.source, "config", "sim.toml"), encoding="utf-8") as f:
         text = f.read()
     text = text.replace('api = "unix:/run/standd/api.sock"', 'api = "unix:%s/api.sock"' % TMP)
@@ -60,9 +62,11 @@ def write(path, text):
 
 
 class Sim:
-    def __init__(self, text, links=False):
+    def __init__(self, text, links=False, tmp=None):
         """links: sim_stand symlinks the config's device paths to its ptys (they then survive
-        a power cycle); otherwise standd gets the pty paths of the ready line."""
+        a power cycle); otherwise standd gets the pty paths of the ready line. tmp: the
+        stand's directory (default TMP)."""
+        self.tmp = TMP = tmp or globals()["TMP"]
         self.text = text
         self.links = links
         self.config = write(os.path.join(TMP, "sim.toml"), text)
@@ -81,6 +85,7 @@ class Sim:
 
     def standd_config(self):
         """The same file with the endpoints sim_stand chose (standd ignores [sim])."""
+        TMP = self.tmp
         text = self.text
         if self.port is not None:
             text = re.sub(r"^port = 1502$", "port = %d" % self.port, text, count=1, flags=re.M)
@@ -117,7 +122,8 @@ class Sim:
 
 
 class Standd:
-    def __init__(self, config, env_extra=None, ready=True):
+    def __init__(self, config, env_extra=None, ready=True, tmp=None):
+        self.tmp = TMP = tmp or globals()["TMP"]
         env = dict(os.environ)
         env.update(env_extra or {})
         self.log = open(os.path.join(TMP, "standd.log"), "ab")
@@ -137,7 +143,7 @@ class Standd:
         raise AssertionError("standd not up within 15 s: %s" % self.log_text())
 
     def log_text(self):
-        with open(os.path.join(TMP, "standd.log"), "rb") as f:
+        with open(os.path.join(self.tmp, "standd.log"), "rb") as f:
             return f.read().decode(errors="replace")[-3000:]
 
     def api(self, method, path, body=None):
@@ -198,9 +204,10 @@ class Standd:
 
 # ---------------------------------------------------------------- plans and checks
 
-def static_plan(name, dwell_s=1.0, settle_s=0.5, steps=None, extra=""):
+def static_plan(name, dwell_s=1.0, settle_s=0.5, steps=None, extra="", tmp=None):
     """The 12 static attitudes of plans/demo.toml (accelerometer only); outer 180° sits
-    exactly on max_deg."""
+    exactly on max_deg. Written to the plans of `tmp` (default TMP)."""
+    TMP = tmp or globals()["TMP"]
     lines = ['name = "%s"' % name, "settle_s = %g" % settle_s, "dwell_s = %g" % dwell_s,
              'calibrate = ["accelerometer"]', extra]
     attitudes = [(o, i) for o in (0, 90, 180, -90) for i in (30, 150, -90)]

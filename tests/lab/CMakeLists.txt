@@ -1,0 +1,12 @@
+# The lab database against a real PostgreSQL (a private cluster per case, as root: initdb runs
+# as the postgres user; skipped with 77 where that cannot be), two stands with their standd.
+if(TARGET standd AND TARGET sim_stand AND TARGET standcal)
+  foreach(_case two_stands_outage wrong_password old_schema restart_resumes)
+    add_test(NAME lab_e2e_${_case}
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_lab_database.py
+              --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
+              --standcal $<TARGET_FILE:standcal> --source ${PROJECT_SOURCE_DIR} ${_case})
+    set_tests_properties(lab_e2e_${_case} PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77
+      LABELS "daemon;e2e;lab")
+  endforeach()
+endif()
