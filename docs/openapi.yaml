@@ -1162,10 +1162,17 @@ components:
 
     Stand:
       type: object
-      required: [station, table, imu]
+      required: [station, table, imu, lab]
       additionalProperties: false
       properties:
         station: {type: string}
+        lab:
+          description: >-
+            The lab database's delivery (docs/lab-database.md); null without [lab] database in
+            standd.toml.
+          oneOf:
+            - type: 'null'
+            - $ref: '#/components/schemas/LabDelivery'
         table:
           type: object
           required: [connected, error, modbus_errors, axis_order, axes]
@@ -1210,6 +1217,29 @@ components:
                 reopens: {type: integer, minimum: 0}
                 last_error: {type: string}
                 next_attempt_in_s: {type: number, minimum: 0, description: While reopening.}
+
+    LabDelivery:
+      type: object
+      required: [database, connected, outbox_depth, delivered, failures, last_error,
+                 last_error_utc, last_delivery_utc, retry_in_s]
+      additionalProperties: false
+      properties:
+        database: {type: string, description: 'lab.database, the URI (it never holds a password).'}
+        connected: {type: boolean, description: standd holds a connection to the database.}
+        outbox_depth:
+          type: integer
+          minimum: -1
+          description: >-
+            Finished sessions waiting in the outbox of standd.db; -1 when standd.db could not be
+            read.
+        delivered: {type: integer, minimum: 0, description: Sessions the database committed since start.}
+        failures: {type: integer, minimum: 0, description: Failed attempts since start.}
+        last_error:
+          description: The error of the latest attempt; null once an attempt succeeded.
+          type: [string, 'null']
+        last_error_utc: {type: [string, 'null'], description: 'When it happened, ISO 8601 UTC.'}
+        last_delivery_utc: {type: [string, 'null'], description: 'The latest delivery, ISO 8601 UTC.'}
+        retry_in_s: {type: number, minimum: 0, description: 'The wait after the failure, 1 s doubling to at most 30 s; 0 when none.'}
 
     StandReset:
       type: object

@@ -285,7 +285,8 @@ def case_wrong_password(root, cluster):
         assert "standd_lab_outbox_depth 1" in m, m
         assert 'standd_lab_last_error{error="' in m and "password authentication failed" in m, m
         print("  refused: %s" % lab["last_error"])
-        assert rows_of(cluster, sid) == "0"
+        # Never connected: not even the schema was created.
+        assert cluster.sql("SELECT to_regclass('calstand_sessions') IS NULL;") == [["t"]]
         # The right password in the file: the sender reads it at its next connect.
         a.set_password(PASSWORD)
         wait_for(lambda: a.lab()["outbox_depth"] == 0, 60, "delivery with the right password")
