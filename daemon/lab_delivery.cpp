@@ -151,13 +151,11 @@ void LabDelivery::run() {
                              stop_fd_};
       auto c = lab::PgConnection::connect(options);
       if (!c) {
-        (void)outbox->note_failure(m.seq, c.error().message);
         if (!back_off(c.error().message)) return;
         continue;
       }
       auto version = lab::migrate(*c);
       if (!version) {
-        (void)outbox->note_failure(m.seq, version.error().message);
         if (!back_off(version.error().message)) return;
         continue;
       }

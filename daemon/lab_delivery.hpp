@@ -10,9 +10,10 @@
 //
 // The loop: take the oldest message; connect (and migrate the schema, lab/lab_schema.hpp) if
 // there is no usable connection; upsert it (lab/session_upsert.hpp); remove it from the outbox
-// only after the COMMIT came back. A failure keeps the message, counts an attempt with its
-// error, and waits 1 s, 2 s, 4 s … at most 30 s before the next try, so that a database that
-// is back is used within 30 s; the first success resets the wait. With nothing to send it
+// only after the COMMIT came back. A failure keeps the message (a refusal of the upsert also
+// counts against the message, outbox.hpp) and waits 1 s, 2 s, 4 s … at most 30 s before the
+// next try, so that a database that is back is used within 30 s; the first success resets
+// the wait. With nothing to send it
 // sleeps until wake() (a session ended) or 10 s pass. A restart simply finds the outbox again.
 
 #include <condition_variable>

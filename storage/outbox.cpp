@@ -103,7 +103,8 @@ Outbox::~Outbox() {
 Result<std::optional<OutboxMessage>> Outbox::oldest() {
   Statement st(db_,
                "SELECT seq, session_id, payload, attempts, last_error FROM lab_outbox "
-               "ORDER BY seq LIMIT 1;");
+               "ORDER BY attempts >= ?, seq LIMIT 1;");
+  st.bind(1, int64_t{kAttemptsBeforeLast});
   if (!st.get()) return sql_error(db_, "prepare oldest");
   const int rc = sqlite3_step(st.get());
   if (rc == SQLITE_DONE) return std::optional<OutboxMessage>();

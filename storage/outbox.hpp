@@ -14,6 +14,11 @@
 // with the newer one under a new sequence number, so that a sender still busy with the older
 // copy removes only that (remove() is by sequence number) and the newer one is sent after it.
 //
+// Order: oldest first, except that a message the database refused kAttemptsBeforeLast times
+// (note_failure) goes behind the others: one message the server cannot take (a value it
+// rejects) must not hold up every later session. Only refusals of the message count; a
+// database that cannot be reached is no fault of the message and keeps the order.
+//
 // Outbox (below) is the delivery thread's own connection to standd.db (WAL: its reads never
 // wait for the io thread's writer; its writes are one-row transactions). SessionStore keeps
 // the io thread's.
@@ -46,6 +51,7 @@ Result<int64_t> depth(sqlite3* db);
 
 class Outbox {
  public:
+  static constexpr int kAttemptsBeforeLast = 5;
   static Result<Outbox> open(const std::string& path);
   Outbox(Outbox&& other) noexcept : db_(other.db_) { other.db_ = nullptr; }
   Outbox& operator=(Outbox&&) = delete;
@@ -54,7 +60,7 @@ class Outbox {
 
   Result<std::optional<OutboxMessage>> oldest();
   Result<void> remove(int64_t seq);  // delivered; a replacement put meanwhile stays
-  Result<void> note_failure(int64_t seq, const std::string& error);
+  Result<void> note_failure(int64_t seq, const std::string& error);  // the database refused it
   Result<int64_t> depth() { return outbox::depth(db_); }
 
  private:

@@ -112,6 +112,29 @@ TEST(Outbox, OldestFirstAndFailuresCounted) {
   EXPECT_EQ(store->outbox_depth().value(), 0);
 }
 
+// A message the database keeps refusing goes behind the others, so that the sessions after it
+// still arrive; it stays in the outbox and is tried again after them.
+TEST(Outbox, ARefusedMessageDoesNotHoldUpTheOthers) {
+  testing::TempDir dir;
+  const std::string path = dir / "standd.db";
+  auto store = SessionStore::open(path);
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE(store->upsert(row("bad", SessionState::done), "{}").ok());
+  ASSERT_TRUE(store->upsert(row("good", SessionState::done), "{}").ok());
+  auto box = Outbox::open(path);
+  ASSERT_TRUE(box.ok());
+  for (int i = 1; i < Outbox::kAttemptsBeforeLast; ++i) {
+    auto m = box->oldest().value().value();
+    ASSERT_EQ(m.session_id, "bad") << "after " << i - 1 << " refusals";
+    ASSERT_TRUE(box->note_failure(m.seq, "invalid input syntax").ok());
+  }
+  ASSERT_TRUE(box->note_failure(box->oldest().value().value().seq, "invalid input syntax").ok());
+  auto next = box->oldest().value().value();
+  EXPECT_EQ(next.session_id, "good");
+  ASSERT_TRUE(box->remove(next.seq).ok());
+  EXPECT_EQ(box->oldest().value().value().session_id, "bad");
+}
+
 TEST(Outbox, OneMessagePerSessionAndTheNewestWins) {
   testing::TempDir dir;
   const std::string path = dir / "standd.db";

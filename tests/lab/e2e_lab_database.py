@@ -19,7 +19,11 @@ Cases:
   old_schema         a database at schema version 1 (written here from the first schema) is
                      migrated to the current one; its rows stay
   restart_resumes    a session that finished while the database was down is delivered by the
-                     next standd after a restart (the outbox is in standd.db)
+                     next standd after a restart (the outbox is in standd.db); the same
+                     message sent again leaves the session once in the table
+  black_hole         a server that accepts and never answers: the session and the API are
+                     unaffected, the error says timed out, SIGTERM during a 60 s connect exits
+                     at once
 
 Needs root (initdb runs as the postgres user); exits 77 (skipped) without root or PostgreSQL.
 """
@@ -30,6 +34,7 @@ import json
 import os
 import shutil
 import socket
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -107,14 +112,15 @@ class Cluster:
 class Stand:
     """One stand computer: sim_stand and standd with [lab], in its own directory."""
 
-    def __init__(self, root, name, cluster, password=PASSWORD):
+    def __init__(self, root, name, cluster, password=PASSWORD, lab_extra=""):
         self.name = name
         self.tmp = os.path.join(root, name)
         os.makedirs(os.path.join(self.tmp, "plans"))
         self.password_file = os.path.join(self.tmp, "lab-password")
         self.set_password(password)
         text = e2e.sim_text({"station": '"%s"' % name}, tmp=self.tmp)
-        text += '\n[lab]\ndatabase = "%s"\npassword_file = "%s"\n' % (cluster.dsn(), self.password_file)
+        text += '\n[lab]\ndatabase = "%s"\npassword_file = "%s"\n%s' % (
+            cluster.dsn(), self.password_file, lab_extra)
         self.sim = e2e.Sim(text, tmp=self.tmp)
         self.config = self.sim.standd_config()
         self.plan = e2e.static_plan("quick-lab", dwell_s=0.5, settle_s=0.3, tmp=self.tmp)
@@ -208,7 +214,7 @@ def case_two_stands_outage(root, cluster):
         second = [(a, a.create("IMU-A")), (b, b.create("IMU-B"))]
         aborted = None
         for stand, sid in second:
-            stand.st.wait(sid, lambda s: s["step"] >= 6, 120, "half of the steps")
+            stand.st.wait(sid, lambda s: s["step"] >= 9, 120, "three quarters of the steps")
         t_down = time.monotonic()
         cluster.stop()
         print("  database stopped")
@@ -339,7 +345,17 @@ def case_old_schema(root, cluster):
         a.close()
 
 
+def outbox_rows(stand):
+    db = sqlite3.connect(os.path.join(stand.tmp, "state", "standd.db"))
+    try:
+        return db.execute("SELECT session_id, payload FROM lab_outbox ORDER BY seq").fetchall()
+    finally:
+        db.close()
+
+
 def case_restart_resumes(root, cluster):
+    """Also the wire's "at least once": the same message delivered a second time (as after a
+    crash between the COMMIT and the outbox's remove) leaves the session once in the table."""
     a = Stand(root, "stand-a", cluster)
     try:
         cluster.stop()
@@ -349,13 +365,69 @@ def case_restart_resumes(root, cluster):
         assert a.lab()["outbox_depth"] == 1
         rc, dt = a.st.terminate()
         assert rc == 0 and dt < 5, (rc, dt)  # a database that is down does not hold up the exit
+        waiting = outbox_rows(a)
+        assert [r[0] for r in waiting] == [sid], waiting
         cluster.start()
         a.start()
         wait_for(lambda: a.lab()["outbox_depth"] == 0, 60, "delivery after the restart")
         check_delivered(cluster, a, sid, 12)
         print("  delivered by the restarted standd")
+        # The message once more, as a crash after the COMMIT would leave it.
+        rc, _ = a.st.terminate()
+        assert rc == 0
+        db = sqlite3.connect(os.path.join(a.tmp, "state", "standd.db"))
+        db.execute("INSERT INTO lab_outbox (session_id, payload) VALUES (?, ?)", waiting[0])
+        db.commit()
+        db.close()
+        a.start()
+        wait_for(lambda: a.lab()["delivered"] == 1 and a.lab()["outbox_depth"] == 0, 60,
+                 "the second delivery")
+        check_delivered(cluster, a, sid, 12)
+        print("  sent twice, in the table once")
     finally:
         a.close()
+
+
+def case_black_hole(root, cluster):
+    """A "database" that accepts the connection and never answers (the worst kind of slow):
+    sessions and the API carry on, the error says timed out, and SIGTERM is not held up by a
+    connect that may wait 60 s."""
+    hole = socket.socket()
+    hole.bind(("127.0.0.1", 0))
+    hole.listen(16)  # never accepted: the kernel completes the handshake, nobody speaks
+    port = hole.getsockname()[1]
+
+    class Hole:
+        def dsn(self):
+            return "postgresql://standd@127.0.0.1:%d/calstand" % port
+
+    a = Stand(root, "stand-a", Hole(), lab_extra="connect_timeout_s = 3\n")
+    try:
+        sid = a.create("IMU-A")
+        worst = 0.0
+        while a.st.session(sid)["state"] not in ("done", "failed", "aborted"):
+            t0 = time.monotonic()
+            a.lab()
+            worst = max(worst, time.monotonic() - t0)
+            time.sleep(0.5)
+        assert a.st.session(sid)["state"] == "done"
+        lab = wait_for(lambda: (lambda l: l if l["last_error"] else None)(a.lab()), 30, "the error")
+        assert "timed out" in lab["last_error"] and lab["outbox_depth"] == 1, lab
+        print("  session done, /v1/stand answered within %.3f s throughout; %s" % (worst, lab["last_error"]))
+        # The next connect is under way (3 s each, 1..30 s apart): stop standd in the middle.
+        with open(a.config) as f:
+            text = f.read()
+        a.st.terminate()
+        a.config = e2e.write(a.config, text.replace("connect_timeout_s = 3", "connect_timeout_s = 60"))
+        a.start()
+        time.sleep(2)  # the sender is inside its 60 s connect now
+        rc, dt = a.st.terminate()
+        assert rc == 0 and dt < 5, (rc, dt)
+        print("  SIGTERM during a connect to it: exit 0 after %.2f s" % dt)
+        assert [r[0] for r in outbox_rows(a)] == [sid]
+    finally:
+        a.close()
+        hole.close()
 
 
 def main():
