@@ -97,6 +97,43 @@ std::string LabDelivery::password() const {
   return t ? t->token : "";
 }
 
+Result<lab::PgConnection> LabDelivery::connect() const {
+  if (!config_.password_file.empty())
+    if (auto t = read_token_file(config_.password_file, /*strict=*/true); !t)
+      return Error{"lab.password_file: " + t.error().message};
+  lab::PgOptions options{config_.database,
+                         password(),
+                         static_cast<int>(config_.connect_timeout_s),
+                         static_cast<int>(config_.statement_timeout_ms),
+                         "standd",
+                         stop_fd_};
+  auto c = lab::PgConnection::connect(options);
+  if (!c) return c;
+  auto version = lab::migrate(*c);
+  if (!version) return version.error();
+  spdlog::info("lab database: connected, schema version {}", *version);
+  return c;
+}
+
+Result<void> LabDelivery::deliver(Outbox& outbox, std::optional<lab::PgConnection>& db,
+                                  const OutboxMessage& m) const {
+  if (db && !db->ok()) db.reset();
+  if (!db) {
+    auto c = connect();
+    if (!c) return c.error();
+    db.emplace(std::move(*c));
+  }
+  if (auto ok = lab::upsert_session(*db, m.payload); !ok) {
+    // A server that went away makes every later statement fail too: connect afresh.
+    db.reset();
+    (void)outbox.note_failure(m.seq, ok.error().message);
+    return Error{"session " + m.session_id + ": " + ok.error().message};
+  }
+  // Committed: from here on a crash before the remove only sends it once more, and the
+  // upsert by id makes that harmless.
+  return outbox.remove(m.seq);
+}
+
 void LabDelivery::run() {
   std::optional<Outbox> outbox;
   std::optional<lab::PgConnection> db;
@@ -134,48 +171,11 @@ void LabDelivery::run() {
                    [this] { return stopping_ || woken_; });
       continue;
     }
-    const OutboxMessage& m = **next;
-    if (db && !db->ok()) db.reset();
-    if (!db) {
-      if (!config_.password_file.empty()) {
-        if (auto t = read_token_file(config_.password_file, true); !t) {
-          if (!back_off("lab.password_file: " + t.error().message)) return;
-          continue;
-        }
-      }
-      lab::PgOptions options{config_.database,
-                             password(),
-                             static_cast<int>(config_.connect_timeout_s),
-                             static_cast<int>(config_.statement_timeout_ms),
-                             "standd",
-                             stop_fd_};
-      auto c = lab::PgConnection::connect(options);
-      if (!c) {
-        if (!back_off(c.error().message)) return;
-        continue;
-      }
-      auto version = lab::migrate(*c);
-      if (!version) {
-        if (!back_off(version.error().message)) return;
-        continue;
-      }
-      db.emplace(std::move(*c));
-      spdlog::info("lab database: connected, schema version {}", *version);
-    }
-    if (auto ok = lab::upsert_session(*db, m.payload); !ok) {
-      // A server that went away makes every later statement fail too: connect afresh.
-      db.reset();
-      (void)outbox->note_failure(m.seq, ok.error().message);
-      if (!back_off("session " + m.session_id + ": " + ok.error().message)) return;
-      continue;
-    }
-    // Committed: from here on a crash before the remove only sends it once more, and the
-    // upsert by id makes that harmless.
-    if (auto ok = outbox->remove(m.seq); !ok) {
+    if (auto ok = deliver(*outbox, db, **next); !ok) {
       if (!back_off(ok.error().message)) return;
       continue;
     }
-    spdlog::info("lab database: session {} delivered", m.session_id);
+    spdlog::info("lab database: session {} delivered", (*next)->session_id);
     delivered();
     retry_s = kFirstRetryS;
   }

@@ -20,13 +20,19 @@
 #include <cstdint>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 
+#include "common/result.hpp"
 #include "config/lab_config.hpp"
+#include "storage/outbox.hpp"
 
 namespace calstand::http {
 class PrometheusText;
+}
+namespace calstand::lab {
+class PgConnection;
 }
 
 namespace calstand::daemon {
@@ -57,6 +63,11 @@ class LabDelivery {
 
  private:
   void run();
+  // Connects (lab.password_file read now) and brings the schema up to date.
+  Result<lab::PgConnection> connect() const;
+  // One message: a connection if there is none, the upsert, the outbox's remove.
+  Result<void> deliver(Outbox& outbox, std::optional<lab::PgConnection>& db,
+                       const OutboxMessage& m) const;
   bool sleep_for_s(double s);  // false when stopped
   void failed(const std::string& error, double retry_in_s);
   void delivered();

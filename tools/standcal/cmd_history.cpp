@@ -45,8 +45,10 @@ void add_history_command(CLI::App& app, int& exit_code) {
   cmd->callback([cmd, &exit_code] {
     const std::string helper = helper_path();
     std::vector<std::string> args = {"standcal history"};
+    args.reserve(cmd->remaining().size() + 1);
     for (const std::string& a : cmd->remaining()) args.push_back(a);
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     ::execv(helper.c_str(), argv.data());

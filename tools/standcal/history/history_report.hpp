@@ -24,6 +24,6 @@ std::string history_text(const std::vector<lab::HistoryEntry>& sessions);
 std::string history_svg(const std::vector<lab::HistoryEntry>& sessions, const std::string& title);
 
 // Days since 1970 of "YYYY-MM-DDTHH:MM:SSZ"; NaN when it is not that.
-double days_since_epoch(const std::string& iso_utc);
+double days_since_epoch(const std::string& s);
 
 }  // namespace calstand::standcal
