@@ -46,6 +46,7 @@ void read_lab(TomlTable& root, LabConfig& lab) {
   if (auto s = t->string("password_file")) {
     if (s->empty()) t->fail("password_file", "must not be empty (leave the key out instead)");
     lab.password_file = *s;
+    lab.password_file_line = t->line_of("password_file");
   }
   if (auto v = t->integer_in("connect_timeout_s", 1, 60)) lab.connect_timeout_s = *v;
   if (auto v = t->integer_in("statement_timeout_ms", 100, 600000)) lab.statement_timeout_ms = *v;

@@ -20,6 +20,7 @@ struct LabConfig {
   std::string database;  // "postgresql://user@host:port/db"; "" = no lab database
   int database_line = 0;
   std::string password_file;  // "" = libpq's PGPASSFILE or ~/.pgpass
+  int password_file_line = 0;
   // Every libpq call of the delivery thread is bounded by these: a database that is down or
   // slow costs the outbox some time, never a session.
   int64_t connect_timeout_s = 5;

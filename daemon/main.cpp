@@ -73,7 +73,8 @@ void check_lab(const config::StandConfig& cfg) {
     throw LocatedError(cfg.source_path, lab.database_line, "lab.database", ok.error().message);
   if (!lab.password_file.empty())
     if (auto t = read_token_file(lab.password_file, /*strict=*/true); !t)
-      throw LocatedError(cfg.source_path, 0, "lab.password_file", t.error().message);
+      throw LocatedError(cfg.source_path, lab.password_file_line, "lab.password_file",
+                         t.error().message);
 }
 
 // --probe: refused while a daemon holds the stand (it would take the serial line from under a

@@ -50,7 +50,9 @@ Result<void> check_dsn(const std::string& dsn) {
     if (std::string_view(o->keyword) == "password" && o->val && *o->val) has_password = true;
   PQconninfoFree(opts);
   if (has_password)
-    return Error{"holds a password: put it in lab.password_file or PGPASSFILE instead"};
+    return Error{
+        "holds a password: give it in a password file (PGPASSFILE, ~/.pgpass or standd's "
+        "lab.password_file), never in the URI"};
   return success();
 }
 

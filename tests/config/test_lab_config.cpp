@@ -69,6 +69,7 @@ TEST(LabConfig, KeysAndDefaults) {
   EXPECT_EQ(c.lab.database, "postgresql://standd@db.lab:5432/calstand");
   EXPECT_EQ(c.lab.database_line, kLabLine + 1);
   EXPECT_EQ(c.lab.password_file, "/etc/standd/lab-password");
+  EXPECT_EQ(c.lab.password_file_line, kLabLine + 2);
   EXPECT_EQ(c.lab.connect_timeout_s, 5);
   EXPECT_EQ(c.lab.statement_timeout_ms, 2000);
 }

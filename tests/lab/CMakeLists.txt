@@ -1,7 +1,8 @@
 # The lab database against a real PostgreSQL (a private cluster per case, as root: initdb runs
 # as the postgres user; skipped with 77 where that cannot be), two stands with their standd.
 if(TARGET standd AND TARGET sim_stand AND TARGET standcal)
-  foreach(_case two_stands_outage wrong_password old_schema restart_resumes black_hole)
+  foreach(_case two_stands_outage wrong_password old_schema restart_resumes black_hole
+      bad_config)
     add_test(NAME lab_e2e_${_case}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_lab_database.py
               --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>

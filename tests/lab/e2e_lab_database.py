@@ -21,6 +21,7 @@ Cases:
   restart_resumes    a session that finished while the database was down is delivered by the
                      next standd after a restart (the outbox is in standd.db); the same
                      message sent again leaves the session once in the table
+  bad_config         a DSN libpq refuses, a password file others may read: located errors
   black_hole         a server that accepts and never answers: the session and the API are
                      unaffected, the error says timed out, SIGTERM during a 60 s connect exits
                      at once
@@ -428,6 +429,27 @@ def case_black_hole(root, cluster):
     finally:
         a.close()
         hole.close()
+
+
+def case_bad_config(root, cluster):
+    """A DSN libpq refuses and a password file others can read stop standd at its start with
+    FILE:LINE: key: what, before it touches the stand."""
+    tmp = os.path.join(root, "bad")
+    os.makedirs(os.path.join(tmp, "plans"))
+    loose = e2e.write(os.path.join(tmp, "lab-password"), PASSWORD + "\n")
+    os.chmod(loose, 0o644)
+    base = e2e.sim_text(tmp=tmp)
+    line = base.count("\n") + 3  # the database line of the [lab] appended below
+    cases = [('database = "postgresql://standd@127.0.0.1/calstand?frobnicate=1"\n',
+              "standd.toml:%d: lab.database: invalid URI query parameter" % line),
+             ('database = "%s"\npassword_file = "%s"\n' % (cluster.dsn(), loose),
+              "standd.toml:%d: lab.password_file: token file %s has mode 0644" % (line + 1, loose))]
+    for lab, expect in cases:
+        config = e2e.write(os.path.join(tmp, "standd.toml"), base + "\n[lab]\n" + lab)
+        r = subprocess.run([ARGS.standd, "--config", config], capture_output=True, text=True, timeout=30)
+        out = r.stdout + r.stderr
+        assert r.returncode == 1 and expect in out, (r.returncode, expect, out)
+        print("  %s" % out.strip().splitlines()[-1])
 
 
 def main():
