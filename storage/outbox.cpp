@@ -1,33 +1,13 @@
 #include "storage/outbox.hpp"
 
+#include "storage/sqlite_statement.hpp"
+
 namespace calstand::daemon {
 
 namespace {
 
 Error sql_error(sqlite3* db, const std::string& what) {
   return Error{"standd.db: lab outbox: " + what + ": " + sqlite3_errmsg(db)};
-}
-
-// A prepared statement that finalizes itself.
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) { sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  sqlite3_stmt* get() const { return stmt_; }
-  void bind(int i, const std::string& s) {
-    sqlite3_bind_text(stmt_, i, s.c_str(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
-  }
-  void bind(int i, int64_t v) { sqlite3_bind_int64(stmt_, i, v); }
-
- private:
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-std::string text(sqlite3_stmt* s, int col) {
-  const auto* p = sqlite3_column_text(s, col);
-  return p ? reinterpret_cast<const char*>(p) : "";
 }
 
 // AUTOINCREMENT: a sequence number is never reused, so a sender's remove(seq) of a message
@@ -58,7 +38,7 @@ Result<void> create_table(sqlite3* db) {
 
 Result<void> put(sqlite3* db, const std::string& session_id, const std::string& payload) {
   // REPLACE deletes the waiting copy and inserts the new one with the next seq.
-  Statement st(db, "INSERT OR REPLACE INTO lab_outbox (session_id, payload) VALUES (?, ?);");
+  SqliteStatement st(db, "INSERT OR REPLACE INTO lab_outbox (session_id, payload) VALUES (?, ?);");
   if (!st.get()) return sql_error(db, "prepare put");
   st.bind(1, session_id);
   st.bind(2, payload);
@@ -67,7 +47,7 @@ Result<void> put(sqlite3* db, const std::string& session_id, const std::string& 
 }
 
 Result<int64_t> depth(sqlite3* db) {
-  Statement st(db, "SELECT COUNT(*) FROM lab_outbox;");
+  SqliteStatement st(db, "SELECT COUNT(*) FROM lab_outbox;");
   if (!st.get()) return sql_error(db, "prepare depth");
   if (sqlite3_step(st.get()) != SQLITE_ROW) return sql_error(db, "depth");
   return static_cast<int64_t>(sqlite3_column_int64(st.get(), 0));
@@ -101,9 +81,9 @@ Outbox::~Outbox() {
 }
 
 Result<std::optional<OutboxMessage>> Outbox::oldest() {
-  Statement st(db_,
-               "SELECT seq, session_id, payload, attempts, last_error FROM lab_outbox "
-               "ORDER BY attempts >= ?, seq LIMIT 1;");
+  SqliteStatement st(db_,
+                     "SELECT seq, session_id, payload, attempts, last_error FROM lab_outbox "
+                     "ORDER BY attempts >= ?, seq LIMIT 1;");
   st.bind(1, int64_t{kAttemptsBeforeLast});
   if (!st.get()) return sql_error(db_, "prepare oldest");
   const int rc = sqlite3_step(st.get());
@@ -111,15 +91,15 @@ Result<std::optional<OutboxMessage>> Outbox::oldest() {
   if (rc != SQLITE_ROW) return sql_error(db_, "oldest");
   OutboxMessage m;
   m.seq = sqlite3_column_int64(st.get(), 0);
-  m.session_id = text(st.get(), 1);
-  m.payload = text(st.get(), 2);
+  m.session_id = column_text(st.get(), 1);
+  m.payload = column_text(st.get(), 2);
   m.attempts = sqlite3_column_int64(st.get(), 3);
-  m.last_error = text(st.get(), 4);
+  m.last_error = column_text(st.get(), 4);
   return std::optional<OutboxMessage>(std::move(m));
 }
 
 Result<void> Outbox::remove(int64_t seq) {
-  Statement st(db_, "DELETE FROM lab_outbox WHERE seq = ?;");
+  SqliteStatement st(db_, "DELETE FROM lab_outbox WHERE seq = ?;");
   if (!st.get()) return sql_error(db_, "prepare remove");
   st.bind(1, seq);
   if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "remove");
@@ -127,7 +107,8 @@ Result<void> Outbox::remove(int64_t seq) {
 }
 
 Result<void> Outbox::note_failure(int64_t seq, const std::string& error) {
-  Statement st(db_, "UPDATE lab_outbox SET attempts = attempts + 1, last_error = ? WHERE seq = ?;");
+  SqliteStatement st(
+      db_, "UPDATE lab_outbox SET attempts = attempts + 1, last_error = ? WHERE seq = ?;");
   if (!st.get()) return sql_error(db_, "prepare note_failure");
   st.bind(1, error);
   st.bind(2, seq);

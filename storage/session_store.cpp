@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "storage/outbox.hpp"
+#include "storage/sqlite_statement.hpp"
 
 namespace calstand::daemon {
 
@@ -31,42 +32,20 @@ Error sql_error(sqlite3* db, const std::string& what) {
   return Error{"standd.db: " + what + ": " + sqlite3_errmsg(db)};
 }
 
-// A prepared statement that finalizes itself.
-class Statement {
- public:
-  Statement(sqlite3* db, const char* sql) { sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  sqlite3_stmt* get() const { return stmt_; }
-  void bind(int i, const std::string& s) {
-    sqlite3_bind_text(stmt_, i, s.c_str(), static_cast<int>(s.size()), SQLITE_TRANSIENT);
-  }
-  void bind(int i, int v) { sqlite3_bind_int(stmt_, i, v); }
-
- private:
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-std::string text(sqlite3_stmt* s, int col) {
-  const auto* p = sqlite3_column_text(s, col);
-  return p ? reinterpret_cast<const char*>(p) : "";
-}
-
 SessionRow row_from(sqlite3_stmt* s) {
   SessionRow r;
-  r.id = text(s, 0);
-  r.state = session_state_from_string(text(s, 1)).value_or(SessionState::interrupted);
+  r.id = column_text(s, 0);
+  r.state = session_state_from_string(column_text(s, 1)).value_or(SessionState::interrupted);
   r.step = sqlite3_column_int(s, 2);
   r.steps = sqlite3_column_int(s, 3);
-  r.plan_name = text(s, 4);
-  r.dut = text(s, 5);
-  r.label = text(s, 6);
-  r.error = text(s, 7);
-  r.created_utc = text(s, 8);
-  r.started_utc = text(s, 9);
-  r.ended_utc = text(s, 10);
-  r.summary_json = text(s, 11);
+  r.plan_name = column_text(s, 4);
+  r.dut = column_text(s, 5);
+  r.label = column_text(s, 6);
+  r.error = column_text(s, 7);
+  r.created_utc = column_text(s, 8);
+  r.started_utc = column_text(s, 9);
+  r.ended_utc = column_text(s, 10);
+  r.summary_json = column_text(s, 11);
   return r;
 }
 
@@ -116,12 +95,13 @@ SessionStore::~SessionStore() {
 }
 
 Result<void> SessionStore::upsert(const SessionRow& r) {
-  Statement st(db_,
-               "INSERT INTO sessions (id, state, step, steps, plan_name, dut, label, error, "
-               "created_utc, started_utc, ended_utc, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?) "
-               "ON CONFLICT(id) DO UPDATE SET state=excluded.state, step=excluded.step, "
-               "steps=excluded.steps, error=excluded.error, started_utc=excluded.started_utc, "
-               "ended_utc=excluded.ended_utc, summary=excluded.summary;");
+  SqliteStatement st(
+      db_,
+      "INSERT INTO sessions (id, state, step, steps, plan_name, dut, label, error, "
+      "created_utc, started_utc, ended_utc, summary) VALUES (?,?,?,?,?,?,?,?,?,?,?,?) "
+      "ON CONFLICT(id) DO UPDATE SET state=excluded.state, step=excluded.step, "
+      "steps=excluded.steps, error=excluded.error, started_utc=excluded.started_utc, "
+      "ended_utc=excluded.ended_utc, summary=excluded.summary;");
   if (!st.get()) return sql_error(db_, "prepare upsert");
   st.bind(1, r.id);
   st.bind(2, std::string(to_string(r.state)));
@@ -161,7 +141,7 @@ Result<void> SessionStore::upsert(const SessionRow& row, const std::string& lab_
 Result<int64_t> SessionStore::outbox_depth() const { return outbox::depth(db_); }
 
 Result<void> SessionStore::remove(const std::string& id) {
-  Statement st(db_, "DELETE FROM sessions WHERE id = ?;");
+  SqliteStatement st(db_, "DELETE FROM sessions WHERE id = ?;");
   if (!st.get()) return sql_error(db_, "prepare delete");
   st.bind(1, id);
   if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "delete " + id);
@@ -170,7 +150,7 @@ Result<void> SessionStore::remove(const std::string& id) {
 
 Result<std::vector<SessionRow>> SessionStore::list() const {
   const std::string sql = select_sql("ORDER BY created_utc, id;");
-  Statement st(db_, sql.c_str());
+  SqliteStatement st(db_, sql.c_str());
   if (!st.get()) return sql_error(db_, "prepare list");
   std::vector<SessionRow> out;
   int rc;
@@ -181,7 +161,7 @@ Result<std::vector<SessionRow>> SessionStore::list() const {
 
 Result<std::optional<SessionRow>> SessionStore::get(const std::string& id) const {
   const std::string sql = select_sql("WHERE id = ?;");
-  Statement st(db_, sql.c_str());
+  SqliteStatement st(db_, sql.c_str());
   if (!st.get()) return sql_error(db_, "prepare get");
   st.bind(1, id);
   const int rc = sqlite3_step(st.get());
