@@ -353,50 +353,48 @@ double excess(const Vector9d& diag) { return diag.cwiseMax(1.0).sum(); }
 
 bool meets(const Info& M) { return inverse_diagonal(M).maxCoeff() <= kTargetSlack; }
 
-struct GyroPick {
-  const Candidate* c;
-  double T;  // averaging time
-  double cost_s;
-};
+// A step's stand time without its move: what the greedy search weighs information against.
+double cost_s(const Candidate& c) { return c.overhead_s + c.acquire_s; }
 
-Info gyro_info(const Info& base, const std::vector<GyroPick>& picks) {
+Info gyro_info(const Info& base, const std::vector<const Candidate*>& picks) {
   Info M = base;
-  for (const auto& p : picks) M += p.T * p.c->gyro * p.c->gyro.transpose();
+  for (const Candidate* c : picks) M += c->acquire_s * c->gyro * c->gyro.transpose();
   return M;
 }
 
-std::optional<std::vector<GyroPick>> design_gyro(const Info& base,
-                                                 const std::vector<GyroPick>& options) {
+std::optional<std::vector<const Candidate*>> design_gyro(
+    const Info& base, const std::vector<const Candidate*>& options) {
   double scale = 0.0;
-  for (const auto& o : options) scale = std::max(scale, o.T * o.c->gyro.squaredNorm());
+  for (const Candidate* o : options) scale = std::max(scale, o->acquire_s * o->gyro.squaredNorm());
   if (scale <= 0.0) return std::nullopt;
   // A prior far below the targets' information (1 in these units), so that M⁻¹ exists and
   // no target counts as met by it.
   const Info ridge = Info::Identity() * 1e-6;
-  std::vector<GyroPick> picks;
+  std::vector<const Candidate*> picks;
   Info M = base + ridge;
   while (!meets(M - ridge)) {
     if (picks.size() > 500) return std::nullopt;
     const Info Minv = M.inverse();
     const Vector9d diag = Minv.diagonal();
     const double now = excess(diag);
-    const GyroPick* best = nullptr;
+    const Candidate* best = nullptr;
     double best_rate = 0.0;
-    for (const auto& o : options) {
-      const Row u = Minv * o.c->gyro;
-      const Vector9d after = diag - (o.T / (1.0 + o.T * o.c->gyro.dot(u))) * u.cwiseAbs2();
-      const double rate = (now - excess(after)) / o.cost_s;
-      if (rate > best_rate) best_rate = rate, best = &o;
+    for (const Candidate* o : options) {
+      const double T = o->acquire_s;
+      const Row u = Minv * o->gyro;
+      const Vector9d after = diag - (T / (1.0 + T * o->gyro.dot(u))) * u.cwiseAbs2();
+      const double rate = (now - excess(after)) / cost_s(*o);
+      if (rate > best_rate) best_rate = rate, best = o;
     }
     if (!best) return std::nullopt;
-    picks.push_back(*best);
-    M += best->T * best->c->gyro * best->c->gyro.transpose();
+    picks.push_back(best);
+    M += best->acquire_s * best->gyro * best->gyro.transpose();
   }
   // Remove what the targets do not need, the costliest first.
   std::sort(picks.begin(), picks.end(),
-            [](const GyroPick& a, const GyroPick& b) { return a.cost_s > b.cost_s; });
+            [](const Candidate* a, const Candidate* b) { return cost_s(*a) > cost_s(*b); });
   for (size_t i = 0; i < picks.size();) {
-    std::vector<GyroPick> without = picks;
+    std::vector<const Candidate*> without = picks;
     without.erase(without.begin() + static_cast<long>(i));
     if (meets(gyro_info(base, without)))
       picks = std::move(without);
@@ -404,17 +402,17 @@ std::optional<std::vector<GyroPick>> design_gyro(const Info& base,
       ++i;
   }
   // Fewer revolutions where the targets still hold: the same setup, one turn less.
-  for (auto& p : picks) {
-    while (p.c->kind == StepKind::rate_step && p.c->revolutions > 1) {
+  for (const Candidate*& p : picks) {
+    while (p->kind == StepKind::rate_step && p->revolutions > 1) {
       const Candidate* fewer = nullptr;
-      for (const auto& o : options)
-        if (o.c->kind == StepKind::rate_step && o.c->rate_axis == p.c->rate_axis &&
-            o.c->rate_dps == p.c->rate_dps && o.c->angles_deg == p.c->angles_deg &&
-            o.c->revolutions == p.c->revolutions - 1)
-          fewer = o.c;
+      for (const Candidate* o : options)
+        if (o->kind == StepKind::rate_step && o->rate_axis == p->rate_axis &&
+            o->rate_dps == p->rate_dps && o->angles_deg == p->angles_deg &&
+            o->revolutions == p->revolutions - 1)
+          fewer = o;
       if (!fewer) break;
-      const GyroPick keep = p;
-      p = {fewer, fewer->acquire_s, fewer->overhead_s + fewer->acquire_s};
+      const Candidate* keep = p;
+      p = fewer;
       if (!meets(gyro_info(base, picks))) {
         p = keep;
         break;
@@ -517,9 +515,9 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
   // each of the shortest accelerometer designs (more or longer statics can spare spins), the
   // shortest sum wins.
   std::vector<Candidate> static_options;
-  std::vector<GyroPick> options;
+  std::vector<const Candidate*> options;
   if (r.gyroscope) {
-    for (const auto& c : spins) options.push_back({&c, c.acquire_s, c.overhead_s + c.acquire_s});
+    for (const auto& c : spins) options.push_back(&c);
     for (double dwell : {5.0, 10.0, 20.0, 40.0})
       for (const auto& c : statics) {
         Candidate sc = c;
@@ -528,8 +526,7 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
         sc.acquire_s = dwell;
         static_options.push_back(sc);
       }
-    for (const auto& c : static_options)
-      options.push_back({&c, c.acquire_s, c.overhead_s + c.acquire_s});
+    for (const auto& c : static_options) options.push_back(&c);
   }
   constexpr size_t kJointCandidates = 6;
   double best_total = std::numeric_limits<double>::infinity();
@@ -550,9 +547,9 @@ std::variant<Plan, DesignFailure> design_once(const Stand& s, const DesignReques
     if (!picks) continue;
     double total = d.stand_s;
     std::vector<Candidate> statics_here = d.steps, spins_here;
-    for (const auto& p : *picks) {
-      total += p.cost_s;
-      (p.c->kind == StepKind::rate_step ? spins_here : statics_here).push_back(*p.c);
+    for (const Candidate* p : *picks) {
+      total += cost_s(*p);
+      (p->kind == StepKind::rate_step ? spins_here : statics_here).push_back(*p);
     }
     if (total >= best_total) continue;
     best_total = total;
