@@ -53,14 +53,15 @@ std::optional<plans::TriadLimits> tighter(const std::optional<plans::TriadLimits
 
 // Throws LocatedError for a plan that does not fit the stand or leaves a parameter of a triad
 // it calibrates unobservable (it sets no target for that parameter).
-Matched read_matched(const std::vector<std::string>& paths, const std::string& config_path,
+Matched read_matched(const std::vector<std::string>& paths, const config::StandConfig& stand,
                      const plans::NoiseDensities& noise) {
   Matched m;
+  const auto chain = config::make_stand_chain(stand);
+  const auto axes = plans::travel_axes(stand.table);
   for (const std::string& path : paths) {
-    const auto in = load_plan_for_stand(path, config_path);
-    if (!in) throw LocatedError(path, 0, "", "does not fit the stand (see above)");
-    const auto chain = config::make_stand_chain(in->stand);
-    const plans::PlanCheck c = plans::check_plan(in->plan, chain, in->stand.site, noise);
+    const auto plan = load_plan_for_stand(path, stand);
+    if (!plan) throw LocatedError(path, 0, "", "does not fit the stand (see above)");
+    const plans::PlanCheck c = plans::check_plan(*plan, chain, stand.site, noise);
     auto take = [&](bool calibrates, const plans::TriadCheck& t, std::optional<Vector9d>& into,
                     const char* triad) {
       if (!calibrates) return;
@@ -71,16 +72,15 @@ Matched read_matched(const std::vector<std::string>& paths, const std::string& c
                                "for them (standcal plan-check names them)");
       into = into ? Vector9d(into->cwiseMin(t.sigma)) : t.sigma;
     };
-    take(in->plan.calibrate_accelerometer, c.accelerometer, m.acc, "accelerometer");
-    take(in->plan.calibrate_gyroscope, c.gyroscope, m.gyro, "gyroscope");
-    m.acc_limits = tighter(m.acc_limits, in->plan.limits.accelerometer);
-    m.gyro_limits = tighter(m.gyro_limits, in->plan.limits.gyroscope);
-    m.settle_s = std::max(m.settle_s, in->plan.settle_s);
-    m.duration_s += plans::plan_duration_s(in->plan);
-    const auto axes = plans::travel_axes(in->stand.table);
+    take(plan->calibrate_accelerometer, c.accelerometer, m.acc, "accelerometer");
+    take(plan->calibrate_gyroscope, c.gyroscope, m.gyro, "gyroscope");
+    m.acc_limits = tighter(m.acc_limits, plan->limits.accelerometer);
+    m.gyro_limits = tighter(m.gyro_limits, plan->limits.gyroscope);
+    m.settle_s = std::max(m.settle_s, plan->settle_s);
+    m.duration_s += plans::plan_duration_s(*plan);
     const plans::TravelPlan t = plans::plan_travel({path,
                                                     axes,
-                                                    plans::travel_steps(in->plan, in->stand.table),
+                                                    plans::travel_steps(*plan, stand.table),
                                                     std::vector<double>(axes.size(), 0.0),
                                                     0,
                                                     {}});
@@ -88,7 +88,7 @@ Matched read_matched(const std::vector<std::string>& paths, const std::string& c
       throw LocatedError(path, 0, "",
                          std::string("its travel does not fit: ") + t.refusal->error.what());
     m.stand_s += t.duration_s;
-    m.names.push_back(in->plan.name);
+    m.names.push_back(plan->name);
   }
   return m;
 }
@@ -163,7 +163,7 @@ void add_plan_design_command(CLI::App& app, int& exit_code) {
       exit_code = 2;
       return;
     }
-    const Matched m = read_matched(args->match, args->config, noise);
+    const Matched m = read_matched(args->match, stand, noise);
 
     plans::DesignRequest r;
     r.noise = noise;

@@ -8,14 +8,22 @@
 
 namespace calstand::standcal {
 
+std::optional<plans::Plan> load_plan_for_stand(const std::string& plan_path,
+                                               const config::StandConfig& stand) {
+  plans::Plan plan = plans::parse_plan(config::read_text_file(plan_path), plan_path);
+  const auto problems = plans::validate_plan_against_stand(plan, stand);
+  if (problems.empty()) return plan;
+  for (const auto& p : problems) std::cerr << "standcal: " << p.what() << "\n";
+  return std::nullopt;
+}
+
 std::optional<PlanForStand> load_plan_for_stand(const std::string& plan_path,
                                                 const std::string& config_path) {
   PlanForStand in{config::load_stand_config(config_path), {}};
-  in.plan = plans::parse_plan(config::read_text_file(plan_path), plan_path);
-  const auto problems = plans::validate_plan_against_stand(in.plan, in.stand);
-  if (problems.empty()) return in;
-  for (const auto& p : problems) std::cerr << "standcal: " << p.what() << "\n";
-  return std::nullopt;
+  auto plan = load_plan_for_stand(plan_path, in.stand);
+  if (!plan) return std::nullopt;
+  in.plan = std::move(*plan);
+  return in;
 }
 
 }  // namespace calstand::standcal

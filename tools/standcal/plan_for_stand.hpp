@@ -20,4 +20,8 @@ struct PlanForStand {
 std::optional<PlanForStand> load_plan_for_stand(const std::string& plan_path,
                                                 const std::string& config_path);
 
+// The same for a stand already loaded (one config read for several plans).
+std::optional<plans::Plan> load_plan_for_stand(const std::string& plan_path,
+                                               const config::StandConfig& stand);
+
 }  // namespace calstand::standcal
