@@ -73,10 +73,10 @@ inline double step_for(int k, double bias_scale) { return 1e-6 * (k < 3 ? bias_s
 // M row-major (9) and B (3) → the 9 numbers; ∂θ/∂(M, B) by central differences.
 inline Matrix9d known_attitude_crb(const TriadTruth& truth, const std::vector<Eigen::Vector3d>& x,
                                    const std::vector<Eigen::Matrix3d>& cov) {
-  using Matrix12d = Eigen::Matrix<double, 12, 12>;
-  Matrix12d F = Matrix12d::Zero();
+  // Dynamic sizes: fixed 12 × 12 products and inverses cost seconds of compile per unit.
+  Eigen::MatrixXd F = Eigen::MatrixXd::Zero(12, 12);
   for (std::size_t i = 0; i < x.size(); ++i) {
-    Eigen::Matrix<double, 3, 12> J = Eigen::Matrix<double, 3, 12>::Zero();
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, 12);
     for (int j = 0; j < 3; ++j) {
       for (int k = 0; k < 3; ++k) J(j, 3 * j + k) = x[i](k);  // ∂y_j/∂M_jk
       J(j, 9 + j) = 1.0;                                      // ∂y_j/∂B_j
@@ -84,7 +84,7 @@ inline Matrix9d known_attitude_crb(const TriadTruth& truth, const std::vector<Ei
     F += J.transpose() * cov[i].inverse() * J;
   }
   const double bscale = std::max(truth.B.norm(), 1e-12);
-  Eigen::Matrix<double, 9, 12> G;
+  Eigen::MatrixXd G(9, 12);
   for (int k = 0; k < 12; ++k) {
     const double h = k < 9 ? 1e-6 : 1e-6 * bscale;
     TriadTruth a = truth, b = truth;

@@ -1,14 +1,14 @@
 #pragma once
 // Test-side data generation for the calibration tests, written from docs/calibration.md alone (not
 // from the library's internals): a known truth M, B per triad, attitudes, reference vectors and
-// measured means y = (I + M)·x + B + noise. The 9-number truth is computed here with
-// Eigen's matrix square root (unsupported/MatrixFunctions), independent of the library's
-// eigen-decomposition in scale_model.cpp.
+// measured means y = (I + M)·x + B + noise. The 9-number truth is computed here from the
+// polar decomposition of I + M (its SVD), independent of the library's eigen-decomposition of
+// (I + M)(I + M)ᵀ in scale_model.cpp. (Eigen's general matrix square root, used before, agrees
+// to 4e-15 on 1,000 random M of 5 %, but instantiating it took 55 s of compile per unit.)
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 #include "calibration/attitude.hpp"
@@ -18,15 +18,19 @@
 
 namespace calstand::calibration::test {
 
+inline constexpr double kLat = 50.45;  // the site latitude of the simulated data, degrees
+
 struct TriadTruth {
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   Eigen::Vector3d B = Eigen::Vector3d::Zero();
 
-  // [B, e_j = P_jj − 1, p_jk = 2 P_jk], P = ((I+M)(I+M)ᵀ)^½ (docs/calibration.md).
+  // [B, e_j = P_jj − 1, p_jk = 2 P_jk], P = ((I+M)(I+M)ᵀ)^½ (docs/calibration.md): the
+  // symmetric factor of I + M = P·U, from I + M = W Σ Vᵀ as P = W Σ Wᵀ.
   Vector9d theta() const {
     const Eigen::Matrix3d F = Eigen::Matrix3d::Identity() + M;
-    const Eigen::Matrix3d S = F * F.transpose();
-    const Eigen::Matrix3d P = S.sqrt();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU);
+    const Eigen::Matrix3d P =
+        svd.matrixU() * svd.singularValues().asDiagonal() * svd.matrixU().transpose();
     Vector9d t;
     t << B, P(0, 0) - 1, P(1, 1) - 1, P(2, 2) - 1, 2 * P(0, 1), 2 * P(0, 2), 2 * P(1, 2);
     return t;

@@ -2,6 +2,7 @@
 // Cramér–Rao bound and with a Monte-Carlo spread, rank deficiency, outliers, attitude source.
 // The data come from sim_truth.hpp (docs/calibration.md; forward model, independent of the
 // estimators).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -17,12 +18,6 @@ using namespace calstand::calibration;
 using namespace calstand::calibration::test;
 
 namespace {
-
-constexpr double kLat = 50.45;
-
-bool contains(const std::vector<std::string>& v, const std::string& s) {
-  return std::find(v.begin(), v.end(), s) != v.end();
-}
 
 SolveOptions options(Method m, AttitudeSource a = AttitudeSource::encoder) {
   SolveOptions o;
@@ -275,7 +270,7 @@ TEST(Calibrate, SixPositionsRankSixPairsUnobservable) {
     EXPECT_EQ(t.rank, 6);
     ASSERT_EQ(t.unobservable.size(), 3u);
     for (const char* pair : {"nonorthogonality.xy", "nonorthogonality.xz", "nonorthogonality.yz"})
-      EXPECT_TRUE(contains(t.unobservable, pair)) << pair;
+      EXPECT_THAT(t.unobservable, ::testing::Contains(pair)) << pair;
     const Vector9d truth = acc.theta();
     for (int i = 0; i < 6; ++i) {
       EXPECT_TRUE(t.estimated[i]);

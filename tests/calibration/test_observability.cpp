@@ -1,4 +1,5 @@
 // Observability of the 9 scalar parameters: rank, naming of what is left out, covariance.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -11,10 +12,6 @@
 using namespace calstand::calibration;
 
 namespace {
-
-bool contains(const std::vector<std::string>& v, const std::string& s) {
-  return std::find(v.begin(), v.end(), s) != v.end();
-}
 
 Eigen::Vector3d random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -67,9 +64,9 @@ TEST(Observability, SixPositionsLeaveThePairsOut) {
   const auto rep = analyse_observability(J);
   EXPECT_EQ(rep.rank, 6);
   ASSERT_EQ(rep.unobservable.size(), 3u);
-  EXPECT_TRUE(contains(rep.unobservable, "nonorthogonality.xy"));
-  EXPECT_TRUE(contains(rep.unobservable, "nonorthogonality.xz"));
-  EXPECT_TRUE(contains(rep.unobservable, "nonorthogonality.yz"));
+  EXPECT_THAT(rep.unobservable, ::testing::Contains("nonorthogonality.xy"));
+  EXPECT_THAT(rep.unobservable, ::testing::Contains("nonorthogonality.xz"));
+  EXPECT_THAT(rep.unobservable, ::testing::Contains("nonorthogonality.yz"));
   for (int i = 0; i < 6; ++i) EXPECT_TRUE(rep.estimable[i]) << kParameterNames[i];
   for (int i = 6; i < 9; ++i) EXPECT_FALSE(rep.estimable[i]) << kParameterNames[i];
   // For ±unit-axis rows: bias_k from the difference (σ² = 1/2), e_k from the sum (1/2).

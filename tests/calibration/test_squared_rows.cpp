@@ -18,7 +18,6 @@ using namespace calstand::calibration::test;
 
 namespace {
 
-constexpr double kLat = 50.45;
 constexpr int kTrials = 1000;
 
 struct Plan {
