@@ -17,7 +17,7 @@ const char* kStand = test::kMinimalStandToml;
 // The line of "[lab]" in kStand + "\n" + lab.
 const int kLabLine = static_cast<int>(std::count(kStand, kStand + std::strlen(kStand), '\n')) + 2;
 
-LocatedError error_of(const std::string& lab) {
+LocatedError lab_error_of(const std::string& lab) {
   try {
     parse_stand_config(std::string(kStand) + "\n" + lab, "t.toml");
   } catch (const LocatedError& e) {
@@ -69,7 +69,7 @@ TEST(LabConfig, BadValuesNameLineAndKey) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.lab);
-    const LocatedError e = error_of(c.lab);
+    const LocatedError e = lab_error_of(c.lab);
     EXPECT_EQ(e.line(), c.line) << e.what();
     EXPECT_EQ(e.key(), c.key) << e.what();
     EXPECT_NE(std::string(e.what()).find(c.what), std::string::npos) << e.what();

@@ -185,4 +185,17 @@ class Rig {
   std::unique_ptr<TableWorker> worker_;
 };
 
+// The 12 static attitudes of plans/demo.toml, short settle and dwell for the fake; `extra`
+// after the plan's keys, `first_step` before the twelve.
+inline std::string static_plan(const std::string& name, double dwell_s,
+                               const std::string& extra = "", const std::string& first_step = "") {
+  std::string p = "name = \"" + name + "\"\nsettle_s = 0.05\ndwell_s = " + std::to_string(dwell_s) +
+                  "\ncalibrate = [\"accelerometer\"]\n" + extra + "\n" + first_step + "\n";
+  for (double outer : {0.0, 90.0, 180.0, -90.0})
+    for (double inner : {30.0, 150.0, -90.0})
+      p += "[[step]]\nangles_deg = {outer = " + std::to_string(outer) +
+           ", inner = " + std::to_string(inner) + "}\n";
+  return p;
+}
+
 }  // namespace calstand::daemon::testing

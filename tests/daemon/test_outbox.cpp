@@ -32,7 +32,7 @@ struct RawDb {
 };
 
 TEST(Outbox, RowAndMessageAreWrittenTogether) {
-  testing::TempDir dir;
+  calstand::testing::TempDir dir;
   const std::string path = dir / "standd.db";
   auto store = SessionStore::open(path);
   ASSERT_TRUE(store.ok()) << store.error().message;
@@ -54,7 +54,7 @@ TEST(Outbox, RowAndMessageAreWrittenTogether) {
 }
 
 TEST(Outbox, ABusyDatabaseWritesNeitherHalf) {
-  testing::TempDir dir;
+  calstand::testing::TempDir dir;
   const std::string path = dir / "standd.db";
   auto store = SessionStore::open(path);
   ASSERT_TRUE(store.ok());
@@ -69,7 +69,7 @@ TEST(Outbox, ABusyDatabaseWritesNeitherHalf) {
 }
 
 TEST(Outbox, SurvivesAReopen) {
-  testing::TempDir dir;
+  calstand::testing::TempDir dir;
   const std::string path = dir / "standd.db";
   {
     auto store = SessionStore::open(path);
@@ -86,7 +86,7 @@ TEST(Outbox, SurvivesAReopen) {
 }
 
 TEST(Outbox, OldestFirstAndFailuresCounted) {
-  testing::TempDir dir;
+  calstand::testing::TempDir dir;
   const std::string path = dir / "standd.db";
   auto store = SessionStore::open(path);
   ASSERT_TRUE(store.ok());
@@ -115,7 +115,7 @@ TEST(Outbox, OldestFirstAndFailuresCounted) {
 // A message the database keeps refusing goes behind the others, so that the sessions after it
 // still arrive; it stays in the outbox and is tried again after them.
 TEST(Outbox, ARefusedMessageDoesNotHoldUpTheOthers) {
-  testing::TempDir dir;
+  calstand::testing::TempDir dir;
   const std::string path = dir / "standd.db";
   auto store = SessionStore::open(path);
   ASSERT_TRUE(store.ok());
@@ -136,7 +136,7 @@ TEST(Outbox, ARefusedMessageDoesNotHoldUpTheOthers) {
 }
 
 TEST(Outbox, OneMessagePerSessionAndTheNewestWins) {
-  testing::TempDir dir;
+  calstand::testing::TempDir dir;
   const std::string path = dir / "standd.db";
   auto store = SessionStore::open(path);
   ASSERT_TRUE(store.ok());

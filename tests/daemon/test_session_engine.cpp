@@ -19,17 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The 12 static attitudes of plans/demo.toml, short settle and dwell for the fake.
-std::string static_plan(const std::string& name, double dwell_s, const std::string& extra = "") {
-  std::string p = "name = \"" + name + "\"\nsettle_s = 0.05\ndwell_s = " + std::to_string(dwell_s) +
-                  "\ncalibrate = [\"accelerometer\"]\n" + extra + "\n";
-  for (double outer : {0.0, 90.0, 180.0, -90.0})
-    for (double inner : {30.0, 150.0, -90.0})
-      p += "[[step]]\nangles_deg = {outer = " + std::to_string(outer) +
-           ", inner = " + std::to_string(inner) + "}\n";
-  return p;
-}
-
 // plans/demo.toml as shipped, with settle/dwell shortened and the rate raised for the fake.
 std::string demo_plan_fast() {
   std::string t = read_text(std::string(CALSTAND_SOURCE_DIR) + "/plans/demo.toml");

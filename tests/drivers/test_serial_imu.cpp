@@ -9,16 +9,18 @@
 
 #include "drivers/serial_imu.hpp"
 #include "pty_helpers.hpp"
+#include "run_until.hpp"
 
 namespace calstand::drivers {
 namespace {
 
 using protocol::FieldType;
 using protocol::Quantity;
+using testing::run_until;
 
 // sync A5 5A | float32 acc x,y,z @2,6,10 | int32 gyro x,y,z @14,18,22 (µrad/s) |
 // uint16 counter @26 | crc16 @28 (big-endian frame)  → 30 bytes.
-config::ImuConfig imu_config(const std::string& device) {
+config::ImuConfig serial_imu_config(const std::string& device) {
   protocol::SerialFrameSpec f;
   f.sync = {0xA5, 0x5A};
   f.length = 30;
@@ -76,20 +78,11 @@ std::string frame(int k) {
   return s;
 }
 
-template <typename Pred>
-void run_until(boost::asio::io_context& io, Pred pred) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!pred() && std::chrono::steady_clock::now() < end) {
-    io.run_for(std::chrono::milliseconds(20));
-    io.restart();
-  }
-}
-
 TEST(SerialImu, DecodesFramesThroughCorruptionAndGarbage) {
   testing::OpenPty pty;
   ASSERT_TRUE(pty.ok());
   boost::asio::io_context io;
-  SerialImu imu(imu_config(pty.slave_path()));
+  SerialImu imu(serial_imu_config(pty.slave_path()));
   std::vector<ImuSample> samples;
   ASSERT_TRUE(imu.start(
                      io, [&](const ImuSample& s) { samples.push_back(s); }, [](const Error&) {})
@@ -133,11 +126,11 @@ TEST(SerialImu, DecodesFramesThroughCorruptionAndGarbage) {
 }
 
 TEST(SerialImu, RejectsAFrameWithoutTheSixAxes) {
-  auto c = imu_config("/dev/null");
+  auto c = serial_imu_config("/dev/null");
   c.serial_frame->fields.pop_back();
   c.serial_frame->fields.erase(c.serial_frame->fields.begin());
   EXPECT_THROW(SerialImu{c}, std::invalid_argument);
-  auto none = imu_config("/dev/null");
+  auto none = serial_imu_config("/dev/null");
   none.serial_frame.reset();
   EXPECT_THROW(SerialImu{none}, std::invalid_argument);
 }

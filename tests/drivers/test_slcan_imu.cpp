@@ -11,6 +11,7 @@
 #include "drivers/byte_stream.hpp"
 #include "drivers/slcan_imu.hpp"
 #include "pty_helpers.hpp"
+#include "run_until.hpp"
 
 namespace calstand::drivers {
 namespace {
@@ -18,6 +19,7 @@ namespace {
 using protocol::ByteOrder;
 using protocol::CanSignalSpec;
 using protocol::Quantity;
+using testing::run_until;
 
 constexpr uint32_t kAccId = 0x100;
 constexpr uint32_t kGyroId = 0x18FF0101;  // extended
@@ -96,18 +98,6 @@ std::string gyro_line(const Raw& r) {
   }
   b.push_back(r.counter);
   return "T18FF01017" + hex_bytes(b) + "\r";
-}
-
-// Runs the io_context until pred() or the deadline (a generous bound for a loaded machine;
-// the test fails on the assertions after it, not on time).
-template <typename Pred>
-void run_until(boost::asio::io_context& io, Pred pred,
-               std::chrono::seconds limit = std::chrono::seconds(10)) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (!pred() && std::chrono::steady_clock::now() < end) {
-    io.run_for(std::chrono::milliseconds(20));
-    io.restart();
-  }
 }
 
 void expect_sample_is(const ImuSample& s, int k) {

@@ -14,6 +14,7 @@
 
 #include "common/located_error.hpp"
 #include "formats/npy.hpp"
+#include "tests/noise/numpy_script.hpp"
 
 namespace fs = std::filesystem;
 using calstand::LocatedError;
@@ -21,20 +22,10 @@ using namespace calstand::formats;
 
 namespace {
 
-fs::path temp_dir() {
-  fs::path d = fs::path(CALSTAND_BINARY_DIR) / "test_tmp" / "npy";
-  fs::create_directories(d);
-  return d;
-}
+fs::path npy_dir() { return calstand::noise_test::scratch_dir("npy"); }
 
 int run_python(const std::string& code) {
-  // One script per test: ctest may run the tests of this file in parallel.
-  const fs::path script =
-      temp_dir() /
-      (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".py");
-  std::ofstream(script) << code;
-  const std::string cmd = "/usr/bin/python3 " + script.string();
-  return std::system(cmd.c_str());
+  return calstand::noise_test::run_python(npy_dir(), code);
 }
 
 // The values numpy writes below: a deterministic function of (i, j) that uses the full
@@ -54,7 +45,7 @@ std::string file_bytes(const fs::path& p) {
 }  // namespace
 
 TEST(Npy, ReadsWhatNumpyWrites) {
-  const fs::path p = temp_dir() / "from_numpy.npy";
+  const fs::path p = npy_dir() / "from_numpy.npy";
   ASSERT_EQ(run_python("import numpy as np\n"
                        "i = np.arange(1001)[:, None]; j = np.arange(7)[None, :]\n"
                        "a = np.sin(0.37*i + 1.1*j)*1e3 + j\n"
@@ -82,16 +73,16 @@ TEST(Npy, NumpyReadsWhatWeWriteAndHeaderIsByteIdentical) {
   const std::size_t rows = 513, cols = 7;
   std::vector<double> d(rows * cols);
   for (double& x : d) x = n(rng);
-  const fs::path ours = temp_dir() / "ours.npy";
+  const fs::path ours = npy_dir() / "ours.npy";
   write_npy_f64_file(ours.string(), d.data(), rows, cols);
   // Dump the same values as text with full precision for numpy to compare against.
-  const fs::path txt = temp_dir() / "ours.txt";
+  const fs::path txt = npy_dir() / "ours.txt";
   {
     std::ofstream t(txt);
     t.precision(17);
     for (double x : d) t << x << "\n";
   }
-  const fs::path theirs = temp_dir() / "theirs.npy";
+  const fs::path theirs = npy_dir() / "theirs.npy";
   ASSERT_EQ(run_python("import numpy as np, sys\n"
                        "a = np.load('" +
                        ours.string() +
@@ -122,10 +113,10 @@ TEST(Npy, OneDimensionalAndEmpty) {
 }
 
 TEST(Npy, NumpyVersion2AndFloat32Files) {
-  const fs::path v2 = temp_dir() / "v2.npy";
-  const fs::path f4 = temp_dir() / "f4.npy";
-  const fs::path fo = temp_dir() / "fortran.npy";
-  const fs::path be = temp_dir() / "be.npy";
+  const fs::path v2 = npy_dir() / "v2.npy";
+  const fs::path f4 = npy_dir() / "f4.npy";
+  const fs::path fo = npy_dir() / "fortran.npy";
+  const fs::path be = npy_dir() / "be.npy";
   ASSERT_EQ(run_python("import numpy as np\n"
                        "from numpy.lib import format as F\n"
                        "a = np.arange(14, dtype='<f8').reshape(7, 2)\n"
@@ -175,7 +166,7 @@ TEST(Npy, TruncatedAndGarbageInputAreLocatedErrors) {
   std::string huge = good;
   huge.replace(huge.find("(7, 2)"), 6, "(99999999999999999,99)");
   EXPECT_THROW(decode_npy_f64(huge, "t.npy"), LocatedError);
-  EXPECT_THROW(MappedNpy((temp_dir() / "does_not_exist.npy").string()), LocatedError);
+  EXPECT_THROW(MappedNpy((npy_dir() / "does_not_exist.npy").string()), LocatedError);
 }
 
 TEST(Npy, RandomlyCorruptedHeadersGiveLocatedErrorsNeverCrashes) {
@@ -208,8 +199,8 @@ TEST(Npy, RandomlyCorruptedHeadersGiveLocatedErrorsNeverCrashes) {
 // The chunked reader standcal allan streams a file with: the same rows as numpy wrote, in any
 // chunking, for version 1 and 2 headers; bad files are located errors, as with MappedNpy.
 TEST(Npy, FileRowsReadsChunksInOrderAndRefusesBadFiles) {
-  const fs::path p = temp_dir() / "rows.npy";
-  const fs::path v2 = temp_dir() / "rows_v2.npy";
+  const fs::path p = npy_dir() / "rows.npy";
+  const fs::path v2 = npy_dir() / "rows_v2.npy";
   ASSERT_EQ(run_python("import numpy as np\n"
                        "from numpy.lib import format as F\n"
                        "i = np.arange(1001)[:, None]; j = np.arange(7)[None, :]\n"
@@ -236,7 +227,7 @@ TEST(Npy, FileRowsReadsChunksInOrderAndRefusesBadFiles) {
     EXPECT_THROW(rows.read(1000, 2), LocatedError);     // past the end
   }
   const std::string bytes = file_bytes(p);
-  const fs::path cut = temp_dir() / "rows_cut.npy";
+  const fs::path cut = npy_dir() / "rows_cut.npy";
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() - 8);
   try {
     NpyFileRows bad(cut.string());
@@ -244,8 +235,8 @@ TEST(Npy, FileRowsReadsChunksInOrderAndRefusesBadFiles) {
   } catch (const LocatedError& e) {
     EXPECT_EQ(e.key(), "data") << e.what();
   }
-  const fs::path junk = temp_dir() / "rows_junk.npy";
+  const fs::path junk = npy_dir() / "rows_junk.npy";
   std::ofstream(junk, std::ios::binary) << "PK\x03\x04 not npy at all";
   EXPECT_THROW(NpyFileRows(junk.string()), LocatedError);
-  EXPECT_THROW(NpyFileRows((temp_dir() / "does_not_exist.npy").string()), LocatedError);
+  EXPECT_THROW(NpyFileRows((npy_dir() / "does_not_exist.npy").string()), LocatedError);
 }

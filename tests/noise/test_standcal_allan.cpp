@@ -12,31 +12,21 @@
 #include <sstream>
 #include <string>
 
+#include "tests/noise/numpy_script.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const std::string kStandcal = std::string(CALSTAND_BINARY_DIR) + "/tools/standcal";
 
-fs::path temp_dir() {
-  fs::path d = fs::path(CALSTAND_BINARY_DIR) / "test_tmp" / "standcal_allan";
-  fs::create_directories(d);
-  return d;
-}
+using calstand::noise_test::current_test;
 
-std::string current_test() {
-  return ::testing::UnitTest::GetInstance()->current_test_info()->name();
-}
-
-int run_python(const std::string& code) {
-  const fs::path script = temp_dir() / (current_test() + ".py");
-  std::ofstream(script) << code;
-  return std::system(("/usr/bin/python3 " + script.string()).c_str());
-}
+fs::path allan_dir() { return calstand::noise_test::scratch_dir("standcal_allan"); }
 
 // Runs a shell command, returns its exit status; stdout+stderr go to `out`.
 int run(const std::string& cmd, std::string& out) {
-  const fs::path log = temp_dir() / (current_test() + ".log");
+  const fs::path log = allan_dir() / (current_test() + ".log");
   const int rc = std::system((cmd + " >" + log.string() + " 2>&1").c_str());
   std::ifstream in(log);
   std::ostringstream ss;
@@ -53,14 +43,14 @@ nlohmann::json read_json(const fs::path& p) {
 }  // namespace
 
 TEST(StandcalAllan, AcceptanceWhitePlusRandomWalkAndNumpyAdev) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = allan_dir();
   const fs::path npy = dir / "wrw.npy";
   const fs::path ref = dir / "wrw_ref.json";
   const fs::path out = dir / "wrw.json";
   const fs::path yaml = dir / "imu.yaml";
   // Per channel c: N_c = 1e-3·(1 + c/10), K_c = 1e-3·(1 + c/10) (crossover τ = 3 s at 100 Hz,
   // record 10⁴ s). Offsets like a real IMU at rest (g on acc_z, Earth rate on gyros).
-  ASSERT_EQ(run_python(R"PY(
+  ASSERT_EQ(calstand::noise_test::run_python(allan_dir(), R"PY(
 import numpy as np, json
 rng = np.random.default_rng(20261212)
 n, fs = 1000000, 100.0
@@ -75,7 +65,7 @@ for c in range(6):
     a[:, 1 + c] = offsets[c] + white + walk
     truth[c] = (N, K)
 np.save(')PY" + npy.string() +
-                       R"PY(', a)
+                                                              R"PY(', a)
 # Independent overlapping ADEV: long-double cumulative sums of the mean-removed samples,
 # σ²(m) = Σ (θ[k+2m] − 2θ[k+m] + θ[k])² / (2 m² (n − 2m + 1)) for m = 1, 2, 4, … ≤ n/4.
 names = ['acc_x', 'acc_y', 'acc_z', 'gyro_x', 'gyro_y', 'gyro_z']
@@ -91,8 +81,7 @@ for c in range(6):
         ms.append(m); adev.append(float(np.sqrt((d*d).sum() / (2.0*m*m*(n - 2*m + 1)))))
         m *= 2
     ref[names[c]] = {'m': ms, 'adev': adev, 'N': truth[c][0], 'K': truth[c][1]}
-json.dump(ref, open(')PY" +
-                       ref.string() + "', 'w'))\n"),
+json.dump(ref, open(')PY" + ref.string() + "', 'w'))\n"),
             0);
   std::string log;
   ASSERT_EQ(run(kStandcal + " allan " + npy.string() + " --json " + out.string() + " --kalibr " +
@@ -160,19 +149,21 @@ json.dump(ref, open(')PY" +
 // a word: each random walk gets a comment naming it, the τ and the recording it needs, and an
 // upper bound that the true K does not exceed; stderr warns with the same τ.
 TEST(StandcalAllan, ShortRecordingSaysTheRandomWalkIsNotResolved) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = allan_dir();
   const fs::path npy = dir / "short.npy", yaml = dir / "short.yaml", out = dir / "short.json";
   const double K = 5e-5;  // m/s³/√Hz (rad/s²/√Hz), as in the script
-  ASSERT_EQ(run_python("import numpy as np\n"
-                       "rng = np.random.default_rng(20261220)\n"
-                       "n, fs, N, K = 10000, 100.0, 1e-3, 5e-5\n"
-                       "a = np.empty((n, 7)); a[:, 0] = np.arange(n) / fs\n"
-                       "for c in range(6):\n"
-                       "    a[:, 1 + c] = rng.normal(0, N * np.sqrt(fs), n) + np.concatenate(\n"
-                       "        [[0.0], np.cumsum(rng.normal(0, K / np.sqrt(fs), n - 1))])\n"
-                       "a[:, 3] += 9.81\n"
-                       "np.save('" +
-                       npy.string() + "', a)\n"),
+  ASSERT_EQ(calstand::noise_test::run_python(
+                allan_dir(),
+                "import numpy as np\n"
+                "rng = np.random.default_rng(20261220)\n"
+                "n, fs, N, K = 10000, 100.0, 1e-3, 5e-5\n"
+                "a = np.empty((n, 7)); a[:, 0] = np.arange(n) / fs\n"
+                "for c in range(6):\n"
+                "    a[:, 1 + c] = rng.normal(0, N * np.sqrt(fs), n) + np.concatenate(\n"
+                "        [[0.0], np.cumsum(rng.normal(0, K / np.sqrt(fs), n - 1))])\n"
+                "a[:, 3] += 9.81\n"
+                "np.save('" +
+                    npy.string() + "', a)\n"),
             0);
   const fs::path err = dir / "short.stderr";
   std::string log;
@@ -238,24 +229,25 @@ TEST(StandcalAllan, ShortRecordingSaysTheRandomWalkIsNotResolved) {
 }
 
 TEST(StandcalAllan, CsvGivesTheSameCurveAsNpy) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = allan_dir();
   const fs::path npy = dir / "small.npy", csv = dir / "small.csv";
-  ASSERT_EQ(
-      run_python("import numpy as np\n"
-                 "rng = np.random.default_rng(3)\n"
-                 "n = 5000\n"
-                 "a = rng.normal(0, 1e-2, (n, 7)); a[:, 0] = np.arange(n) / 50.0\n"
-                 "np.save('" +
-                 npy.string() +
-                 "', a)\n"
-                 "cols = ['gyro_z','t','acc_x','acc_y','acc_z','gyro_x','gyro_y','extra']\n"
-                 "idx = [6,0,1,2,3,4,5,0]\n"
-                 "with open('" +
-                 csv.string() +
-                 "', 'w') as f:\n"
-                 "    f.write('# provenance: numpy seed 3\\n' + ','.join(cols) + '\\n')\n"
-                 "    for r in a: f.write(','.join(repr(float(r[i])) for i in idx) + '\\n')\n"),
-      0);
+  ASSERT_EQ(calstand::noise_test::run_python(
+                allan_dir(),
+                "import numpy as np\n"
+                "rng = np.random.default_rng(3)\n"
+                "n = 5000\n"
+                "a = rng.normal(0, 1e-2, (n, 7)); a[:, 0] = np.arange(n) / 50.0\n"
+                "np.save('" +
+                    npy.string() +
+                    "', a)\n"
+                    "cols = ['gyro_z','t','acc_x','acc_y','acc_z','gyro_x','gyro_y','extra']\n"
+                    "idx = [6,0,1,2,3,4,5,0]\n"
+                    "with open('" +
+                    csv.string() +
+                    "', 'w') as f:\n"
+                    "    f.write('# provenance: numpy seed 3\\n' + ','.join(cols) + '\\n')\n"
+                    "    for r in a: f.write(','.join(repr(float(r[i])) for i in idx) + '\\n')\n"),
+            0);
   std::string log;
   ASSERT_EQ(run(kStandcal + " allan " + npy.string() + " --json " + (dir / "n.json").string(), log),
             0)
@@ -270,7 +262,7 @@ TEST(StandcalAllan, CsvGivesTheSameCurveAsNpy) {
 }
 
 TEST(StandcalAllan, BadInputIsALocatedErrorWithExitCode1) {
-  const fs::path dir = temp_dir();
+  const fs::path dir = allan_dir();
   std::string log;
   {
     std::ofstream(dir / "bad.csv") << "t,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n"
@@ -282,19 +274,20 @@ TEST(StandcalAllan, BadInputIsALocatedErrorWithExitCode1) {
   { std::ofstream(dir / "nocol.csv") << "t,acc_x,acc_y,acc_z,gyro_x,gyro_y\n0,1,2,3,4,5\n"; }
   EXPECT_EQ(run(kStandcal + " allan " + (dir / "nocol.csv").string(), log), 1);
   EXPECT_NE(log.find("nocol.csv:1: gyro_z: missing column"), std::string::npos) << log;
-  ASSERT_EQ(
-      run_python("import numpy as np\n"
-                 "np.save('" +
-                 (dir / "six.npy").string() +
-                 "', np.zeros((100, 6)))\n"
-                 "a = np.zeros((100, 7)); a[:, 0] = np.arange(100) * 0.01; a[50, 4] = np.nan\n"
-                 "np.save('" +
-                 (dir / "nan.npy").string() +
-                 "', a)\n"
-                 "a[:, 4] = 0; a[60, 0] = a[59, 0]\n"
-                 "np.save('" +
-                 (dir / "tback.npy").string() + "', a)\n"),
-      0);
+  ASSERT_EQ(calstand::noise_test::run_python(
+                allan_dir(),
+                "import numpy as np\n"
+                "np.save('" +
+                    (dir / "six.npy").string() +
+                    "', np.zeros((100, 6)))\n"
+                    "a = np.zeros((100, 7)); a[:, 0] = np.arange(100) * 0.01; a[50, 4] = np.nan\n"
+                    "np.save('" +
+                    (dir / "nan.npy").string() +
+                    "', a)\n"
+                    "a[:, 4] = 0; a[60, 0] = a[59, 0]\n"
+                    "np.save('" +
+                    (dir / "tback.npy").string() + "', a)\n"),
+            0);
   EXPECT_EQ(run(kStandcal + " allan " + (dir / "six.npy").string(), log), 1);
   EXPECT_NE(log.find("six.npy: shape:"), std::string::npos) << log;
   EXPECT_EQ(run(kStandcal + " allan " + (dir / "nan.npy").string(), log), 1);

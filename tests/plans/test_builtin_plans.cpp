@@ -14,17 +14,15 @@
 #include "config/read_text_file.hpp"
 #include "planning/plan_observability.hpp"
 #include "planning/validate_plan.hpp"
+#include "tests/plans/example_stand.hpp"
 
 namespace fs = std::filesystem;
 using namespace calstand;
 
 namespace {
 
-const std::string kSrc = CALSTAND_SOURCE_DIR;
-
-config::StandConfig example_stand() {
-  return config::load_stand_config(kSrc + "/config/standd.example.toml");
-}
+using planning_test::example_stand;
+using planning_test::kSrc;
 
 // The same stand with perpendicular axes: the inner axis along the outer carriage's z.
 config::StandConfig perpendicular_stand() {

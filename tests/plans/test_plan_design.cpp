@@ -14,16 +14,13 @@
 #include "planning/plan_json.hpp"
 #include "planning/plan_toml.hpp"
 #include "planning/validate_plan.hpp"
+#include "tests/plans/example_stand.hpp"
 
 using namespace calstand;
 
 namespace {
 
-const std::string kSrc = CALSTAND_SOURCE_DIR;
-
-config::StandConfig reference_stand() {
-  return config::load_stand_config(kSrc + "/config/standd.example.toml");
-}
+using planning_test::kSrc;
 
 plans::Plan shipped(const std::string& name) {
   const std::string path = kSrc + "/plans/" + name;
@@ -123,7 +120,7 @@ TEST(PlanToml, WritesWhatTomlCannotTakeBare) {
 }
 
 TEST(PlanDesign, MatchesTheShippedPlansInLessThanSevenTenthsOfTheirTime) {
-  const auto stand = reference_stand();
+  const auto stand = planning_test::example_stand();
   const auto chain = config::make_stand_chain(stand);
   const auto noise = plans::noise_densities(stand);
   const plans::Plan acc = shipped("two-axis-24.toml"), gyro = shipped("rate-two-axis.toml");
@@ -158,7 +155,7 @@ TEST(PlanDesign, MatchesTheShippedPlansInLessThanSevenTenthsOfTheirTime) {
 TEST(PlanDesign, KeepsLimitedAxesInsideTheirTravel) {
   // The reference stand with cable wraps of ±400° on both axes: statics at equivalents inside,
   // spins only at rates whose spin-up, settling, turn and braking fit 800°.
-  auto stand = reference_stand();
+  auto stand = planning_test::example_stand();
   for (auto& a : stand.table.axes) {
     a.continuous = false;
     a.min_deg = -400.0;
@@ -188,7 +185,7 @@ TEST(PlanDesign, KeepsLimitedAxesInsideTheirTravel) {
 TEST(PlanDesign, SaysSoWhenTravelLeavesTheGyroscopeUnobservable) {
   // An inner axis of ±100° cannot turn once, and outer spins over 200° of inner angle leave
   // one gyroscope combination unseen: no plan, and the reason names the triad and the rank.
-  auto stand = reference_stand();
+  auto stand = planning_test::example_stand();
   stand.table.axes[1].continuous = false;
   stand.table.axes[1].min_deg = -100.0;
   stand.table.axes[1].max_deg = 100.0;
@@ -203,7 +200,7 @@ TEST(PlanDesign, SaysSoWhenTravelLeavesTheGyroscopeUnobservable) {
 }
 
 TEST(PlanDesign, ALongerBudgetNeverGivesALargerWorstSigma) {
-  const auto stand = reference_stand();
+  const auto stand = planning_test::example_stand();
   plans::DesignRequest r;
   r.noise = plans::noise_densities(stand);
   double last = INFINITY;
@@ -224,7 +221,7 @@ TEST(PlanDesign, ALongerBudgetNeverGivesALargerWorstSigma) {
 
 TEST(PlanDesign, RefusesAStandThatCannotObserveATriad) {
   // One horizontal axis: gravity sweeps one great circle of the body, never all nine terms.
-  auto stand = reference_stand();
+  auto stand = planning_test::example_stand();
   stand.table.axes.resize(1);
   plans::DesignRequest r;
   r.noise = plans::noise_densities(stand);

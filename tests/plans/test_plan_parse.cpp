@@ -10,6 +10,7 @@
 #include "config/read_text_file.hpp"
 #include "planning/plan.hpp"
 #include "planning/validate_plan.hpp"
+#include "tests/plans/example_stand.hpp"
 #include "tests/plans/plan_error_of.hpp"
 
 using calstand::LocatedError;
@@ -52,10 +53,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
   return s.replace(pos, from.size(), to);
 }
 
-calstand::config::StandConfig example_stand() {
-  const std::string path = std::string(CALSTAND_SOURCE_DIR) + "/config/standd.example.toml";
-  return calstand::config::load_stand_config(path);
-}
+using calstand::planning_test::example_stand;
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include "config/read_text_file.hpp"
 #include "planning/nominal_steps.hpp"
 #include "planning/sensitivity_study.hpp"
+#include "tests/plans/example_stand.hpp"
 
 using namespace calstand;
 using Eigen::MatrixXd;
@@ -23,7 +24,7 @@ using Eigen::VectorXd;
 
 namespace {
 
-const std::string kSrc = CALSTAND_SOURCE_DIR;
+using planning_test::kSrc;
 
 struct StudySetup {
   config::StandConfig stand = config::load_stand_config(kSrc + "/config/standd.example.toml");

@@ -13,11 +13,12 @@
 #include "sim_stand/imu_model.hpp"
 #include "sim_stand/sim_config.hpp"
 #include "sim_stand/table_model.hpp"
+#include "tests/sim/sim_toml.hpp"
 
 namespace calstand::sim {
 namespace {
 
-const std::string kSimToml = std::string(CALSTAND_SOURCE_DIR) + "/config/sim.toml";
+using testing::kSimToml;
 
 struct Stats {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();

@@ -13,11 +13,12 @@
 #include "protocol/slcan.hpp"
 #include "sim_stand/imu_model.hpp"
 #include "sim_stand/imu_stream.hpp"
+#include "tests/sim/sim_toml.hpp"
 
 namespace calstand::sim {
 namespace {
 
-const std::string kSimToml = std::string(CALSTAND_SOURCE_DIR) + "/config/sim.toml";
+using testing::kSimToml;
 
 ImuSample make_sample(uint64_t index) {
   ImuSample s;

@@ -10,11 +10,12 @@
 #include "protocol/register_codec.hpp"
 #include "sim_stand/register_bank.hpp"
 #include "sim_stand/table_model.hpp"
+#include "tests/sim/sim_toml.hpp"
 
 namespace calstand::sim {
 namespace {
 
-const std::string kSimToml = std::string(CALSTAND_SOURCE_DIR) + "/config/sim.toml";
+using testing::kSimToml;
 
 // config/sim.toml's reference stand has slip rings on both axes; these tests give the outer
 // axis a travel of ±180° to see the drive refuse and fault at its limits.

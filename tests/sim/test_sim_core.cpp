@@ -11,11 +11,12 @@
 #include "config/load_config.hpp"
 #include "protocol/register_codec.hpp"
 #include "sim_stand/sim_core.hpp"
+#include "tests/sim/sim_toml.hpp"
 
 namespace calstand::sim {
 namespace {
 
-const std::string kSimToml = std::string(CALSTAND_SOURCE_DIR) + "/config/sim.toml";
+using testing::kSimToml;
 
 void write(RegisterBank& bank, const protocol::RegisterSpec& spec, double value) {
   auto w = protocol::encode_register_value(value, spec);
