@@ -62,7 +62,10 @@ TriadEstimate solve_flagging_outliers(const std::vector<Observation>& all_rows, 
   return all;
 }
 
-TriadEstimate solve_triad(const Positions& positions, const SolveOptions& options, Triad triad) {
+}  // namespace
+
+TriadEstimate calibrate_triad(const Positions& positions, const SolveOptions& options,
+                              Triad triad) {
   const bool gyro = triad == Triad::gyroscope;
   bool held = false;
   for (const auto& p : positions) held |= gyro ? p.has_gyro : p.has_acc;
@@ -82,8 +85,6 @@ TriadEstimate solve_triad(const Positions& positions, const SolveOptions& option
   return solve_flagging_outliers(rows.rows, options.method);
 }
 
-}  // namespace
-
 CalibrationResult calibrate(const Positions& positions, const SolveOptions& options) {
   CalibrationResult r;
   r.method = options.method;
@@ -91,8 +92,8 @@ CalibrationResult calibrate(const Positions& positions, const SolveOptions& opti
   r.latitude_deg = options.site.latitude_deg;
   r.latitude_known = options.latitude_known;
   r.gravity_mps2 = site_gravity_mps2(options.site);
-  r.accelerometer = solve_triad(positions, options, Triad::accelerometer);
-  r.gyroscope = solve_triad(positions, options, Triad::gyroscope);
+  r.accelerometer = calibrate_triad(positions, options, Triad::accelerometer);
+  r.gyroscope = calibrate_triad(positions, options, Triad::gyroscope);
   return r;
 }
 

@@ -22,4 +22,9 @@ struct SolveOptions {
 
 CalibrationResult calibrate(const Positions& positions, const SolveOptions& options);
 
+// One triad of calibrate(), for a caller that needs only one (the live gyroscope re-solve).
+// (Solving the two triads of standcal solve on two threads was measured slower: 6.5 against
+// 5.8 ms a process, the second thread's start and wake-up on this VM cost more than it saves.)
+TriadEstimate calibrate_triad(const Positions& positions, const SolveOptions& options, Triad triad);
+
 }  // namespace calstand::calibration

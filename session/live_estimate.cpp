@@ -84,7 +84,8 @@ void LiveEstimate::resolve_gyroscope() {
   opt.site = site_;
   opt.latitude_known = true;
   try {
-    const calibration::TriadEstimate g = calibration::calibrate(rows_, opt).gyroscope;
+    const calibration::TriadEstimate g =
+        calibration::calibrate_triad(rows_, opt, calibration::Triad::gyroscope);
     if (!g.identifiable || g.rank < 9) return;
     gyro_json_ = formats::triad_to_json(g);
     gyro_sigma_ = g.sigma;
