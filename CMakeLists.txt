@@ -26,6 +26,11 @@ option(CALSTAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(CALSTAND_BENCH "Build the benchmarks in bench/" ON)
 option(CALSTAND_TESTS "Build the tests (GoogleTest) and the in-process fakes" ON)
 option(CALSTAND_PCH "Precompile the heavy third-party headers (Beast, Eigen, JSON, spdlog)" ON)
+option(CALSTAND_UNITY "Compile each target's sources a few at a time as one unit (unity build)" ON)
+if(CALSTAND_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 4)
+endif()
 
 # ccache when present: a rebuild after a branch switch or a clean is mostly cache hits.
 find_program(CALSTAND_CCACHE ccache)
@@ -39,7 +44,11 @@ if(CALSTAND_WERROR)
   add_compile_options(-Werror)
 endif()
 if(CALSTAND_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -Wno-maybe-uninitialized: with the instrumentation at -O1 (calstand_numeric_code below),
+  # GCC 12 reports std::regex's and std::function's members as maybe uninitialized (a
+  # documented class of false positives under sanitizers); the plain build keeps the warning.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -83,6 +92,16 @@ endfunction()
 # Precompiled headers for a target whose units include the heavy header-only libraries: each
 # such unit otherwise parses ~100k lines of Beast or Eigen before its own code
 # (docs/development.md has the measurements). calstand_pch(TARGET HEADER…).
+# The sanitizer tree is a Debug (-O0) build, but Eigen's expression templates at -O0 run 50–100×
+# slower than optimised (a plan-design test: 5 s plain, 509 s): the directories of numeric
+# code call this first, so that their targets build at -O1 there (what the ASan documentation
+# recommends); the rest stays at -O0, cheaper to compile. docs/development.md has the figures.
+macro(calstand_numeric_code)
+  if(CALSTAND_SANITIZE)
+    add_compile_options(-O1)
+  endif()
+endmacro()
+
 function(calstand_pch target)
   if(CALSTAND_PCH)
     target_precompile_headers(${target} PRIVATE ${ARGN})
@@ -95,9 +114,22 @@ if(CALSTAND_PCH AND CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache" AND CMAKE_CXX_C
 endif()
 
 # A GoogleTest executable registered with ctest: calstand_test(NAME SOURCES … DEPS …).
+# ctest starts the costliest tests first. A fresh clone has no Testing/Temporary/CTestCostData.txt,
+# so the multi-process sessions (most of the suite's wall time, little of its CPU) carry their
+# measured seconds as COST; otherwise they start in file order and the last one sets the wall
+# time. calstand_test_seconds(NAME SECONDS [NAME SECONDS …]) in the directory of the tests.
+function(calstand_test_seconds)
+  set(_pairs ${ARGN})
+  while(_pairs)
+    list(POP_FRONT _pairs _name _seconds)
+    set_tests_properties(${_name} PROPERTIES COST ${_seconds})
+  endwhile()
+endfunction()
+
 include(GoogleTest)
+# calstand_test(NAME SOURCES … DEPS … [SECONDS S]): SECONDS is the COST of each of its tests.
 function(calstand_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   # No PCH here: with GoogleTest precompiled, GCC 12 inlines the tests' std::string
@@ -105,7 +137,11 @@ function(calstand_test name)
   # Tests find checked-in data and the built binaries through these two paths.
   target_compile_definitions(${name} PRIVATE CALSTAND_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CALSTAND_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_SECONDS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${ARG_SECONDS})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 add_subdirectory(common)

@@ -1,3 +1,4 @@
+calstand_numeric_code()  # -O1 in the sanitizer tree (top-level CMakeLists.txt)
 # sim_stand: the simulated table and IMU (docs/simulator.md). Its pieces form the library
 # calstand_sim (for tests); main.cpp alone makes the executable.
 file(GLOB _sim_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -2,6 +2,11 @@
 file(GLOB _standcal_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/standcal/*.cpp)
 add_executable(standcal ${_standcal_src})
 target_link_libraries(standcal PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(CALSTAND_SANITIZE)
+  # Numeric code (calstand_numeric_code() in the top-level CMakeLists.txt); only this target,
+  # not the HTTP client in standctl/ below.
+  target_compile_options(standcal PRIVATE -O1)
+endif()
 
 # A `standcal solve` is a few milliseconds of arithmetic; as a dynamically linked process it
 # spent as long again in the loader (libstdc++, libtomlplusplus, libm, libc: relocations and

@@ -1,3 +1,4 @@
+calstand_numeric_code()  # -O1 in the sanitizer tree (top-level CMakeLists.txt)
 # The calibration core: attitude conventions, observability, the scalar solvers, the triad
 # error model.
 calstand_test(test_calibration

@@ -1,3 +1,4 @@
+calstand_numeric_code()  # -O1 in the sanitizer tree (top-level CMakeLists.txt)
 # Noise analysis (Allan variance, noise fit, shaping filters, EKF), the NPY/CSV sample files
 # and `standcal allan`.
 calstand_test(test_noise

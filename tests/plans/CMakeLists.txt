@@ -1,3 +1,4 @@
+calstand_numeric_code()  # -O1 in the sanitizer tree (top-level CMakeLists.txt)
 # The plan model (planning/) and the shipped plans (plans/), some through `standcal
 # plan-check` and `standcal sensitivity`.
 calstand_test(test_planning

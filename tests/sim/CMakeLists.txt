@@ -1,3 +1,4 @@
+calstand_numeric_code()  # -O1 in the sanitizer tree (top-level CMakeLists.txt)
 # sim_stand's tests: unit tests of its pieces (GoogleTest), and process-level acceptance
 # tests that run the real binary against mbpoll, python-can and a byte capture of the pty.
 calstand_test(test_sim
