@@ -5,7 +5,8 @@
 calstand_test(test_daemon
   SOURCES test_session_engine.cpp test_storage.cpp test_session_live.cpp test_stand_safety.cpp
           test_storage_faults.cpp test_plans_api.cpp test_stop_rule.cpp test_outbox.cpp
-  DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning)
+  DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning
+  SECONDS 10)
 # PlansApi.OverHttp… runs the standctl binary against the in-process server.
 add_dependencies(test_daemon standctl)
 
@@ -24,6 +25,12 @@ if(TARGET standd AND TARGET sim_stand)
               --source ${PROJECT_SOURCE_DIR} ${_case})
     set_tests_properties(standd_e2e_${_case} PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
   endforeach()
+  calstand_test_seconds(standd_e2e_designed_plan 161 standd_e2e_session_demo_both_triads 149
+    standd_e2e_fault_modbus_timeout 50 standd_e2e_faults_12_steps 49 standd_e2e_kill9_resume 49
+    standd_e2e_session_rtu 48 standd_e2e_session_tcp 48 standd_e2e_fault_can_loss 42
+    standd_e2e_fault_can_corrupt 42 standd_e2e_fault_drop_connection 41
+    standd_e2e_fault_modbus_exception 40 standd_e2e_power_cycle 39 standd_e2e_envelope 52
+    standd_e2e_fault_imu_stall 15)
 endif()
 
 # Issue 6 and 10 acceptance: standd against a stand that is not sim_stand (a pymodbus table and
@@ -44,6 +51,8 @@ if(TARGET standd AND TARGET standcal)
               --source ${PROJECT_SOURCE_DIR} ${_case})
     set_tests_properties(${_name} PROPERTIES TIMEOUT 300 LABELS "daemon;e2e;no_sanitize")
   endforeach()
+  calstand_test_seconds(standd_foreign_stand 98 standd_foreign_kill9_reset 55
+    standd_foreign_envelope 52 standd_foreign_power_cycle 21 standd_foreign_one_daemon 21)
 endif()
 
 # scripts/demo's pass/fail (scripts/demo_report.py) on fabricated results inside and outside
@@ -77,6 +86,7 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
     set_tests_properties(standd_hardening_${_case} PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
       LABELS "daemon;e2e")
   endforeach()
+  calstand_test_seconds(standd_hardening_full_tmpfs 21 standd_hardening_umask000 17)
 endif()
 
 # [daemon] log_format = "json" (issue 12): every line of standd's output is a JSON object,
@@ -98,7 +108,7 @@ if(TARGET standd AND TARGET sim_stand)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_openapi.py
             --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
             --source ${PROJECT_SOURCE_DIR})
-  set_tests_properties(standd_e2e_openapi PROPERTIES TIMEOUT 300 LABELS "daemon;e2e")
+  set_tests_properties(standd_e2e_openapi PROPERTIES TIMEOUT 300 LABELS "daemon;e2e" COST 17)
 endif()
 
 # Issue 12, the live terminal: standctl calibrate --wait in a pseudo-terminal through a prompt
@@ -109,7 +119,8 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_live_terminal.py
             --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
             --standctl $<TARGET_FILE:standctl> --source ${PROJECT_SOURCE_DIR})
-  set_tests_properties(standd_e2e_live_terminal PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
+  set_tests_properties(standd_e2e_live_terminal PROPERTIES TIMEOUT 400 LABELS "daemon;e2e"
+    COST 119)
 endif()
 
 # Issue 14, adaptive stopping: [stop_early] for both triads (the order-aware rule: each triad's
@@ -124,4 +135,5 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standcal)
               --standcal $<TARGET_FILE:standcal> --source ${PROJECT_SOURCE_DIR} ${_case})
     set_tests_properties(standd_e2e_adaptive_${_case} PROPERTIES TIMEOUT 400 LABELS "daemon;e2e")
   endforeach()
+  calstand_test_seconds(standd_e2e_adaptive_stop_early_both 127 standd_e2e_adaptive_adaptive_dwell 54)
 endif()

@@ -8,5 +8,5 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standctl AND TARGET standcal)
             --source ${PROJECT_SOURCE_DIR}
             ${PROJECT_SOURCE_DIR}/docs/api.md ${PROJECT_SOURCE_DIR}/docs/operations.md)
   set_tests_properties(doc_examples PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77
-    LABELS "docs;e2e")
+    LABELS "docs;e2e" COST 97)
 endif()

@@ -18,5 +18,5 @@ if(TARGET standd AND TARGET sim_stand AND CHROMEDRIVER)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_dashboard.py
             --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
             --source ${PROJECT_SOURCE_DIR} --artifacts ${PROJECT_BINARY_DIR}/test-artifacts)
-  set_tests_properties(dashboard_browser PROPERTIES TIMEOUT 300 LABELS "e2e;browser")
+  set_tests_properties(dashboard_browser PROPERTIES TIMEOUT 300 LABELS "e2e;browser" COST 48)
 endif()

@@ -10,4 +10,6 @@ if(TARGET standd AND TARGET sim_stand AND TARGET standcal)
     set_tests_properties(lab_e2e_${_case} PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77
       LABELS "daemon;e2e;lab")
   endforeach()
+  calstand_test_seconds(lab_e2e_two_stands_outage 90 lab_e2e_black_hole 46 lab_e2e_restart_resumes 42
+    lab_e2e_wrong_password 42 lab_e2e_old_schema 41)
 endif()
