@@ -8,8 +8,11 @@ namespace calstand::calibration {
 
 DesignSvd::DesignSvd(const Eigen::MatrixXd& J) {
   const Eigen::Index p = J.cols();
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(p, p);
-  gram.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+  // The lower triangle, one dot product of two (contiguous) columns each: for n × 9 designs
+  // Eigen's rank update packs J for its blocked kernel first, 20× the instructions.
+  Eigen::MatrixXd gram(p, p);
+  for (Eigen::Index j = 0; j < p; ++j)
+    for (Eigen::Index i = j; i < p; ++i) gram(i, j) = J.col(i).dot(J.col(j));
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(gram);
   // Eigen sorts eigenvalues increasingly; singular values go largest first.
   s_ = es.eigenvalues().reverse().cwiseMax(0.0).cwiseSqrt();

@@ -25,7 +25,7 @@ using calibration::Positions;
 constexpr std::size_t kAbsent = static_cast<std::size_t>(-1);
 
 template <std::size_t N>
-using Names = std::array<const char*, N>;
+using Names = std::array<std::string_view, N>;  // lengths known at compile time (no strlen a cell)
 template <std::size_t N>
 using Fields = std::array<std::size_t, N>;  // field position of each column, kAbsent if none
 
@@ -142,7 +142,7 @@ Fields<N> find_group(const std::map<std::string_view, std::size_t>& columns, con
   }
   for (std::size_t i = 0; i < N; ++i)
     if ((f[i] == kAbsent) != (f[0] == kAbsent))
-      throw LocatedError(file, line, names[f[0] == kAbsent ? 0 : i],
+      throw LocatedError(file, line, std::string(names[f[0] == kAbsent ? 0 : i]),
                          "missing (its group of columns is incomplete)");
   return f;
 }
