@@ -89,9 +89,6 @@ function(calstand_library name)
   endif()
 endfunction()
 
-# Precompiled headers for a target whose units include the heavy header-only libraries: each
-# such unit otherwise parses ~100k lines of Beast or Eigen before its own code
-# (docs/development.md has the measurements). calstand_pch(TARGET HEADER…).
 # The sanitizer tree is a Debug (-O0) build, but Eigen's expression templates at -O0 run 50–100×
 # slower than optimised (a plan-design test: 5 s plain, 509 s): the directories of numeric
 # code call this first, so that their targets build at -O1 there (what the ASan documentation
@@ -102,6 +99,9 @@ macro(calstand_numeric_code)
   endif()
 endmacro()
 
+# Precompiled headers for a target whose units include the heavy header-only libraries: each
+# such unit otherwise parses ~100k lines of Beast or Eigen before its own code
+# (docs/development.md has the measurements). calstand_pch(TARGET HEADER…).
 function(calstand_pch target)
   if(CALSTAND_PCH)
     target_precompile_headers(${target} PRIVATE ${ARGN})
@@ -113,7 +113,6 @@ if(CALSTAND_PCH AND CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache" AND CMAKE_CXX_C
   add_compile_options(-fpch-preprocess)
 endif()
 
-# A GoogleTest executable registered with ctest: calstand_test(NAME SOURCES … DEPS …).
 # ctest starts the costliest tests first. A fresh clone has no Testing/Temporary/CTestCostData.txt,
 # so the multi-process sessions (most of the suite's wall time, little of its CPU) carry their
 # measured seconds as COST; otherwise they start in file order and the last one sets the wall
@@ -126,8 +125,9 @@ function(calstand_test_seconds)
   endwhile()
 endfunction()
 
+# A GoogleTest executable registered with ctest: calstand_test(NAME SOURCES … DEPS …
+# [SECONDS S]), SECONDS the COST of each of its tests.
 include(GoogleTest)
-# calstand_test(NAME SOURCES … DEPS … [SECONDS S]): SECONDS is the COST of each of its tests.
 function(calstand_test name)
   cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
