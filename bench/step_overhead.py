@@ -4,8 +4,8 @@ beyond what its plan asks for, from the session's event stream stamped on arriva
 
   bench/step_overhead.py --standd B/daemon/standd --sim B/sim_stand/sim_stand --source .
 
-Runs the twelve static attitudes (settle_s 0.5, dwell_s 1.0) and prints, per step and as
-median / max over the steps:
+Runs the twelve static attitudes (settle_s 0.5, dwell_s 1.0) and prints the median and the
+maximum over the steps of (STEP_OVERHEAD_DUMP=1 also prints every event with its time):
   settle overhead  = (settling -> acquiring) - settle_s: the encoders' and IMU's stillness
                      checks after the plan's settle time;
   step-end overhead = (acquiring -> next moving) - dwell_s: the step's means, the live
