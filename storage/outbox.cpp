@@ -6,7 +6,7 @@ namespace calstand::daemon {
 
 namespace {
 
-Error sql_error(sqlite3* db, const std::string& what) {
+Error outbox_sql_error(sqlite3* db, const std::string& what) {
   return Error{"standd.db: lab outbox: " + what + ": " + sqlite3_errmsg(db)};
 }
 
@@ -39,17 +39,17 @@ Result<void> create_table(sqlite3* db) {
 Result<void> put(sqlite3* db, const std::string& session_id, const std::string& payload) {
   // REPLACE deletes the waiting copy and inserts the new one with the next seq.
   SqliteStatement st(db, "INSERT OR REPLACE INTO lab_outbox (session_id, payload) VALUES (?, ?);");
-  if (!st.get()) return sql_error(db, "prepare put");
+  if (!st.get()) return outbox_sql_error(db, "prepare put");
   st.bind(1, session_id);
   st.bind(2, payload);
-  if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db, "put " + session_id);
+  if (sqlite3_step(st.get()) != SQLITE_DONE) return outbox_sql_error(db, "put " + session_id);
   return success();
 }
 
 Result<int64_t> depth(sqlite3* db) {
   SqliteStatement st(db, "SELECT COUNT(*) FROM lab_outbox;");
-  if (!st.get()) return sql_error(db, "prepare depth");
-  if (sqlite3_step(st.get()) != SQLITE_ROW) return sql_error(db, "depth");
+  if (!st.get()) return outbox_sql_error(db, "prepare depth");
+  if (sqlite3_step(st.get()) != SQLITE_ROW) return outbox_sql_error(db, "depth");
   return static_cast<int64_t>(sqlite3_column_int64(st.get(), 0));
 }
 
@@ -59,7 +59,7 @@ Result<Outbox> Outbox::open(const std::string& path) {
   sqlite3* db = nullptr;
   // No CREATE: SessionStore::open made the file and the table; a missing file is an error.
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
-    Error e = sql_error(db, "open " + path);
+    Error e = outbox_sql_error(db, "open " + path);
     sqlite3_close(db);
     return e;
   }
@@ -85,10 +85,10 @@ Result<std::optional<OutboxMessage>> Outbox::oldest() {
                      "SELECT seq, session_id, payload, attempts, last_error FROM lab_outbox "
                      "ORDER BY attempts >= ?, seq LIMIT 1;");
   st.bind(1, int64_t{kAttemptsBeforeLast});
-  if (!st.get()) return sql_error(db_, "prepare oldest");
+  if (!st.get()) return outbox_sql_error(db_, "prepare oldest");
   const int rc = sqlite3_step(st.get());
   if (rc == SQLITE_DONE) return std::optional<OutboxMessage>();
-  if (rc != SQLITE_ROW) return sql_error(db_, "oldest");
+  if (rc != SQLITE_ROW) return outbox_sql_error(db_, "oldest");
   OutboxMessage m;
   m.seq = sqlite3_column_int64(st.get(), 0);
   m.session_id = column_text(st.get(), 1);
@@ -100,19 +100,19 @@ Result<std::optional<OutboxMessage>> Outbox::oldest() {
 
 Result<void> Outbox::remove(int64_t seq) {
   SqliteStatement st(db_, "DELETE FROM lab_outbox WHERE seq = ?;");
-  if (!st.get()) return sql_error(db_, "prepare remove");
+  if (!st.get()) return outbox_sql_error(db_, "prepare remove");
   st.bind(1, seq);
-  if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "remove");
+  if (sqlite3_step(st.get()) != SQLITE_DONE) return outbox_sql_error(db_, "remove");
   return success();
 }
 
 Result<void> Outbox::note_failure(int64_t seq, const std::string& error) {
   SqliteStatement st(
       db_, "UPDATE lab_outbox SET attempts = attempts + 1, last_error = ? WHERE seq = ?;");
-  if (!st.get()) return sql_error(db_, "prepare note_failure");
+  if (!st.get()) return outbox_sql_error(db_, "prepare note_failure");
   st.bind(1, error);
   st.bind(2, seq);
-  if (sqlite3_step(st.get()) != SQLITE_DONE) return sql_error(db_, "note_failure");
+  if (sqlite3_step(st.get()) != SQLITE_DONE) return outbox_sql_error(db_, "note_failure");
   return success();
 }
 
