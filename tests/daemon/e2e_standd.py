@@ -221,7 +221,9 @@ def demo_plan_fast():
     """plans/demo.toml with 1.5 s dwell: both triads, still a complete plan."""
     with open(os.path.join(ARGS.source, "plans", "demo.toml"), encoding="utf-8") as f:
         text = f.read()
-    text = text.replace('name = "demo"', 'name = "demo-fast"').replace("dwell_s = 3.0", "dwell_s = 1.5")
+    text = text.replace('name = "demo"', 'name = "demo-fast"')
+    text, n = re.subn(r"^dwell_s = [0-9.]+$", "dwell_s = 1.5", text, flags=re.M)
+    assert n == 1, "plans/demo.toml: no dwell_s line"
     write(os.path.join(TMP, "plans", "demo-fast.toml"), text)
     return "demo-fast"
 

@@ -594,9 +594,10 @@ def spins(rate=120.0):
 def case_demo():
     fs = ForeignStand(reference_text())
     with open(os.path.join(ARGS.source, "plans", "demo.toml"), encoding="utf-8") as f:
-        plan = f.read().replace('name = "demo"', 'name = "foreign"').replace("dwell_s = 3.0", "dwell_s = 1.0") \
-            .replace("settle_s = 1.0", "settle_s = 0.5")
-    assert "dwell_s = 1.0" in plan and "settle_s = 0.5" in plan, "plans/demo.toml changed"
+        plan = f.read().replace('name = "demo"', 'name = "foreign"')
+    plan, n_dwell = re.subn(r"^dwell_s = [0-9.]+$", "dwell_s = 1.0", plan, flags=re.M)
+    plan, n_settle = re.subn(r"^settle_s = [0-9.]+$", "settle_s = 0.5", plan, flags=re.M)
+    assert n_dwell == 1 and n_settle == 1, "plans/demo.toml: no dwell_s or settle_s line"
     with open(os.path.join(TMP, "foreign.toml"), "w", encoding="utf-8") as f:
         f.write(plan)
     st = Standd(fs.standd_config())

@@ -22,8 +22,8 @@ namespace fs = std::filesystem;
 // plans/demo.toml as shipped, with settle/dwell shortened and the rate raised for the fake.
 std::string demo_plan_fast() {
   std::string t = read_text(std::string(CALSTAND_SOURCE_DIR) + "/plans/demo.toml");
-  t = std::regex_replace(t, std::regex("settle_s = 1.0"), "settle_s = 0.05");
-  t = std::regex_replace(t, std::regex("dwell_s = 3.0"), "dwell_s = 0.4");
+  t = std::regex_replace(t, std::regex("settle_s = [0-9.]+"), "settle_s = 0.05");
+  t = std::regex_replace(t, std::regex("dwell_s = [0-9.]+"), "dwell_s = 0.4");
   t = std::regex_replace(t, std::regex("= 120.0\\}"), "= 600.0}");
   t = std::regex_replace(t, std::regex("= -120.0\\}"), "= -600.0}");
   return t;
