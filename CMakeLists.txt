@@ -25,11 +25,27 @@ option(CALSTAND_WERROR "Treat warnings as errors" OFF)
 option(CALSTAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CALSTAND_BENCH "Build the benchmarks in bench/" ON)
 option(CALSTAND_TESTS "Build the tests (GoogleTest) and the in-process fakes" ON)
-option(CALSTAND_PCH "Precompile the heavy third-party headers (Beast, Eigen, JSON, spdlog)" ON)
-option(CALSTAND_UNITY "Compile each target's sources a few at a time as one unit (unity build)" ON)
+# OFF keeps the process-level tests (sessions against sim_stand, the Python peers, the package)
+# and leaves out the GoogleTest executables and the fakes they link: scripts/test runs those in
+# the sanitizer tree only (docs/development.md, "What a test run costs").
+option(CALSTAND_UNIT_TESTS "With CALSTAND_TESTS: build and register the in-process GoogleTest executables" ON)
+option(CALSTAND_UNITY "Compile each target's sources as one unit (unity build)" ON)
+# A whole target a unit by default: the cheapest cold build (docs/development.md has the
+# figures); 4 makes an edit recompile a quarter of its target instead.
+set(CALSTAND_UNITY_BATCH 0 CACHE STRING "Sources a unity unit holds (0: a whole target)")
+# A precompiled header pays only where several units of a target share it: with a whole
+# target a unit it is compiled once more for nothing (+30 s of CPU measured), so it defaults
+# to off then.
+if(CALSTAND_UNITY AND CALSTAND_UNITY_BATCH EQUAL 0)
+  set(_calstand_pch_default OFF)
+else()
+  set(_calstand_pch_default ON)
+endif()
+option(CALSTAND_PCH "Precompile the heavy third-party headers (Beast, Eigen, JSON, spdlog)"
+  ${_calstand_pch_default})
 if(CALSTAND_UNITY)
   set(CMAKE_UNITY_BUILD ON)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 4)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE ${CALSTAND_UNITY_BATCH})
 endif()
 
 # ccache when present: a rebuild after a branch switch or a clean is mostly cache hits.
@@ -61,7 +77,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
-if(CALSTAND_TESTS)
+if(CALSTAND_TESTS AND CALSTAND_UNIT_TESTS)
   find_package(GTest REQUIRED)
 endif()
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
@@ -126,11 +142,18 @@ function(calstand_test_seconds)
 endfunction()
 
 # A GoogleTest executable registered with ctest: calstand_test(NAME SOURCES … DEPS …
-# [SECONDS S]), SECONDS the COST of each of its tests.
+# [RUNS PROGRAM…] [SECONDS S]); RUNS the programs its tests start (built first), SECONDS the
+# COST of each of its tests. Nothing without CALSTAND_UNIT_TESTS.
 include(GoogleTest)
 function(calstand_test name)
-  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;DEPS" ${ARGN})
+  if(NOT CALSTAND_UNIT_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;DEPS;RUNS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  if(ARG_RUNS)
+    add_dependencies(${name} ${ARG_RUNS})
+  endif()
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   # No PCH here: with GoogleTest precompiled, GCC 12 inlines the tests' std::string
   # concatenations differently and reports its known false -Warray-bounds on them.
@@ -167,7 +190,9 @@ add_subdirectory(www)
 
 if(CALSTAND_TESTS)
   enable_testing()
-  add_subdirectory(test_support)
+  if(CALSTAND_UNIT_TESTS)
+    add_subdirectory(test_support)
+  endif()
   add_subdirectory(tests)
 endif()
 if(CALSTAND_BENCH)

@@ -6,9 +6,8 @@ calstand_test(test_daemon
   SOURCES test_session_engine.cpp test_storage.cpp test_session_live.cpp test_stand_safety.cpp
           test_storage_faults.cpp test_plans_api.cpp test_stop_rule.cpp test_outbox.cpp
   DEPS calstand_daemon calstand_test_support calstand_http calstand_standctl calstand_planning
+  RUNS standctl  # PlansApi.OverHttp… runs it against the in-process server
   SECONDS 10)
-# PlansApi.OverHttp… runs the standctl binary against the in-process server.
-add_dependencies(test_daemon standctl)
 
 # The real standd against the real sim_stand (Modbus TCP / RTU on a pty, SLCAN on a pty),
 # driven with curl: one ctest per case of e2e_standd.py.
@@ -37,7 +36,7 @@ endif()
 # a python-can SLCAN IMU over a socat pty, written from the contract in the script): the demo
 # plan with 1 s dwells (about 90 s), and the motion envelope, latched faults, power cycle, one
 # daemon per stand and the backlog probe. Python does the stand's work, so ASan adds little
-# but time: plain build only (no_sanitize; the sanitizer pass still runs the e2e sessions above).
+# but time: plain build only (no_sanitize, and e2e like the sessions above).
 if(TARGET standd AND TARGET standcal)
   foreach(_case demo envelope kill9_reset power_cycle one_daemon backlog_probe)
     if(_case STREQUAL "demo")
@@ -59,7 +58,7 @@ endif()
 # 4 sigma; the demo itself takes minutes and is not a ctest.
 add_test(NAME demo_report
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_demo_report.py ${PROJECT_SOURCE_DIR})
-set_tests_properties(demo_report PROPERTIES TIMEOUT 60 LABELS "daemon")
+set_tests_properties(demo_report PROPERTIES TIMEOUT 60 LABELS "daemon;no_sanitize")
 
 # `systemd-analyze verify` on the unit, where the tool exists. The unit names /usr/sbin/standd,
 # which a build tree does not have: the script verifies a copy whose ExecStart points at the
@@ -69,7 +68,7 @@ if(SYSTEMD_ANALYZE AND TARGET standd)
   add_test(NAME systemd_unit_verify
     COMMAND ${PROJECT_SOURCE_DIR}/systemd/verify_unit.sh ${SYSTEMD_ANALYZE}
             ${PROJECT_SOURCE_DIR}/systemd/standd.service.in $<TARGET_FILE:standd>)
-  set_tests_properties(systemd_unit_verify PROPERTIES LABELS "daemon")
+  set_tests_properties(systemd_unit_verify PROPERTIES LABELS "daemon;no_sanitize")
 endif()
 
 # Issue 11 acceptance: the real standd against sim_stand under a careless client (80 idle

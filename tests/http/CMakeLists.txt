@@ -5,8 +5,7 @@ calstand_test(test_api
           test_openapi.cpp
           test_static_files.cpp
           test_standctl_output.cpp
-  DEPS calstand_http calstand_standctl)
-add_dependencies(test_api standctl)
+  DEPS calstand_http calstand_standctl RUNS standctl)
 
 # Issue 13 acceptance: the dashboard in headless Chromium (chromium, chromium-driver,
 # python3-selenium) against the real standd on TCP with a token and sim_stand: sign-in, a plan

@@ -4,12 +4,14 @@ calstand_numeric_code()  # -O1 in the sanitizer tree (top-level CMakeLists.txt)
 calstand_test(test_noise
   SOURCES test_npy.cpp test_allan.cpp test_noise_fit.cpp test_standcal_allan.cpp test_ekf.cpp
           test_samples_csv.cpp
-  DEPS calstand_noise calstand_formats)
-add_dependencies(test_noise standcal)
+  DEPS calstand_noise calstand_formats RUNS standcal)
 # The convergence study behind docs/ekf-convergence.svg (a program, not a test):
 #   build-*/tests/noise/ekf_convergence out.csv && build-*/tests/noise/plot_ekf_convergence out.csv docs/ekf-convergence.svg
 add_executable(ekf_convergence ekf_convergence.cpp)
 target_link_libraries(ekf_convergence PRIVATE calstand_noise)
+if(CALSTAND_SANITIZE)  # no test runs it: 18 s of the sanitizer tree's compile for nothing
+  set_target_properties(ekf_convergence PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 # Its figure, drawn with standcal's SVG writer (the same code as `standcal allan --svg`).
 add_executable(plot_ekf_convergence plot_ekf_convergence.cpp
   ${CMAKE_SOURCE_DIR}/tools/standcal/svg_plot.cpp)

@@ -5,5 +5,4 @@ calstand_test(test_planning
   SOURCES test_plan_parse.cpp test_builtin_plans.cpp test_sensitivity.cpp test_plan_sigma.cpp
           test_plan_stop_early.cpp test_travel_plan.cpp test_plan_limits.cpp
           test_plan_design.cpp
-  DEPS calstand_planning calstand_config)
-add_dependencies(test_planning standcal)
+  DEPS calstand_planning calstand_config RUNS standcal)
