@@ -48,8 +48,9 @@ TEST(PlansApi, APlanDroppedIntoPlansDirAfterStartIsListed) {
   EXPECT_EQ((*late)["steps"], 24);
   EXPECT_EQ((*late)["triads"], nlohmann::json({"accelerometer", "gyroscope"}));
   EXPECT_NE((*late)["source"].get<std::string>().find("/plans/late.toml"), std::string::npos);
-  // 12 statics of 1 s settle + 3 s dwell, 12 one-revolution spins at 120 °/s after 1 s settle.
-  EXPECT_NEAR((*late)["duration_s"].get<double>(), 12 * 4.0 + 12 * (1.0 + 3.0), 1e-9);
+  // 12 statics of 0.5 s settle + 2 s dwell, 12 one-revolution spins at 120 °/s after 0.5 s
+  // settle.
+  EXPECT_NEAR((*late)["duration_s"].get<double>(), 12 * (0.5 + 2.0) + 12 * (0.5 + 3.0), 1e-9);
   EXPECT_EQ((*late)["observability"]["accelerometer"]["rank"], 9);
   EXPECT_EQ((*late)["observability"]["gyroscope"]["rank"], 9);
   EXPECT_TRUE((*late)["observability"]["gyroscope"]["unobservable"].empty());
