@@ -26,8 +26,9 @@ option(CALSTAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(CALSTAND_BENCH "Build the benchmarks in bench/" ON)
 option(CALSTAND_TESTS "Build the tests (GoogleTest) and the in-process fakes" ON)
 # OFF keeps the process-level tests (sessions against sim_stand, the Python peers, the package)
-# and leaves out the GoogleTest executables and the fakes they link: scripts/test runs those in
-# the sanitizer tree only (docs/development.md, "What a test run costs").
+# and the GoogleTest executables marked UNSANITIZED, and leaves out the others and the fakes
+# they link: scripts/test runs those in the sanitizer tree only (docs/development.md, "What a
+# test run costs").
 option(CALSTAND_UNIT_TESTS "With CALSTAND_TESTS: build and register the in-process GoogleTest executables" ON)
 option(CALSTAND_UNITY "Compile each target's sources as one unit (unity build)" ON)
 # A whole target a unit by default: the cheapest cold build (docs/development.md has the
@@ -77,7 +78,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
-if(CALSTAND_TESTS AND CALSTAND_UNIT_TESTS)
+if(CALSTAND_TESTS)
   find_package(GTest REQUIRED)
 endif()
 pkg_check_modules(MODBUS REQUIRED IMPORTED_TARGET libmodbus)
@@ -142,14 +143,19 @@ function(calstand_test_seconds)
 endfunction()
 
 # A GoogleTest executable registered with ctest: calstand_test(NAME SOURCES … DEPS …
-# [RUNS PROGRAM…] [SECONDS S]); RUNS the programs its tests start (built first), SECONDS the
-# COST of each of its tests. Nothing without CALSTAND_UNIT_TESTS.
+# [RUNS PROGRAM…] [SECONDS S] [UNSANITIZED]); RUNS the programs its tests start (built first),
+# SECONDS the COST of each of its tests. Without CALSTAND_UNIT_TESTS only the UNSANITIZED
+# ones, which the sanitizer tree leaves out: long numeric runs whose code the sanitizer pass
+# reaches through other tests (docs/development.md, "The sanitizer pass").
 include(GoogleTest)
 function(calstand_test name)
-  if(NOT CALSTAND_UNIT_TESTS)
+  cmake_parse_arguments(ARG "UNSANITIZED" "SECONDS" "SOURCES;DEPS;RUNS" ${ARGN})
+  if(ARG_UNSANITIZED AND CALSTAND_SANITIZE)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "SECONDS" "SOURCES;DEPS;RUNS" ${ARGN})
+  if(NOT ARG_UNSANITIZED AND NOT CALSTAND_UNIT_TESTS)
+    return()
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   if(ARG_RUNS)
     add_dependencies(${name} ${ARG_RUNS})

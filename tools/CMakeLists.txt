@@ -42,7 +42,12 @@ file(GLOB _history_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/standcal/hi
 add_executable(standcal-history ${_history_src} ${CMAKE_CURRENT_SOURCE_DIR}/standcal/svg_plot.cpp)
 target_link_libraries(standcal-history PRIVATE calstand_lab calstand_common CLI11::CLI11
   nlohmann_json::nlohmann_json)
-add_dependencies(standcal standcal-history)
 install(TARGETS standcal-history RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/calstand)
+if(CALSTAND_SANITIZE)
+  # Only the lab database's sessions (plain tree) run `standcal history`.
+  set_target_properties(standcal-history PROPERTIES EXCLUDE_FROM_ALL ON)
+else()
+  add_dependencies(standcal standcal-history)
+endif()
 
 add_subdirectory(standctl)

@@ -19,3 +19,5 @@ foreach(_case match_shipped foreign_stand errors)
             ${CMAKE_SOURCE_DIR} ${_case})
   set_tests_properties(standcal_plan_design_${_case} PROPERTIES TIMEOUT 300 LABELS tools)
 endforeach()
+# The longest of them under the sanitizers (39 s there): started first on a fresh clone.
+calstand_test_seconds(standcal_plan_design_foreign_stand 39)
