@@ -6,9 +6,10 @@ set(_doc_dir ${CMAKE_INSTALL_DATADIR}/doc/calstand)
 
 # Man pages from the programs' own --help and --version (help2man), where help2man is found:
 # a build without it has no man pages and is otherwise complete; the package test requires them.
+# Not in the sanitizer tree, which is never packaged (and whose standd nothing else needs).
 find_program(CALSTAND_HELP2MAN help2man)
 find_program(CALSTAND_GZIP gzip)
-if(CALSTAND_HELP2MAN AND CALSTAND_GZIP)
+if(CALSTAND_HELP2MAN AND CALSTAND_GZIP AND NOT CALSTAND_SANITIZE)
   set(_man_dir ${CMAKE_CURRENT_BINARY_DIR}/man)
   file(MAKE_DIRECTORY ${_man_dir})
   set(_pages)
