@@ -253,6 +253,7 @@ SimConfig parse_sim_config(std::string_view toml_text, const std::string& name) 
     cfg.seed = static_cast<uint64_t>(*v);
   }
   r.number("imu_rate_hz", cfg.imu_rate_hz, 100.0, 2000.0);
+  r.number("delivery_ms", cfg.delivery_ms, 1.0, 20.0);
   r.number("temperature_c", cfg.temperature_c, -100.0, 200.0);
   r.boolean("slcan_timestamps", cfg.slcan_timestamps);
   r.boolean("slcan_wait_open", cfg.slcan_wait_open);

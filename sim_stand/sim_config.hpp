@@ -67,6 +67,9 @@ struct Faults {
 struct SimConfig {
   uint64_t seed = 1;
   double imu_rate_hz = 1000.0;
+  // How often the IMU's adapter hands the host what it has: a USB adapter every USB frame
+  // (1 ms), a USB-serial bridge at its latency timer (FTDI's default: 16 ms).
+  double delivery_ms = 1.0;
   double temperature_c = 25.0;
   bool slcan_timestamps = false;  // append the adapter's TTTT millisecond stamp
   bool slcan_wait_open = true;    // like an adapter: no frames before the host sends "O\r"

@@ -141,8 +141,9 @@ class Simulator {
     if (signal_fd_ < 0) return sys("signalfd");
 
     if (auto ok = open_endpoints(opt_.port.value_or(stand_.table.port)); !ok) return ok;
-    // Tick at the sample period, but no faster than 1 kHz: at 2 kHz a tick carries 2 samples.
-    const double tick_s = std::max(1.0 / sim_.imu_rate_hz, 1e-3);
+    // Tick at the sample period, but no faster than the adapter delivers ([sim] delivery_ms,
+    // at least 1 ms): at 2 kHz a tick carries 2 samples, with 4 ms deliveries at 1 kHz 4.
+    const double tick_s = std::max(1.0 / sim_.imu_rate_hz, sim_.delivery_ms * 1e-3);
     timer_fd_ = ::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK);
     if (timer_fd_ < 0) return sys("timerfd_create");
     itimerspec its{};

@@ -12,7 +12,7 @@ find_program(CALSTAND_MBPOLL mbpoll)
 set(_sim_cases mbpoll_tcp mbpoll_rtu slcan_truth determinism fault_modbus_timeout
   fault_modbus_exception fault_drop_after_requests fault_drop_every fault_mid_move
   fault_never_in_position fault_heartbeat fault_can_loss fault_can_corrupt fault_imu_stall
-  sigterm_and_links bad_config serial_truth socketcan_unavailable)
+  sigterm_and_links bad_config serial_truth socketcan_unavailable delivery_period)
 foreach(_case ${_sim_cases})
   add_test(NAME sim_accept_${_case}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim_acceptance.py

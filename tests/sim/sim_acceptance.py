@@ -405,6 +405,31 @@ def capture(path, seconds, send=b"O\r"):
     return bytes(out)
 
 
+def case_delivery_period():
+    # [sim] delivery_ms = 16, an FTDI bridge's default latency timer: the host must see the
+    # stream in bursts 16 ms apart (at 1 ms, the default, reads come ~1 ms apart). A loaded
+    # machine can only make the gaps longer, so the bound is from below.
+    with Sim(make_config({"delivery_ms": "16.0"})) as sim:
+        fd = open_raw(sim.imu_path)
+        termios.tcflush(fd, termios.TCIFLUSH)
+        os.write(fd, b"O\r")
+        reads = []
+        t_end = time.monotonic() + 1.5
+        while time.monotonic() < t_end:
+            r, _, _ = select.select([fd], [], [], 0.1)
+            if r:
+                n = len(os.read(fd, 65536))
+                reads.append((time.monotonic(), n))
+        os.write(fd, b"C\r")
+        os.close(fd)
+    reads = [x for x in reads if x[0] > reads[0][0] + 0.2]  # past the open's reply
+    assert len(reads) >= 20, "only %d reads in 1.3 s: the stream stopped" % len(reads)
+    gaps = sorted(b[0] - a[0] for a, b in zip(reads, reads[1:]))
+    median_ms = 1e3 * gaps[len(gaps) // 2]
+    assert median_ms >= 12.0, "reads %.1f ms apart (median), not in 16 ms bursts" % median_ms
+    print("delivery_period: %d reads, median gap %.1f ms" % (len(reads), median_ms))
+
+
 def signal_value(data, sig):
     """physical value of one [[imu.signal]] in a frame's data (Intel byte order)."""
     assert sig.get("byte_order", "little") == "little", "test decodes Intel signals only"

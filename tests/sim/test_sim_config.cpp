@@ -47,6 +47,7 @@ fault_on_move = 3
                                        "t.toml");
   EXPECT_EQ(c.seed, 42u);
   EXPECT_DOUBLE_EQ(c.imu_rate_hz, 500.0);
+  EXPECT_DOUBLE_EQ(c.delivery_ms, 1.0);  // a USB adapter's frame: the default
   EXPECT_DOUBLE_EQ(c.accelerometer.B.y(), -0.2);
   EXPECT_DOUBLE_EQ(c.accelerometer.M(2, 2), 0.03);
   // The short form splits each pair evenly between δ_jk and δ_kj.
@@ -86,6 +87,8 @@ TEST(SimConfig, ErrorsNameFileLineAndKey) {
             "t.toml:3: sim.accelerometer.biass: unknown key");
   EXPECT_EQ(error_of("[sim]\nimu_rate_hz = 50\n"),
             "t.toml:2: sim.imu_rate_hz: must be in [100, 2000], got 50");
+  EXPECT_EQ(error_of("[sim]\ndelivery_ms = 0.5\n"),
+            "t.toml:2: sim.delivery_ms: must be in [1, 20], got 0.5");
   EXPECT_EQ(error_of("[sim]\n[sim.gyroscope]\nbias = [1, 2]\n"),
             "t.toml:3: sim.gyroscope.bias: expected an array of 3 numbers");
   EXPECT_EQ(error_of("[sim]\n[sim.faults]\ncan_loss_percent = \"lots\"\n"),
