@@ -11,11 +11,11 @@ calstand_test(test_api
 # python3-selenium) against the real standd on TCP with a token and sim_stand: sign-in, a plan
 # with a prompt to `done`, the page's values against the API's, no SEVERE console message, the
 # page at phone width; screenshots under build/test-artifacts/.
-find_program(CHROMEDRIVER chromedriver PATHS /usr/bin)
-if(TARGET standd AND TARGET sim_stand AND CHROMEDRIVER)
+if(TARGET standd AND TARGET sim_stand)
   add_test(NAME dashboard_browser
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_dashboard.py
             --standd $<TARGET_FILE:standd> --sim $<TARGET_FILE:sim_stand>
             --source ${PROJECT_SOURCE_DIR} --artifacts ${PROJECT_BINARY_DIR}/test-artifacts)
-  set_tests_properties(dashboard_browser PROPERTIES TIMEOUT 300 LABELS "e2e;browser" COST 48)
+  set_tests_properties(dashboard_browser PROPERTIES TIMEOUT 300 LABELS "e2e;browser" COST 48
+    SKIP_RETURN_CODE 77)
 endif()

@@ -33,6 +33,13 @@ import urllib.error
 import urllib.request
 import zlib
 
+# Registered whether or not the browser is there (scripts/test installs it beside the build,
+# after configuring): without it, a skip that says so (ctest lists it), never a silent pass.
+if not all(os.path.exists(p) for p in ("/usr/bin/chromium", "/usr/bin/chromedriver")):
+    print("dashboard_browser: skipped: no /usr/bin/chromium or /usr/bin/chromedriver "
+          "(scripts/deps test installs chromium and chromium-driver)")
+    sys.exit(77)
+
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.common.exceptions import StaleElementReferenceException
