@@ -24,12 +24,13 @@ endif()
 option(CALSTAND_WERROR "Treat warnings as errors" OFF)
 option(CALSTAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CALSTAND_BENCH "Build the benchmarks in bench/" ON)
-option(CALSTAND_TESTS "Build the tests (GoogleTest) and the in-process fakes" ON)
+option(CALSTAND_TESTS "Build and register the tests (ctest)" ON)
 # OFF keeps the process-level tests (sessions against sim_stand, the Python peers, the package)
 # and the GoogleTest executables marked UNSANITIZED, and leaves out the others and the fakes
 # they link: scripts/test runs those in the sanitizer tree only (docs/development.md, "What a
 # test run costs").
-option(CALSTAND_UNIT_TESTS "With CALSTAND_TESTS: build and register the in-process GoogleTest executables" ON)
+option(CALSTAND_UNIT_TESTS
+  "With CALSTAND_TESTS: build and register the in-process GoogleTest executables" ON)
 option(CALSTAND_UNITY "Compile each target's sources as one unit (unity build)" ON)
 # A whole target a unit by default: the cheapest cold build (docs/development.md has the
 # figures); 4 makes an edit recompile a quarter of its target instead.
@@ -66,7 +67,10 @@ if(CALSTAND_SANITIZE)
   # documented class of false positives under sanitizers); the plain build keeps the warning.
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
     -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
-  add_link_options(-fsanitize=address,undefined)
+  # Executables not position-independent: a PIE test_daemon carries 2.5 million relative
+  # relocations (the sanitizers' descriptors of every global and type), and the dynamic loader
+  # applying them was half of the 0.33 s each of its tests spends starting up, 531 times a pass.
+  add_link_options(-fsanitize=address,undefined -no-pie)
 endif()
 
 include(GNUInstallDirs)
