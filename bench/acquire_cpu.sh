@@ -26,7 +26,10 @@ cleanup() {
 }
 trap cleanup EXIT
 
+# Deliveries every 1 ms (a USB adapter's frame), not config/sim.toml's 4: the most wake-ups a
+# real adapter gives standd, as the figures in docs/performance.md were measured.
 sed -e "s|^imu_rate_hz = .*|imu_rate_hz = $rate|" \
+    -e "s|^delivery_ms = .*|delivery_ms = 1.0|" \
     -e "s|^api = .*|api = \"unix:$tmp/api.sock\"|" \
     -e "s|^state_dir = .*|state_dir = \"$tmp/state\"|" \
     "$src/config/sim.toml" >"$tmp/sim.toml"
