@@ -7,7 +7,7 @@ namespace calstand::daemon {
 namespace {
 
 Error outbox_sql_error(sqlite3* db, const std::string& what) {
-  return Error{"standd.db: lab outbox: " + what + ": " + sqlite3_errmsg(db)};
+  return sql_error(db, "lab outbox: " + what);
 }
 
 // AUTOINCREMENT: a sequence number is never reused, so a sender's remove(seq) of a message

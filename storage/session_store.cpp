@@ -28,10 +28,6 @@ CREATE TABLE IF NOT EXISTS sessions (
 );
 )sql";
 
-Error sql_error(sqlite3* db, const std::string& what) {
-  return Error{"standd.db: " + what + ": " + sqlite3_errmsg(db)};
-}
-
 SessionRow row_from(sqlite3_stmt* s) {
   SessionRow r;
   r.id = column_text(s, 0);

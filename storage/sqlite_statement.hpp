@@ -1,13 +1,21 @@
 #pragma once
-// A prepared SQLite statement that finalizes itself, and a column read as text: what every
-// table of standd.db (the session index, the lab outbox) binds and reads through.
+// A prepared SQLite statement that finalizes itself, a column read as text, and the error of
+// a failed call: what every table of standd.db (the session index, the lab outbox) binds,
+// reads and reports through.
 
 #include <sqlite3.h>
 
 #include <cstdint>
 #include <string>
 
+#include "common/result.hpp"
+
 namespace calstand::daemon {
+
+// "standd.db: WHAT: SQLite's message for the last call on db".
+inline Error sql_error(sqlite3* db, const std::string& what) {
+  return Error{"standd.db: " + what + ": " + sqlite3_errmsg(db)};
+}
 
 class SqliteStatement {
  public:
