@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <regex>
+#include <stdexcept>
+#include <string>
 
 #include "calibration/reference.hpp"
 #include "calibration/triad_estimate.hpp"
@@ -19,11 +21,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The plan's `key = NUMBER` line set to value; a plan without one throws (the test fails)
+// instead of running at the shipped pace.
+void set_demo_plan_value(std::string& plan, const std::string& key, const std::string& value) {
+  const std::regex line(key + " = [0-9.]+");
+  if (!std::regex_search(plan, line))
+    throw std::runtime_error("plans/demo.toml: no " + key + " line");
+  plan = std::regex_replace(plan, line, key + " = " + value);
+}
+
 // plans/demo.toml as shipped, with settle/dwell shortened and the rate raised for the fake.
 std::string demo_plan_fast() {
   std::string t = read_text(std::string(CALSTAND_SOURCE_DIR) + "/plans/demo.toml");
-  t = std::regex_replace(t, std::regex("settle_s = [0-9.]+"), "settle_s = 0.05");
-  t = std::regex_replace(t, std::regex("dwell_s = [0-9.]+"), "dwell_s = 0.4");
+  set_demo_plan_value(t, "settle_s", "0.05");
+  set_demo_plan_value(t, "dwell_s", "0.4");
   t = std::regex_replace(t, std::regex("= 120.0\\}"), "= 600.0}");
   t = std::regex_replace(t, std::regex("= -120.0\\}"), "= -600.0}");
   return t;
