@@ -120,6 +120,14 @@ macro(calstand_numeric_code)
   endif()
 endmacro()
 
+# A program that no test of the sanitizer tree starts: built there only when asked for
+# (`ninja -C build-asan TARGET`), not by default (docs/development.md, "The sanitizer pass").
+function(calstand_not_in_sanitizer_tree target)
+  if(CALSTAND_SANITIZE)
+    set_target_properties(${target} PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
+endfunction()
+
 # Precompiled headers for a target whose units include the heavy header-only libraries: each
 # such unit otherwise parses ~100k lines of Beast or Eigen before its own code
 # (docs/development.md has the measurements). calstand_pch(TARGET HEADER…).

@@ -12,11 +12,9 @@ target_link_libraries(calstand_daemon PUBLIC calstand_session calstand_storage c
 
 add_executable(standd ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(standd PRIVATE calstand_daemon calstand_http CLI11::CLI11)
-# The sanitizer pass starts no standd (its sessions run against the plain binary; the
-# in-process tests link calstand_daemon): built there only when asked for (--target standd).
-if(CALSTAND_SANITIZE)
-  set_target_properties(standd PROPERTIES EXCLUDE_FROM_ALL ON)
-endif()
+# The sanitizer pass starts no standd: its sessions run against the plain binary, the
+# in-process tests link calstand_daemon.
+calstand_not_in_sanitizer_tree(standd)
 install(TARGETS standd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 calstand_pch(calstand_daemon <boost/asio/io_context.hpp> <boost/asio/steady_timer.hpp>
   <boost/asio/post.hpp> <spdlog/spdlog.h> <nlohmann/json.hpp>)

@@ -43,10 +43,9 @@ add_executable(standcal-history ${_history_src} ${CMAKE_CURRENT_SOURCE_DIR}/stan
 target_link_libraries(standcal-history PRIVATE calstand_lab calstand_common CLI11::CLI11
   nlohmann_json::nlohmann_json)
 install(TARGETS standcal-history RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/calstand)
-if(CALSTAND_SANITIZE)
-  # Only the lab database's sessions (plain tree) run `standcal history`.
-  set_target_properties(standcal-history PROPERTIES EXCLUDE_FROM_ALL ON)
-else()
+# Only the lab database's sessions (plain tree) run `standcal history`.
+calstand_not_in_sanitizer_tree(standcal-history)
+if(NOT CALSTAND_SANITIZE)
   add_dependencies(standcal standcal-history)
 endif()
 

@@ -9,9 +9,7 @@ calstand_test(test_noise
 #   build-*/tests/noise/ekf_convergence out.csv && build-*/tests/noise/plot_ekf_convergence out.csv docs/ekf-convergence.svg
 add_executable(ekf_convergence ekf_convergence.cpp)
 target_link_libraries(ekf_convergence PRIVATE calstand_noise)
-if(CALSTAND_SANITIZE)  # no test runs it: 18 s of the sanitizer tree's compile for nothing
-  set_target_properties(ekf_convergence PROPERTIES EXCLUDE_FROM_ALL ON)
-endif()
+calstand_not_in_sanitizer_tree(ekf_convergence)  # no test runs it: 18 s of compile there
 # Its figure, drawn with standcal's SVG writer (the same code as `standcal allan --svg`).
 add_executable(plot_ekf_convergence plot_ekf_convergence.cpp
   ${CMAKE_SOURCE_DIR}/tools/standcal/svg_plot.cpp)
