@@ -130,8 +130,8 @@ double edf_overlapping(NoiseType noise, std::size_t n_samples, std::size_t m);
 // Recomputes edf and bounds of every point with the given per-point noise type.
 void set_confidence(AllanCurve& curve, const std::vector<NoiseType>& noise, double confidence);
 
-// Quantile x with P(χ²_ν ≤ x) = p, for 0 < p < 1, ν > 0 (regularised incomplete gamma,
-// inverted by safeguarded Newton; relative accuracy ~1e-12).
+// Quantile x with P(χ²_ν ≤ x) = p, for 0 < p < 1, ν > 0 (Boost.Math; double accuracy at any ν,
+// and at least the smallest normal double, so that a bound stays finite).
 double chi2_quantile(double p, double nu);
 
 // The same estimator for recordings that do not fit in memory: feed samples in chunks of any

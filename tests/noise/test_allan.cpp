@@ -288,6 +288,27 @@ TEST(Allan, Chi2QuantileMatchesClosedFormsAndTables) {
   EXPECT_GT(chi2_quantile(0.05, 0.5), 0.0);
 }
 
+// The edf of the first τ of a long record are ~ N: ν up to 1.5·10⁷ for 10⁷ samples. Truth
+// constructed independently: for even ν, P(χ²_ν ≤ x) = P(Poisson(x/2) ≥ ν/2), summed in long
+// double from j = ν/2 up until a term is below 1e-25 of the sum.
+// The sum's own error is that of lgammal at ~10⁸ (≈ 1e-19 relative, ~1e-11 in the exponent):
+// 1e-9 in probability is far above it. At ν = 1.5·10⁷, a quantile off by 1e-9 relative moves
+// P by ~1e-6, so the tolerance checks x to ~1e-12.
+TEST(Allan, Chi2QuantileHoldsAtTheEdfOfLongRecords) {
+  for (double nu : {2.0e6, 1.5e7, 3.0e7})
+    for (double p : {0.025, 0.158655, 0.841345, 0.975}) {
+      const long double lambda = chi2_quantile(p, nu) / 2.0L;
+      const long double j0 = nu / 2.0L;
+      long double term = std::exp(j0 * std::log(lambda) - lambda - std::lgamma(j0 + 1.0L));
+      long double upper_tail = 0.0L;
+      for (long double j = j0; term > 1e-25L * (upper_tail + term); j += 1.0L) {
+        upper_tail += term;
+        term *= lambda / (j + 1.0L);
+      }
+      EXPECT_NEAR(static_cast<double>(upper_tail), p, 1e-9) << "nu " << nu << ", p " << p;
+    }
+}
+
 TEST(Allan, EdfLimitsFollowTheirDefinitions) {
   // White FM, m = 1, N ≫ 1: edf → (3N/2 − 2)·4/9 ≈ 2N/3.
   EXPECT_NEAR(edf_overlapping(NoiseType::white_fm, 1000000, 1) / (2.0e6 / 3.0), 1.0, 1e-4);
