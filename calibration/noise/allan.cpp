@@ -44,6 +44,10 @@ constexpr std::size_t kRingBlocks = 3;
 // channel) cut the sums' user time by ~20 % for 10⁷ samples (docs/performance.md).
 constexpr std::size_t kRingSlackRows = 1u << 20;
 
+// The backlog of summable rows the reader keeps ahead of the slowest channel's sums, within
+// the slack (run_thread).
+constexpr std::size_t kLeadRows = kRingSlackRows / 2;
+
 // Rows read in one go: long enough runs for the prefetchers, short against the ring; read in
 // stretches that stay in L2 (230 KB of the table) while their columns are taken in turn.
 constexpr std::size_t kReadRows = 1u << 15;
@@ -271,14 +275,19 @@ struct Pass {
 };
 
 // The offsets removed before summing: the mean of the first kOffsetRows rows (allan.hpp).
+// Read a stretch at a time like the pass, so that a reader's buffer is never larger than a
+// stretch: 2^16 rows at once were 3.7 MB of fresh pages, ~12 ms of faults on a VM.
 void set_offsets(Pass& p) {
   const std::size_t head = std::min(p.rows, kOffsetRows);
-  const double* rows = head ? p.reader(0, head) : nullptr;
-  for (std::size_t c = 0; c < p.columns.size(); ++c) {
-    long double offset = 0.0L;
-    for (std::size_t i = 0; i < head; ++i) offset += rows[i * p.row_stride + p.columns[c]];
-    p.off[c] = head ? static_cast<double>(offset / static_cast<long double>(head)) : 0.0;
+  std::array<long double, kMaxColumnsPerPass> sum{};
+  for (std::size_t a = 0; a < head; a += kStretchRows) {
+    const std::size_t b = std::min(head, a + kStretchRows);
+    const double* rows = p.reader(a, b - a);
+    for (std::size_t c = 0; c < p.columns.size(); ++c)
+      for (std::size_t i = 0; i < b - a; ++i) sum[c] += rows[i * p.row_stride + p.columns[c]];
   }
+  for (std::size_t c = 0; c < p.columns.size(); ++c)
+    p.off[c] = head ? static_cast<double>(sum[c] / static_cast<long double>(head)) : 0.0;
 }
 
 // θ of K columns (K ≤ 3, so that the long double running sums stay in x87 registers; six
@@ -372,31 +381,57 @@ bool populate_some(Pass& p) {
   return true;
 }
 
-// One thread of a pass: sums whatever channel is ready and reads rows when there is room,
-// until every row is read and every channel summed; waits when neither can go on.
+// Rows read beyond what the sums of the slowest channel need next: while this is short of
+// kLeadRows, a thread that can read does so before it sums.
+std::size_t reader_lead(const Pass& p) {
+  std::size_t lead = p.rows;
+  const std::size_t read = p.read.load(std::memory_order_acquire);
+  for (const auto& c : p.channels) {
+    if (c->finished.load(std::memory_order_acquire)) continue;
+    const std::size_t wanted = c->oldest.load(std::memory_order_acquire) + 2 * p.grid.back();
+    lead = std::min(lead, read > wanted ? read - wanted : 0);
+  }
+  return lead;
+}
+
+// Reads the next rows if no other thread is reading and the pass has not failed; false when
+// it did not.
+bool try_read(Pass& p) {
+  if (p.failed.load(std::memory_order_acquire) ||
+      p.read.load(std::memory_order_relaxed) >= p.rows ||
+      p.reading.test_and_set(std::memory_order_acquire))
+    return false;
+  bool progressed = false;
+  try {
+    progressed = read_some(p);
+  } catch (...) {
+    const std::lock_guard<std::mutex> lock(p.error_mutex);
+    if (!p.error) p.error = std::current_exception();
+    p.failed.store(true, std::memory_order_release);
+    progressed = true;
+  }
+  p.reading.clear(std::memory_order_release);
+  return progressed;
+}
+
+// One thread of a pass: reads while the reader's lead is short, sums whatever channel is
+// ready, reads when there is room, until every row is read and every channel summed; waits
+// when none of it can go on. (Summing first and reading only when nothing was ready kept the
+// sums right behind the reader: each new chunk was summed at once, and the other thread then
+// waited for the next read, ~0.09 s of 0.3 s for 10⁷ × 6.)
 void run_thread(Pass& p, std::size_t first) {
   const std::size_t n = p.channels.size();
   while (!p.failed.load(std::memory_order_acquire)) {
     const std::uint64_t seen = p.generation.load(std::memory_order_acquire);
     bool progressed = false, finished = p.read.load(std::memory_order_acquire) == p.rows;
+    while (!p.channels.empty() && reader_lead(p) < kLeadRows && try_read(p)) progressed = true;
     for (std::size_t i = 0; i < n; ++i) {
       Channel& c = *p.channels[(first + i) % n];
       progressed |= sum_some(p, c);
       finished &= c.finished.load(std::memory_order_acquire);
     }
     if (finished) break;  // and wake the others, so that they see it too
-    if (p.read.load(std::memory_order_relaxed) < p.rows &&
-        !p.reading.test_and_set(std::memory_order_acquire)) {
-      try {
-        progressed |= read_some(p);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(p.error_mutex);
-        if (!p.error) p.error = std::current_exception();
-        p.failed.store(true, std::memory_order_release);
-        progressed = true;
-      }
-      p.reading.clear(std::memory_order_release);
-    }
+    progressed |= try_read(p);
     if (progressed) {
       p.generation.fetch_add(1, std::memory_order_acq_rel);
       p.generation.notify_all();

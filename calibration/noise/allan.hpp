@@ -96,8 +96,9 @@ AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, 
 // each column's cumulative sums in a ring of 2·m_max + a few blocks (8 bytes a slot, ~0.4 of
 // a column for the octave grid), not the whole record: the blocked sums of a column follow
 // the reading, block by block. options.threads threads (0: one per core; std::thread) run a
-// pass: each sums whichever column has a block ready, or reads the next rows when the rings
-// have room. Every column's curve is the same, bit for bit, whatever the threads and passes
+// pass: each reads the next rows while the reading is less than half a million rows ahead of
+// the sums, else sums whichever column has a block ready, or reads when the rings have room.
+// Every column's curve is the same, bit for bit, whatever the threads and passes
 // and the same as over whole-record arrays: each block of a column is summed by one thread
 // at a time, in block order. During every pass on_rows_done(r, last_pass) is called once
 // rows [0, r) have been read — from one of the pass' threads, one call at a time; with
