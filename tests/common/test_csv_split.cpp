@@ -33,6 +33,29 @@ TEST(CsvSplit, EmptyCellsAreKept) {
 
 TEST(CsvSplit, QuotesAreNotSpecial) { EXPECT_EQ(split("\"a,b\""), (Cells{"\"a", "b\""})); }
 
+// The split scans sixteen bytes at a time with a scalar tail: commas at every position
+// relative to those chunks, lines of every length up to five chunks, against a cell-by-cell
+// reference written here.
+TEST(CsvSplit, CommasAtEveryOffsetOfTheScan) {
+  for (std::size_t length = 0; length <= 80; ++length)
+    for (std::size_t period = 1; period <= 19; ++period) {
+      std::string line(length, 'x');
+      for (std::size_t i = period - 1; i < length; i += period) line[i] = ',';
+      if (length > 2) line[length / 2] = ' ';  // a blank to trim somewhere
+      Cells expected;
+      std::string cell;
+      for (char c : line + ",") {
+        if (c != ',') {
+          cell += c;
+          continue;
+        }
+        expected.push_back(std::string(trim_csv_blanks(cell)));
+        cell.clear();
+      }
+      EXPECT_EQ(split(line), expected) << "'" << line << "'";
+    }
+}
+
 TEST(CsvSplit, ReusesTheVector) {
   std::vector<std::string_view> cells;
   split_csv_line("1,2,3,4", cells);
