@@ -246,6 +246,20 @@ std::vector<double> bias_corrections(const Problem& pb, const Vector9d& theta_s,
   return b;
 }
 
+// A symmetric 9 × 9 matrix as its upper triangle, column by column: the per-row
+// accumulations of second_order_covariance are symmetric, and packed they are one contiguous
+// run of 45 for the vector unit instead of 81 entries (callgrind: ~1 M instructions of a
+// 1,000-position solve went to the full 9 × 9 updates).
+constexpr int kPacked9 = 45;
+using Packed9 = Eigen::Matrix<double, kPacked9, 1>;
+
+Matrix9d unpacked(const Packed9& p) {
+  Matrix9d m;
+  for (int j = 0, at = 0; j < 9; ++j)
+    for (int i = 0; i <= j; ++i, ++at) m(i, j) = m(j, i) = p(at);
+  return m;
+}
+
 // The covariance the squared rows add at second order (see the header): with Δ = θ̂ − θ,
 // q_i(θ̂) carries 2 ñ_iᵀ G_i Δ + Δᵀ G_iᵀ G_i Δ beyond its first-order term (G_i = ∂z_i/∂θ_s),
 // which cannot be neglected once the other rows leave B uncertain by a sizeable fraction of
@@ -257,9 +271,9 @@ Matrix9d second_order_covariance(const Problem& pb, const Vector9d& theta_s,
   Vector9d theta = theta_s;
   theta.head<3>() *= pb.r0;
   const Eigen::Matrix3d Pinv = symmetric_factor(theta).inverse();
-  std::array<Matrix9d, 9> K;
+  std::array<Packed9, 9> K;
   for (auto& k : K) k.setZero();
-  Matrix9d cross = Matrix9d::Zero();
+  Packed9 cross = Packed9::Zero();
   for (const Observation& o : pb.rows) {
     if (o.residual != NormResidual::squared) continue;
     const Eigen::Matrix3d C = Pinv * *o.cov_y * Pinv.transpose();
@@ -268,14 +282,19 @@ Matrix9d second_order_covariance(const Problem& pb, const Vector9d& theta_s,
     Row9 J = 2.0 * xn * norm_jacobian(Pinv, o.x, o.x / xn, pb.r0) / sigma;
     Eigen::Matrix<double, 3, 9> G = z_jacobian(Pinv, o.x, pb.r0);
     if (pb.keep) J = J * *pb.keep, G = G * *pb.keep;
-    const Matrix9d H = G.transpose().lazyProduct(G) / sigma;
+    Packed9 H, JJ;  // GᵀG/σ and JᵀJ
+    for (int j = 0, at = 0; j < 9; ++j)
+      for (int i = 0; i <= j; ++i, ++at) {
+        H(at) = G.col(i).dot(G.col(j)) / sigma;
+        JJ(at) = J(i) * J(j);
+      }
     for (int k = 0; k < 9; ++k) K[k] += J(k) * H;
     const Eigen::Matrix3d GSG = G.lazyProduct(cov_s).lazyProduct(G.transpose());
-    cross += J.transpose().lazyProduct(J) * (4.0 * GSG.cwiseProduct(C).sum() / (sigma * sigma));
+    cross += JJ * (4.0 * GSG.cwiseProduct(C).sum() / (sigma * sigma));
   }
-  Matrix9d extra = cross;
+  Matrix9d extra = unpacked(cross);
   Matrix9d KS[9];
-  for (int k = 0; k < 9; ++k) KS[k] = K[k].lazyProduct(cov_s);
+  for (int k = 0; k < 9; ++k) KS[k] = unpacked(K[k]).lazyProduct(cov_s);
   for (int k = 0; k < 9; ++k)
     for (int l = 0; l < 9; ++l) extra(k, l) += 2.0 * KS[k].cwiseProduct(KS[l].transpose()).sum();
   return cov_s * extra * cov_s;
