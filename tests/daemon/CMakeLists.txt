@@ -16,7 +16,7 @@ if(TARGET standd AND TARGET sim_stand)
     sigterm_stops_table fault_axis fault_never_in_position fault_modbus_timeout
     fault_modbus_exception fault_drop_connection fault_can_loss fault_can_corrupt
     fault_imu_stall notify_watchdog bad_config probe envelope power_cycle backlog_probe
-    heartbeat_on_command faults_12_steps designed_plan)
+    heartbeat_on_command faults_12_steps designed_plan session_ftdi_bursts)
   foreach(_case ${_e2e_cases})
     add_test(NAME standd_e2e_${_case}
       COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/e2e_standd.py
@@ -29,7 +29,7 @@ if(TARGET standd AND TARGET sim_stand)
     standd_e2e_session_rtu 48 standd_e2e_session_tcp 48 standd_e2e_fault_can_loss 42
     standd_e2e_fault_can_corrupt 42 standd_e2e_fault_drop_connection 41
     standd_e2e_fault_modbus_exception 40 standd_e2e_power_cycle 39 standd_e2e_envelope 52
-    standd_e2e_fault_imu_stall 15)
+    standd_e2e_fault_imu_stall 15 standd_e2e_session_ftdi_bursts 51)
 endif()
 
 # Issue 6 and 10 acceptance: standd against a stand that is not sim_stand (a pymodbus table and

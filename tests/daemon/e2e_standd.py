@@ -13,6 +13,7 @@ Exit status 0 = pass; a failed check raises and says why.
 """
 
 import argparse
+import csv as csv_module
 import json
 import os
 import re
@@ -321,6 +322,37 @@ def case_session_rtu():
 
 def case_session_demo_both_triads():
     run_full_session(plan=demo_plan_fast())
+
+
+def case_session_ftdi_bursts():
+    """The IMU's data reach the host every 16 ms, an FTDI bridge's default latency timer: 16
+    samples at a time at 1 kHz, then nothing. The probe's rate is still the true one within
+    5 %, every position holds its dwell's samples to within one burst, and the session's
+    accelerometer is within 4σ of sim_stand's truth."""
+    burst_ms, rate_hz, dwell_s = 16.0, 1000.0, 1.0
+    with Sim(sim_text({"delivery_ms": "%.1f" % burst_ms})) as sim:
+        r = subprocess.run([ARGS.standd, "--config", sim.standd_config(), "--probe"],
+                           capture_output=True, text=True, timeout=30)
+        assert r.returncode == 0, r
+        imu = json.loads(r.stdout)["imu"]
+        print("  probe: %.1f Hz (true %.0f Hz)" % (imu["rate_hz"], rate_hz))
+        assert abs(imu["rate_hz"] - rate_hz) <= 0.05 * rate_hz, imu
+        with Standd(sim.standd_config()) as st:
+            sid = create(st, static_plan("static12", dwell_s=dwell_s), dut="SN-FTDI")
+            s = st.wait_end(sid)
+            assert s["state"] == "done", s
+            code, result = st.api("GET", "/v1/sessions/%s/result" % sid)
+            assert code == 200, (code, result)
+            print("  accelerometer: worst %.2f σ" % within_sigma(result, sim.truth(), "accelerometer"))
+            code, csv = st.api("GET", "/v1/sessions/%s/positions.csv" % sid)
+            assert code == 200, (code, csv)
+            rows = list(csv_module.DictReader(l for l in csv.splitlines() if not l.startswith("#")))
+            counts = [int(row["samples"]) for row in rows]
+            print("  samples a position: %s" % counts)
+            burst = burst_ms * 1e-3 * rate_hz
+            assert len(counts) == 12 and all(abs(c - dwell_s * rate_hz) <= burst + 1 for c in counts), counts
+            rc, dt = st.terminate()
+            assert rc == 0 and dt < 5, (rc, dt)
 
 
 def case_designed_plan():
