@@ -22,6 +22,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "calibration/calibrate.hpp"
 #include "common/located_error.hpp"
@@ -113,8 +114,14 @@ void add_solve_command(CLI::App& app, int& exit_code) {
     formats::PositionsCsvOptions csv_options;
     csv_options.require_commanded_attitude = commanded;
     const MappedTextFile file(args->positions);
-    // Measured: a solve's heap peaks at ~4.3 bytes per byte of positions.csv (heap.hpp).
-    reserve_heap(5 * file.text().size() + (256u << 10));
+    // Measured: a solve's heap peaks at ~850 bytes a line of positions.csv (1,000 positions:
+    // 2.85 bytes a byte of the file, fewer digits would raise that). Populating costs ~1 µs a
+    // page, each page short a fault of ~12 µs, so a little over what is needed (heap.hpp).
+    const std::string_view text = file.text();
+    std::size_t lines = 1;  // memchr's pace: a byte-by-byte count was 2 M instructions here
+    for (auto at = text.find('\n'); at != std::string_view::npos; at = text.find('\n', at + 1))
+      ++lines;
+    reserve_heap(lines * 900 + (64u << 10));
     const calibration::Positions positions =
         formats::parse_positions_csv(file.text(), args->positions, csv_options);
 

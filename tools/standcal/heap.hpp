@@ -1,8 +1,8 @@
 #pragma once
 // Pre-faulting the heap a command is about to use, in one system call.
 //
-// A `standcal solve` of 1,000 positions touches about 1.3 MB of heap once (positions, rows,
-// Jacobians); with 4 KB pages that is ~310 page faults, and a fault costs 5–15 µs on this kind
+// A `standcal solve` of 1,000 positions touches about 0.85 MB of heap once (positions, rows,
+// Jacobians); with 4 KB pages that is ~200 page faults, and a fault costs 5–15 µs on this kind
 // of VM (page-table isolation, a paravirtualised MMU) — more than the whole solve's arithmetic.
 // Populating the same pages with madvise(MADV_POPULATE_WRITE) costs ~1 µs a page. So the heap
 // is grown once by `bytes`, those pages are populated, and the block is freed back to the top
