@@ -82,6 +82,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(FastFloat 3 REQUIRED)  # libfast-float-dev: positions.csv's numbers
 if(CALSTAND_TESTS)
   find_package(GTest REQUIRED)
 endif()

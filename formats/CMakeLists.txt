@@ -1,1 +1,2 @@
-calstand_library(calstand_formats DEPS calstand_calibration nlohmann_json::nlohmann_json)
+calstand_library(calstand_formats DEPS calstand_calibration nlohmann_json::nlohmann_json
+  FastFloat::fast_float)

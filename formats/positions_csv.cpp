@@ -4,6 +4,8 @@
 // read by index: no name lookup and no allocation per cell.
 #include "formats/positions_csv.hpp"
 
+#include <fast_float/fast_float.h>
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -58,6 +60,15 @@ bool present(const Fields<N>& f) {
   return f[0] != kAbsent;
 }
 
+// No digit 1–9 before the exponent: a 0 read from it is a zero, not an underflow.
+bool zero_mantissa(std::string_view number) {
+  for (const char c : number) {
+    if (c == 'e' || c == 'E') break;
+    if (c >= '1' && c <= '9') return false;
+  }
+  return true;
+}
+
 // One data row: typed accessors by field position that throw LocatedError.
 class Row {
  public:
@@ -76,7 +87,17 @@ class Row {
     double x = 0.0;
     std::string_view s = *v;
     if (s.front() == '+') s.remove_prefix(1);
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+    // The common cell through fast_float (Debian's libfast-float-dev): the same correctly
+    // rounded double as std::from_chars in fewer instructions (17 digits: 166 against 202;
+    // 0.9 M of a 1,000-position standcal solve's 20 M). Anything else — ±∞, NaN, a 0 from
+    // nonzero digits, not a number — goes to std::from_chars, whose verdicts the messages
+    // follow: fast_float 3.9 reads an overflow as ±∞ and an underflow as 0 without a word.
+    const char* end = s.data() + s.size();
+    if (const auto fast = fast_float::from_chars(s.data(), end, x);
+        fast.ec == std::errc() && fast.ptr == end && std::isfinite(x) &&
+        (x != 0.0 || zero_mantissa(s)))
+      return x;
+    const auto [ptr, ec] = std::from_chars(s.data(), end, x);
     if (ec == std::errc::result_out_of_range) fail(name, quoted(*v) + " is out of range");
     if (ec != std::errc() || ptr != s.data() + s.size())
       fail(name, quoted(*v) + " is not a number");

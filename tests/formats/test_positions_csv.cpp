@@ -1,7 +1,13 @@
 // positions.csv parsing: both attitude forms, round trip, and located errors.
 #include <gtest/gtest.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "calibration/attitude.hpp"
 #include "common/located_error.hpp"
@@ -189,4 +195,47 @@ TEST(PositionsCsv, SingleTriadErrorsAreLocated) {
   EXPECT_EQ(error_of("qw,qx,qy,qz,t_start\n1,0,0,0,0\n"),
             "p.csv:1: acc_x: missing: the means of at least one triad are needed "
             "(acc_x,acc_y,acc_z or gyro_x,gyro_y,gyro_z)");
+}
+
+// Cells are read with fast_float where it agrees with std::from_chars and with
+// std::from_chars where it would not (positions_csv.cpp): the values of random numbers of every
+// magnitude and length, and the verdicts on zeros, subnormals, over- and underflows, must be
+// std::from_chars's, which the test takes as the truth.
+TEST(PositionsCsv, NumbersAreWhatFromCharsReads) {
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> mantissa(-10.0, 10.0);
+  std::uniform_int_distribution<int> exponent(-300, 300), digits(1, 17);
+  std::string text = "qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n";
+  std::vector<double> truth;
+  for (int i = 0; i < 2000; ++i) {
+    char cell[64];
+    std::snprintf(cell, sizeof cell, "%.*g", digits(rng),
+                  mantissa(rng) * std::pow(10.0, exponent(rng)));
+    double x = 0.0;
+    std::from_chars(cell, cell + std::strlen(cell), x);
+    truth.push_back(x);
+    text += std::string("1,0,0,0,") + cell + ",-0.02,9.81,1e-5,5e-5,6e-5\n";
+  }
+  const Positions p = parse_positions_csv(text, "p.csv");
+  ASSERT_EQ(p.size(), truth.size());
+  for (std::size_t i = 0; i < truth.size(); ++i) EXPECT_EQ(p[i].acc_mean_mps2.x(), truth[i]) << i;
+
+  const auto acc_x = [](const std::string& cell) {
+    const std::string row = "qw,qx,qy,qz,acc_x,acc_y,acc_z,gyro_x,gyro_y,gyro_z\n1,0,0,0," + cell +
+                            ",-0.02,9.81,1e-5,5e-5,6e-5\n";
+    const std::string error = error_of(row);
+    return error.empty() ? std::to_string(parse_positions_csv(row, "p.csv")[0].acc_mean_mps2.x())
+                         : error;
+  };
+  for (const char* zero : {"0", "0.000", "0e-999", "+0.0"})
+    EXPECT_EQ(acc_x(zero), "0.000000") << zero;
+  EXPECT_EQ(acc_x("-0"), "-0.000000");
+  EXPECT_EQ(acc_x("4e-320"), std::to_string(4e-320));
+  EXPECT_EQ(acc_x("+1.5"), "1.500000");
+  for (const char* over : {"1e400", "-1e400", "1e-400", "-2.5e-999"})
+    EXPECT_NE(acc_x(over).find("is out of range"), std::string::npos) << over;
+  for (const char* word : {"inf", "-inf", "nan"})
+    EXPECT_NE(acc_x(word).find("is not a finite number"), std::string::npos) << word;
+  for (const char* bad : {"1.5x", "0x10", "1e", "--1", "+"})
+    EXPECT_NE(acc_x(bad).find("is not a number"), std::string::npos) << bad;
 }
