@@ -89,7 +89,7 @@ class Row {
     if (s.front() == '+') s.remove_prefix(1);
     // The common cell through fast_float (Debian's libfast-float-dev): the same correctly
     // rounded double as std::from_chars in fewer instructions (17 digits: 166 against 202;
-    // 0.9 M of a 1,000-position standcal solve's 20 M). Anything else — ±∞, NaN, a 0 from
+    // 0.7 M of a 1,000-position standcal solve's 20 M). Anything else — ±∞, NaN, a 0 from
     // nonzero digits, not a number — goes to std::from_chars, whose verdicts the messages
     // follow: fast_float 3.9 reads an overflow as ±∞ and an underflow as 0 without a word.
     const char* end = s.data() + s.size();
