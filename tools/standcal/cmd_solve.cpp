@@ -83,6 +83,17 @@ void print_triad(const char* title, const calibration::TriadEstimate& t, const c
   std::printf("\n");
 }
 
+// The heap a solve of positions.csv `text` will touch, populated up front (heap.hpp).
+// Measured: it peaks at ~850 bytes a line (1,000 positions: 2.85 bytes a byte of the file,
+// fewer digits would raise that). Populating costs ~1 µs a page, each page short a fault of
+// ~12 µs, so a little over what is needed.
+void reserve_solve_heap(std::string_view text) {
+  std::size_t lines = 1;  // memchr's pace: a byte-by-byte count was 2 M instructions here
+  for (auto at = text.find('\n'); at != std::string_view::npos; at = text.find('\n', at + 1))
+    ++lines;
+  reserve_heap(lines * 900 + (64u << 10));
+}
+
 }  // namespace
 
 void add_solve_command(CLI::App& app, int& exit_code) {
@@ -114,14 +125,7 @@ void add_solve_command(CLI::App& app, int& exit_code) {
     formats::PositionsCsvOptions csv_options;
     csv_options.require_commanded_attitude = commanded;
     const MappedTextFile file(args->positions);
-    // Measured: a solve's heap peaks at ~850 bytes a line of positions.csv (1,000 positions:
-    // 2.85 bytes a byte of the file, fewer digits would raise that). Populating costs ~1 µs a
-    // page, each page short a fault of ~12 µs, so a little over what is needed (heap.hpp).
-    const std::string_view text = file.text();
-    std::size_t lines = 1;  // memchr's pace: a byte-by-byte count was 2 M instructions here
-    for (auto at = text.find('\n'); at != std::string_view::npos; at = text.find('\n', at + 1))
-      ++lines;
-    reserve_heap(lines * 900 + (64u << 10));
+    reserve_solve_heap(file.text());
     const calibration::Positions positions =
         formats::parse_positions_csv(file.text(), args->positions, csv_options);
 
