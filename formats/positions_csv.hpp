@@ -41,6 +41,9 @@ struct PositionsCsvOptions {
 calibration::Positions parse_positions_csv(std::string_view text, const std::string& filename,
                                            const PositionsCsvOptions& options = {});
 
+// The lines of a positions.csv text, an upper bound of its data rows (for reserving memory).
+std::size_t line_count(std::string_view text);
+
 // Writes every column above (the quaternion form of the attitude), with cmd_/enc_ columns
 // for axis_names in that order; values that a position lacks are left empty, and a triad's
 // means only when some position has them. Doubles are written in the shortest form that

@@ -88,10 +88,7 @@ void print_triad(const char* title, const calibration::TriadEstimate& t, const c
 // fewer digits would raise that). Populating costs ~1 µs a page, each page short a fault of
 // ~12 µs, so a little over what is needed.
 void reserve_solve_heap(std::string_view text) {
-  std::size_t lines = 1;  // memchr's pace: a byte-by-byte count was 2 M instructions here
-  for (auto at = text.find('\n'); at != std::string_view::npos; at = text.find('\n', at + 1))
-    ++lines;
-  reserve_heap(lines * 900 + (64u << 10));
+  reserve_heap(formats::line_count(text) * 900 + (64u << 10));
 }
 
 }  // namespace
