@@ -28,6 +28,9 @@ namespace {
 // θ_{k+2m} block of one octave is the θ_{k+m'} block of the next, still cached.
 constexpr std::size_t kBlock = 2048;
 
+// The largest span 2m of the near front (ChannelSums): 2^18 rows, 2 MB of a channel's θ.
+constexpr std::size_t kNearSpanRows = 1u << 18;
+
 // Rows whose mean is the offset removed before summing (see allan.hpp).
 constexpr std::size_t kOffsetRows = 1u << 16;
 
@@ -185,41 +188,66 @@ class PhaseRing {
 };
 
 // The blocked sums of one channel as the ring fills: Σ over k of the squared second
-// differences for every m of the grid, k in blocks of kBlock with all m per block (see
-// kBlock), blocks in k order — the same terms in the same order as over a whole-record array.
-// A block is summed once the ring holds what its largest m reads, θ up to k0 + kBlock − 1 +
-// 2m. (Letting each m run as soon as its own θ are in was measured no faster.)
+// differences for every m of the grid, k in blocks of kBlock with all m of a front per block
+// (see kBlock), blocks in k order — for each m the same terms in the same order as over a
+// whole-record array. A front's block is summed once the ring holds what its largest m reads,
+// θ up to k0 + kBlock − 1 + 2m. The m whose 2m spans at most kNearSpanRows are one front and
+// the larger m another: the near front can start once ~5 % of the file is read, where one
+// front for all m waited for 2 m_max rows (42 % of a 10⁷ record) while a core stood idle.
+// (A front per m was measured no faster: each then reads the block's θ_k on its own.)
 class ChannelSums {
  public:
   ChannelSums(const std::vector<std::size_t>& grid, std::size_t rows)
-      : grid_(grid), rows_(rows), sum_sq_(grid.size(), 0.0L) {}
+      : grid_(grid), rows_(rows), sum_sq_(grid.size(), 0.0L) {
+    std::size_t near = 0;
+    while (near < grid.size() && 2 * grid[near] <= kNearSpanRows) ++near;
+    if (near > 0) fronts_.push_back({0, near});
+    if (near < grid.size()) fronts_.push_back({near, grid.size()});
+  }
 
-  bool done() const { return k0_ >= rows_ + 1 - 2 * grid_.front(); }
+  bool done() const {
+    return std::all_of(fronts_.begin(), fronts_.end(), [&](const Front& f) { return done(f); });
+  }
   // The oldest θ index a block still reads (rows_ when every block is done).
-  std::size_t oldest() const { return done() ? rows_ : k0_; }
+  std::size_t oldest() const {
+    std::size_t k = rows_;
+    for (const Front& f : fronts_)
+      if (!done(f)) k = std::min(k, f.k0);
+    return k;
+  }
   // Sums every block whose θ are among θ_0 … θ_read; false when there was none.
   bool sum_ready(const PhaseRing& ring, std::size_t read) {
     bool any = false;
-    for (std::size_t k0 = k0_; k0 < rows_ + 1 - 2 * grid_.front(); k0 = k0_) {
-      std::size_t m_top = 0;  // the largest m whose k still reach this block
-      for (std::size_t i = 0; i < grid_.size(); ++i)
-        if (k0 < k_end(i)) m_top = grid_[i];
-      if (std::min(rows_, k0 + kBlock - 1 + 2 * m_top) > read) break;
-      for (std::size_t i = 0; i < grid_.size() && k0 < k_end(i); ++i) {
-        const std::size_t m = grid_[i], k1 = std::min(k0 + kBlock, k_end(i));
-        sum_sq_[i] += block_sum(ring.from(k0), ring.from(k0 + m), ring.from(k0 + 2 * m), k1 - k0);
-      }
-      k0_ += kBlock;
-      any = true;
-    }
+    for (Front& f : fronts_) any |= sum_front(f, ring, read);
     return any;
   }
   const std::vector<long double>& sums() const { return sum_sq_; }
 
  private:
+  struct Front {
+    std::size_t i0, i1;  // grid_[i0 … i1)
+    std::size_t k0 = 0;  // the next block
+  };
   std::size_t k_end(std::size_t i) const { return rows_ + 1 - 2 * grid_[i]; }  // k = 0 … N − 2m
+  bool done(const Front& f) const { return f.k0 >= k_end(f.i0); }
+  bool sum_front(Front& f, const PhaseRing& ring, std::size_t read) {
+    bool any = false;
+    for (; !done(f); f.k0 += kBlock, any = true) {
+      const std::size_t k0 = f.k0;
+      std::size_t m_top = 0;  // the largest m whose k still reach this block
+      for (std::size_t i = f.i0; i < f.i1; ++i)
+        if (k0 < k_end(i)) m_top = grid_[i];
+      if (std::min(rows_, k0 + kBlock - 1 + 2 * m_top) > read) break;
+      for (std::size_t i = f.i0; i < f.i1 && k0 < k_end(i); ++i) {
+        const std::size_t m = grid_[i], k1 = std::min(k0 + kBlock, k_end(i));
+        sum_sq_[i] += block_sum(ring.from(k0), ring.from(k0 + m), ring.from(k0 + 2 * m), k1 - k0);
+      }
+    }
+    return any;
+  }
   const std::vector<std::size_t>& grid_;
-  std::size_t rows_, k0_ = 0;  // the next block
+  std::size_t rows_;
+  std::vector<Front> fronts_;
   std::vector<long double> sum_sq_;
 };
 
@@ -263,7 +291,7 @@ struct Pass {
   std::size_t slots = 1;
   // The reader's state: touched only by the thread that holds `reading`.
   std::atomic_flag reading = ATOMIC_FLAG_INIT;
-  std::array<long double, kMaxColumnsPerPass> s{};
+  std::array<double, kMaxColumnsPerPass> s{}, e{};  // θ = s + e (accumulate)
   std::array<double, kMaxColumnsPerPass> off{};
   std::size_t reported = 0;
   std::atomic<std::size_t> read{0};          // rows read: θ_0 … θ_read are in the rings
@@ -290,33 +318,64 @@ void set_offsets(Pass& p) {
     p.off[c] = head ? static_cast<double>(sum[c] / static_cast<long double>(head)) : 0.0;
 }
 
-// θ of K columns (K ≤ 3, so that the long double running sums stay in x87 registers; six
-// of them do not, and their chains then go through memory) over rows [r0, r1) of the chunk
-// that starts at row `base`, the first into slot `at` of each ring (rings may be empty:
-// nothing stored).
+// The first row of column `column` in [r0, r1) of the chunk that starts at row `base` whose
+// sample is not finite, or where the running sum (from s) overflows, thrown.
+[[noreturn]] void throw_non_finite(const Pass& p, const double* chunk, std::size_t base,
+                                   std::size_t r0, std::size_t r1, std::size_t column, double off,
+                                   double s) {
+  for (std::size_t i = r0; i < r1; ++i) {
+    const double v = chunk[(i - base) * p.row_stride + column];
+    if (!std::isfinite(v)) throw NonFiniteSample(i, column);
+    s += v - off;
+    if (!std::isfinite(s)) throw NonFiniteSample(i, column, "the running sum overflows");
+  }
+  throw NonFiniteSample(r1 - 1, column, "the running sum overflows");
+}
+
+// θ of K columns over rows [r0, r1) of the chunk that starts at row `base`, the first into slot
+// `at` of each ring (rings may be empty: nothing stored). Each running sum is a double s with
+// the rounding errors of its adds gathered in e (Knuth's TwoSum, exact in binary64 without
+// FMA or reassociation), and θ = s + e: the sum to ~2^-106 relative, rounded once — at least
+// as accurate as a long double sum, and in SSE registers, so that all six columns go in one
+// walk over the rows (six long double sums did not fit the x87 stack). A non-finite sample
+// makes s non-finite for good (∞ + x is ∞ or NaN), so one check a stretch finds it.
 template <std::size_t K>
 void accumulate(const Pass& p, const double* chunk, std::size_t base, std::size_t r0,
                 std::size_t r1, std::size_t at, const std::size_t* columns, const double* off,
-                long double* s_io, double* const* rings) {
-  long double s[K];
-  for (std::size_t c = 0; c < K; ++c) s[c] = s_io[c];
+                double* s_io, double* e_io, double* const* rings) {
+  double s[K], e[K];
+  for (std::size_t c = 0; c < K; ++c) s[c] = s_io[c], e[c] = e_io[c];
   const std::size_t slots = p.slots;
   for (std::size_t i = r0; i < r1; ++i) {
     const double* row = chunk + (i - base) * p.row_stride;
-#pragma GCC unroll 3
+#pragma GCC unroll 6
     for (std::size_t c = 0; c < K; ++c) {
-      const double v = row[columns[c]];
-      if (!std::isfinite(v)) throw NonFiniteSample(i, columns[c]);
-      s[c] += v - off[c];
+      const double v = row[columns[c]] - off[c];
+      const double t = s[c] + v;
+      const double z = t - s[c];
+      e[c] += (s[c] - (t - z)) + (v - z);
+      s[c] = t;
       if (rings[c] == nullptr) continue;
-      const double theta = static_cast<double>(s[c]);
+      const double theta = t + e[c];
       rings[c][at] = theta;
       if (at < kBlock) rings[c][slots + at] = theta;  // the overhang (PhaseRing)
     }
     at = at + 1 == slots ? 0 : at + 1;
   }
-  for (std::size_t c = 0; c < K; ++c) s_io[c] = s[c];
+  for (std::size_t c = 0; c < K; ++c) {
+    if (!std::isfinite(s[c]) || !std::isfinite(e[c]))
+      throw_non_finite(p, chunk, base, r0, r1, columns[c], off[c], s_io[c]);
+    s_io[c] = s[c], e_io[c] = e[c];
+  }
 }
+
+// accumulate for a pass of G columns, all of them in one walk over the rows.
+using AccumulateFn = void (*)(const Pass&, const double*, std::size_t, std::size_t, std::size_t,
+                              std::size_t, const std::size_t*, const double*, double*, double*,
+                              double* const*);
+constexpr std::array<AccumulateFn, kMaxColumnsPerPass + 1> kAccumulate = {
+    nullptr,        &accumulate<1>, &accumulate<2>, &accumulate<3>,
+    &accumulate<4>, &accumulate<5>, &accumulate<6>};
 
 // Reads the next rows (at most kReadRows, never past the slot of the oldest θ a block still
 // reads): θ_k = Σ_{i<k} (y_i − offset) in sample units (τ0 is applied at the end), long
@@ -337,21 +396,11 @@ bool read_some(Pass& p) {
     const std::size_t b = std::min(r1, a + kStretchRows);
     const std::size_t at = p.channels.empty() ? 0 : (at0 + (a - read)) % p.slots;
     // A stretch at a time from the reader too: what it does with the rows (standcal checks the
-    // t column) then brings them into L2 for the columns' passes below, where a whole read's
+    // t column) then brings them into L2 for the walk below, where a whole read's
     // rows (1.8 MB) had left L2 before the first column was taken.
     const double* chunk = p.reader(a, b - a);
-    for (std::size_t c = 0; c < G; c += 3) {
-      const std::size_t* col = p.columns.data() + c;
-      if (G - c >= 3)
-        accumulate<3>(p, chunk, a, a, b, at, col, p.off.data() + c, p.s.data() + c,
-                      rings.data() + c);
-      else if (G - c == 2)
-        accumulate<2>(p, chunk, a, a, b, at, col, p.off.data() + c, p.s.data() + c,
-                      rings.data() + c);
-      else
-        accumulate<1>(p, chunk, a, a, b, at, col, p.off.data() + c, p.s.data() + c,
-                      rings.data() + c);
-    }
+    kAccumulate[G](p, chunk, a, a, b, at, p.columns.data(), p.off.data(), p.s.data(), p.e.data(),
+                   rings.data());
   }
   p.read.store(r1, std::memory_order_release);
   if (p.on_rows_done && (r1 - p.reported >= kProgressRows || r1 == p.rows))
@@ -414,6 +463,12 @@ bool try_read(Pass& p) {
   return progressed;
 }
 
+// Wakes the threads waiting for a step forward.
+void announce(Pass& p) {
+  p.generation.fetch_add(1, std::memory_order_acq_rel);
+  p.generation.notify_all();
+}
+
 // One thread of a pass: reads while the reader's lead is short, sums whatever channel is
 // ready, reads when there is room, until every row is read and every channel summed; waits
 // when none of it can go on. (Summing first and reading only when nothing was ready kept the
@@ -424,7 +479,8 @@ void run_thread(Pass& p, std::size_t first) {
   while (!p.failed.load(std::memory_order_acquire)) {
     const std::uint64_t seen = p.generation.load(std::memory_order_acquire);
     bool progressed = false, finished = p.read.load(std::memory_order_acquire) == p.rows;
-    while (!p.channels.empty() && reader_lead(p) < kLeadRows && try_read(p)) progressed = true;
+    // Each read is announced at once: a near front may be waiting for it (ChannelSums).
+    while (!p.channels.empty() && reader_lead(p) < kLeadRows && try_read(p)) announce(p);
     for (std::size_t i = 0; i < n; ++i) {
       Channel& c = *p.channels[(first + i) % n];
       progressed |= sum_some(p, c);
@@ -432,15 +488,12 @@ void run_thread(Pass& p, std::size_t first) {
     }
     if (finished) break;  // and wake the others, so that they see it too
     progressed |= try_read(p);
-    if (progressed) {
-      p.generation.fetch_add(1, std::memory_order_acq_rel);
-      p.generation.notify_all();
-    } else if (!populate_some(p)) {
+    if (progressed)
+      announce(p);
+    else if (p.generation.load(std::memory_order_acquire) == seen && !populate_some(p))
       p.generation.wait(seen, std::memory_order_acquire);
-    }
   }
-  p.generation.fetch_add(1, std::memory_order_acq_rel);
-  p.generation.notify_all();
+  announce(p);
 }
 
 void fill_curve(AllanCurve& curve, const std::vector<long double>& sum_sq,

@@ -17,12 +17,13 @@
 // Numerics: an offset — the mean of the first 2^16 samples — is removed before summing (σ² is
 // exactly invariant to a constant offset, since the second difference kills a linear θ; the
 // first samples' mean is within noise of the full mean and costs no extra pass), the running
-// sum is carried in long double and stored as double. Each stored θ_k then carries a rounding error
-// ≤ ε|θ_k|, and the relative error of a second difference is ~ε·|θ|/|Δ²θ| ~ ε·√(N/m) ≈ 1e-16·3e3
-// for a white 10⁷-sample record — far below statistics. Without the mean removal an accelerometer
-// reading 9.8 m/s² would make |θ| ~ 10⁷·g·τ0 and lose ~7 digits to cancellation. Squares are summed
-// in blocks of at most 2048 terms in double and the block sums in long double, so the summation
-// error stays ~2048·ε instead of N·ε.
+// sum is carried to ~2^-106 (a compensated double sum; long double in StreamingAllan) and stored
+// as double. Each stored θ_k then carries a rounding error ≤ ε|θ_k|, and the relative error of
+// a second difference is ~ε·|θ|/|Δ²θ| ~ ε·√(N/m) ≈ 1e-16·3e3 for a white 10⁷-sample record —
+// far below statistics. Without the mean removal an accelerometer reading 9.8 m/s² would make
+// |θ| ~ 10⁷·g·τ0 and lose ~7 digits to cancellation. Squares are summed in blocks of at most
+// 2048 terms in double and the block sums in long double, so the summation error stays ~2048·ε
+// instead of N·ε.
 //
 // Confidence: σ²·edf/σ̂² is taken as χ²(edf); the bounds of a two-sided interval of probability
 // `confidence` (default 0.6827, the ±1σ convention of NIST SP 1065) are
@@ -75,10 +76,12 @@ struct AllanCurve {
 // The m values of the τ grid for n samples (see the header comment).
 std::vector<std::size_t> allan_m_grid(std::size_t n_samples, const AllanOptions& options = {});
 
-// A NaN or infinity in the input: where it is, so that a tool can name the file's row/column.
+// A NaN or infinity in the input, or a sum of finite samples that overflows the largest double:
+// where it is, so that a tool can name the file's row/column.
 struct NonFiniteSample : std::invalid_argument {
-  NonFiniteSample(std::size_t row_, std::size_t column_)
-      : std::invalid_argument("row " + std::to_string(row_) + ": sample is not finite"),
+  NonFiniteSample(std::size_t row_, std::size_t column_,
+                  const std::string& what = "sample is not finite")
+      : std::invalid_argument("row " + std::to_string(row_) + ": " + what),
         row(row_),
         column(column_) {}
   std::size_t row, column;
@@ -98,13 +101,14 @@ AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, 
 // the reading, block by block. options.threads threads (0: one per core; std::thread) run a
 // pass: each reads the next rows while the reading is less than half a million rows ahead of
 // the sums, else sums whichever column has a block ready, or reads when the rings have room.
-// Every column's curve is the same, bit for bit, whatever the threads and passes
-// and the same as over whole-record arrays: each block of a column is summed by one thread
-// at a time, in block order. During every pass on_rows_done(r, last_pass) is called once
-// rows [0, r) have been read — from one of the pass' threads, one call at a time; with
-// last_pass true they will not be read again, so a caller holding the table in a memory map
-// can drop those pages (MappedNpy::release_rows). An exception from it, or NonFiniteSample,
-// stops the pass and is rethrown to the caller.
+// A column's small m (2m ≤ 2^18) are summed right behind the reading, its larger m once
+// 2·m_max rows are in. Every column's curve is the same, bit for bit, whatever the threads and
+// passes, and the same as over whole-record arrays up to the rounding of θ: each m of a column
+// is summed block by block, in block order, by one thread at a time. During every pass
+// on_rows_done(r, last_pass) is called once rows [0, r) have been read — from one of the pass'
+// threads, one call at a time; with last_pass true they will not be read again, so a caller holding
+// the table in a memory map can drop those pages (MappedNpy::release_rows). An exception from it,
+// or NonFiniteSample, stops the pass and is rethrown to the caller.
 std::vector<AllanCurve> overlapping_adev_columns(
     const double* table, std::size_t rows, std::size_t row_stride,
     const std::vector<std::size_t>& columns, double rate_hz, const AllanOptions& options = {},

@@ -111,17 +111,20 @@ namespace {
 // The estimator over whole-record arrays, written out plainly as it stood before the rings
 // and threads (allan.hpp: offset = mean of the first 2^16 samples, θ carried in long double
 // and stored as double, blocks of 2048 k with all m per block summed in double, block sums in
-// long double) — the reference the threaded ring pass must match bit for bit.
+// long double) — the reference the threaded ring pass must match. The pass carries θ as a
+// compensated double sum instead; both round the exact sum to double within an ulp, so the
+// curves agree far inside 1e-12 (10⁷ samples: 1e-13), not bit for bit.
 std::vector<double> whole_record_avar(const std::vector<double>& table, std::size_t rows,
-                                      std::size_t col, const std::vector<std::size_t>& grid) {
+                                      std::size_t col, const std::vector<std::size_t>& grid,
+                                      std::size_t stride = 7) {
   const std::size_t head = std::min<std::size_t>(rows, 1u << 16);
   long double offset = 0.0L;
-  for (std::size_t i = 0; i < head; ++i) offset += table[i * 7 + col];
+  for (std::size_t i = 0; i < head; ++i) offset += table[i * stride + col];
   const double off = static_cast<double>(offset / static_cast<long double>(head));
   std::vector<double> th(rows + 1, 0.0);
   long double s = 0.0L;
   for (std::size_t i = 0; i < rows; ++i) {
-    s += table[i * 7 + col] - off;
+    s += table[i * stride + col] - off;
     th[i + 1] = static_cast<double>(s);
   }
   std::vector<long double> sum(grid.size(), 0.0L);
@@ -158,9 +161,10 @@ std::vector<double> whole_record_avar(const std::vector<double>& table, std::siz
 
 // Six channels of an (N, 7) table with rings that wrap many times (300,000 rows: m_max =
 // 65,536, a ring of ~137,000 slots) on 1, 2 and 3 threads and in 1, 2 and 6 passes: every
-// curve equals the whole-record reference exactly (the same terms in the same order), and
-// so every threading equals every other. FMA contraction in the vectorised clones may
-// differ from the reference's by an ulp a term: 1e-12 relative covers that, not a wrong term.
+// curve equals the whole-record reference (the same terms in the same order, θ rounded
+// within an ulp of the same sum), and every threading equals every other exactly. FMA
+// contraction in the vectorised clones may differ from the reference's by an ulp a term:
+// 1e-12 relative covers that, not a wrong term.
 TEST(Allan, ThreadedRingPassEqualsWholeRecordLoop) {
   const std::size_t rows = 300000;
   std::vector<double> table(rows * 7);
@@ -204,6 +208,36 @@ TEST(Allan, ThreadedRingPassEqualsWholeRecordLoop) {
         for (std::size_t i = 0; i < grid.size(); ++i)
           EXPECT_EQ(curves[c].points[i].avar, first[c].points[i].avar);
     }
+}
+
+// A record long enough for m whose 2m exceeds the near front's span (2^18 rows, allan.cpp):
+// 2^20 + 3,000 rows give m up to 2^18, summed by a second front that starts only when
+// 2^19 rows are in, while the near front follows the reader. Both fronts, on one and two
+// threads, equal the whole-record reference.
+TEST(Allan, NearAndFarFrontsEqualWholeRecordLoop) {
+  const std::size_t rows = (std::size_t{1} << 20) + 3000, stride = 3;
+  std::vector<double> table(rows * stride);
+  for (std::size_t c = 1; c < stride; ++c) {
+    synth::TrueTerms t;
+    t.N = 1e-3;
+    t.K = 1e-4 * static_cast<double>(c);
+    const std::vector<double> y = synth::synthesize(t, rows, 1000.0, 40 + c, c == 2 ? 9.81 : 0.0);
+    for (std::size_t i = 0; i < rows; ++i) table[i * stride + c] = y[i];
+  }
+  const std::vector<std::size_t> grid = allan_m_grid(rows);
+  ASSERT_EQ(grid.back(), std::size_t{1} << 18);
+  for (std::size_t threads : {1u, 2u}) {
+    AllanOptions o;
+    o.threads = threads;
+    const auto curves = overlapping_adev_columns(table.data(), rows, stride, {1, 2}, 1000.0, o);
+    for (std::size_t c = 0; c < 2; ++c) {
+      const std::vector<double> ref = whole_record_avar(table, rows, c + 1, grid, stride);
+      ASSERT_EQ(curves[c].points.size(), grid.size());
+      for (std::size_t i = 0; i < grid.size(); ++i)
+        EXPECT_NEAR(curves[c].points[i].avar, ref[i], 1e-12 * ref[i])
+            << "threads " << threads << " column " << c + 1 << " m " << grid[i];
+    }
+  }
 }
 
 // The RowReader form (standcal allan: a memory map whose rows it checks and releases as they
@@ -266,6 +300,22 @@ TEST(Allan, ThreadedPassStopsOnErrors) {
                                           if (r > 100000) throw std::runtime_error("stop");
                                         }),
                std::runtime_error);
+}
+
+// Finite samples whose running sum passes the largest double (10^308 after 2^16 zeros) are
+// refused where the sum overflows, not turned into an infinite θ and a NaN curve.
+TEST(Allan, OverflowingRunningSumIsLocated) {
+  const std::size_t rows = 100000;
+  std::vector<double> table(rows * 2, 0.0);
+  for (std::size_t i = 1u << 16; i < rows; ++i) table[i * 2 + 1] = 1e308;
+  try {
+    overlapping_adev_columns(table.data(), rows, 2, {1}, 100.0);
+    FAIL() << "no NonFiniteSample";
+  } catch (const NonFiniteSample& e) {
+    EXPECT_EQ(e.row, (1u << 16) + 1);
+    EXPECT_EQ(e.column, 1u);
+    EXPECT_NE(std::string(e.what()).find("overflows"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Allan, RejectsBadInput) {
