@@ -10,21 +10,43 @@
 #endif
 
 namespace calstand::standcal {
+namespace {
+
+// Holds the heap below the first huge-page boundary for the rest of the run (reserve_heap).
+void* heap_spacer = nullptr;
+
+}  // namespace
 
 void reserve_heap(std::size_t bytes) {
-#if defined(__linux__) && defined(__GLIBC__) && defined(MADV_POPULATE_WRITE)
+#if defined(__linux__) && defined(__GLIBC__) && defined(MADV_POPULATE_WRITE) && \
+    defined(MADV_HUGEPAGE)
   constexpr int kNoSeparateMaps = 1 << 30;  // M_MMAP_THRESHOLD, bytes
   ::mallopt(M_MMAP_THRESHOLD, kNoSeparateMaps);
   ::mallopt(M_TRIM_THRESHOLD, kNoSeparateMaps);
-  void* block = std::malloc(bytes);
+  constexpr std::uintptr_t kPage = 4096, kHuge = std::uintptr_t{2} << 20;
+  const std::uintptr_t huge_bytes = (bytes + kHuge - 1) / kHuge * kHuge;
+  // The heap's free top, from which malloc carves an allocation that no free chunk holds. The
+  // spacer takes it up to a huge-page boundary (at least 64 KB, more than any chunk freed so
+  // far), so that the block and then the command's allocations start there.
+  const auto top_end = reinterpret_cast<std::uintptr_t>(::sbrk(0));
+  const std::uintptr_t top = top_end - ::mallinfo2().keepcost;
+  const std::uintptr_t boundary = (top + (64u << 10) + kHuge - 1) / kHuge * kHuge;
+  if (heap_spacer == nullptr) heap_spacer = std::malloc(boundary - top - 64);
+  void* block = std::malloc(huge_bytes + kPage);
   if (block == nullptr) return;
-  const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
-  const auto begin = reinterpret_cast<std::uintptr_t>(block);
-  const std::uintptr_t a = (begin + page - 1) / page * page;
-  const std::uintptr_t b = (begin + bytes) / page * page;
-  // madvise takes the page-aligned address computed as an integer.
-  // NOLINTNEXTLINE(performance-no-int-to-ptr)
-  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_POPULATE_WRITE);
+  const auto start = reinterpret_cast<std::uintptr_t>(block);
+  // madvise takes page-aligned addresses computed as integers.
+  if (start <= boundary && start + kPage > boundary) {
+    // NOLINTNEXTLINE(performance-no-int-to-ptr)
+    ::madvise(reinterpret_cast<void*>(boundary), huge_bytes, MADV_HUGEPAGE);
+    // NOLINTNEXTLINE(performance-no-int-to-ptr)
+    ::madvise(reinterpret_cast<void*>(boundary), huge_bytes, MADV_POPULATE_WRITE);
+  } else {  // the heap did not take the spacer as planned: small pages, populated
+    const std::uintptr_t a = (start + kPage - 1) / kPage * kPage;
+    const std::uintptr_t b = (start + bytes) / kPage * kPage;
+    // NOLINTNEXTLINE(performance-no-int-to-ptr)
+    if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_POPULATE_WRITE);
+  }
   std::free(block);
 #else
   (void)bytes;
