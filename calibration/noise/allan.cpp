@@ -34,7 +34,7 @@ constexpr std::size_t kNearSpanRows = 1u << 18;
 // Rows whose mean is the offset removed before summing (see allan.hpp).
 constexpr std::size_t kOffsetRows = 1u << 16;
 
-// Columns summed in one read of the table (their running sums stay in registers).
+// Columns summed in one read of the table (their running sums in registers, accumulate).
 constexpr std::size_t kMaxColumnsPerPass = 6;
 
 // Ring slots beyond the 2 m_max a block reads ahead: one block being summed, one being read,
@@ -378,9 +378,9 @@ constexpr std::array<AccumulateFn, kMaxColumnsPerPass + 1> kAccumulate = {
     &accumulate<4>, &accumulate<5>, &accumulate<6>};
 
 // Reads the next rows (at most kReadRows, never past the slot of the oldest θ a block still
-// reads): θ_k = Σ_{i<k} (y_i − offset) in sample units (τ0 is applied at the end), long
-// double running sums stored as double. In stretches of kStretchRows (in L2) taken three
-// columns at a time. False when there was no room.
+// reads): θ_k = Σ_{i<k} (y_i − offset) in sample units (τ0 is applied at the end), summed
+// to ~2^-106 and stored as double (accumulate). In stretches of kStretchRows (in L2), all
+// columns in one walk. False when there was no room.
 bool read_some(Pass& p) {
   const std::size_t read = p.read.load(std::memory_order_relaxed);
   std::size_t room = p.rows;
