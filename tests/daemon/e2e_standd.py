@@ -20,6 +20,7 @@ import re
 import select
 import signal
 import socket
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -327,8 +328,13 @@ def case_session_demo_both_triads():
 def case_session_ftdi_bursts():
     """The IMU's data reach the host every 16 ms, an FTDI bridge's default latency timer: 16
     samples at a time at 1 kHz, then nothing. The probe's rate is still the true one within
-    5 %, every position holds its dwell's samples to within one burst, and the session's
-    accelerometer is within 4σ of sim_stand's truth."""
+    5 %, the positions hold their dwell's samples to within one burst (the median of the 12:
+    a burst lost or doubled at every dwell's edge moves it by 16), and the session's
+    accelerometer is within 4σ of sim_stand's truth. A single position may be short by more:
+    samples are stamped back from the time their read completes, so a read that the host
+    delays by D at the end of a dwell moves that dwell's last D of samples past its end (a
+    fresh-clone test run, sessions beside the sanitizer compile, measured one at 941 of 1,000:
+    D = 59 ms); each is held within 10 %, a tenth of a second of the stream."""
     burst_ms, rate_hz, dwell_s = 16.0, 1000.0, 1.0
     with Sim(sim_text({"delivery_ms": "%.1f" % burst_ms})) as sim:
         r = subprocess.run([ARGS.standd, "--config", sim.standd_config(), "--probe"],
@@ -349,8 +355,10 @@ def case_session_ftdi_bursts():
             rows = list(csv_module.DictReader(l for l in csv.splitlines() if not l.startswith("#")))
             counts = [int(row["samples"]) for row in rows]
             print("  samples a position: %s" % counts)
-            burst = burst_ms * 1e-3 * rate_hz
-            assert len(counts) == 12 and all(abs(c - dwell_s * rate_hz) <= burst + 1 for c in counts), counts
+            burst, expected = burst_ms * 1e-3 * rate_hz, dwell_s * rate_hz
+            assert len(counts) == 12, counts
+            assert abs(statistics.median(counts) - expected) <= burst + 1, counts
+            assert all(abs(c - expected) <= 0.1 * expected for c in counts), counts
             rc, dt = st.terminate()
             assert rc == 0 and dt < 5, (rc, dt)
 
