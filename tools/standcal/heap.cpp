@@ -39,8 +39,11 @@ void reserve_heap(std::size_t bytes) {
   if (start <= boundary && start + kPage > boundary) {
     // NOLINTNEXTLINE(performance-no-int-to-ptr)
     ::madvise(reinterpret_cast<void*>(boundary), huge_bytes, MADV_HUGEPAGE);
+    // Only the bytes asked for: with huge pages their first fault brings in the whole 2 MB,
+    // without them (THP "never") no more 4 KB pages than those.
     // NOLINTNEXTLINE(performance-no-int-to-ptr)
-    ::madvise(reinterpret_cast<void*>(boundary), huge_bytes, MADV_POPULATE_WRITE);
+    ::madvise(reinterpret_cast<void*>(boundary), (bytes + kPage - 1) / kPage * kPage,
+              MADV_POPULATE_WRITE);
   } else {  // the heap did not take the spacer as planned: small pages, populated
     const std::uintptr_t a = (start + kPage - 1) / kPage * kPage;
     const std::uintptr_t b = (start + bytes) / kPage * kPage;

@@ -7,7 +7,7 @@
 // more at its first touch (964 KB: 0.1 ms to populate, then 1.0 ms to write once, measured),
 // while one 2 MB huge page is populated in ~0.1 ms and then touched at no extra cost. So the
 // heap's free top is first taken up to the next 2 MB boundary by a spacer that is never freed,
-// the next `bytes` (rounded up to 2 MB) past it are asked to be huge pages and populated, and
+// the next `bytes` past it are asked to be huge pages (2 MB each) and populated, and
 // that block is freed back to the top of the heap, where the command's allocations then come
 // from. Every allocation is served from that one heap (none from a separate mmap) and it is
 // never trimmed while the process runs. A hint only: where huge pages are not available the
