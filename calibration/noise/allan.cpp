@@ -43,9 +43,10 @@ constexpr std::size_t kRingBlocks = 3;
 
 // And rows of slack (at most m_max), so that the reader can run ahead and a thread then sums one
 // channel for a long run of blocks before it turns to the next: the θ a block reads far ahead is
-// still in the cache from the blocks before only while few channels share it. 2^20 rows (8 MB a
-// channel) cut the sums' user time by ~20 % for 10⁷ samples (docs/performance.md).
-constexpr std::size_t kRingSlackRows = 1u << 20;
+// still in the cache from the blocks before only while few channels share it. Slack cut the
+// sums' user time by ~20 % for 10⁷ samples; with the near front (ChannelSums) 2^19 rows (4 MB
+// a channel) are as fast as 2^20 and 24 MB less fresh memory (docs/performance.md).
+constexpr std::size_t kRingSlackRows = 1u << 19;
 
 // The backlog of summable rows the reader keeps ahead of the slowest channel's sums, within
 // the slack (run_thread).
