@@ -99,7 +99,7 @@ AllanCurve overlapping_adev(const double* y, std::size_t n, std::size_t stride, 
 // each column's cumulative sums in a ring of 2·m_max + a few blocks (8 bytes a slot, ~0.4 of
 // a column for the octave grid), not the whole record: the blocked sums of a column follow
 // the reading, block by block. options.threads threads (0: one per core; std::thread) run a
-// pass: each reads the next rows while the reading is less than half a million rows ahead of
+// pass: each reads the next rows while the reading is less than 2^18 rows ahead of
 // the sums, else sums whichever column has a block ready, or reads when the rings have room.
 // A column's small m (2m ≤ 2^18) are summed right behind the reading, its larger m once
 // 2·m_max rows are in. Every column's curve is the same, bit for bit, whatever the threads and

@@ -85,8 +85,8 @@ void print_triad(const char* title, const calibration::TriadEstimate& t, const c
 
 // The heap a solve of positions.csv `text` will touch, populated up front (heap.hpp).
 // Measured: it peaks at ~850 bytes a line (1,000 positions: 2.85 bytes a byte of the file,
-// fewer digits would raise that). Populating costs ~1 µs a page, each page short a fault of
-// ~12 µs, so a little over what is needed.
+// fewer digits would raise that). A page populated is far cheaper than one faulted in later
+// (heap.hpp has the figures), so a little over what is needed.
 void reserve_solve_heap(std::string_view text) {
   reserve_heap(formats::line_count(text) * 900 + (64u << 10));
 }
